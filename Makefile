@@ -1,0 +1,35 @@
+# tlpgen: two commands on a fresh machine, `make sim` and `make test`.
+PYTHON ?= python3
+VENV   := .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed
+
+.PHONY: setup derive test sim bench clean
+
+setup: $(STAMP)
+
+# Make the local virtual environment and install tlpgen into it (editable), once per pyproject change.
+$(STAMP): pyproject.toml
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e '.[test]'
+	touch $(STAMP)
+
+## Regenerate generated/ (C sources, manifest, DERIVATION.md) from derivation/; rewrites only what changed.
+derive: $(STAMP)
+	$(PY) -m derivation
+
+## Run the test suite.
+test: $(STAMP)
+	$(PY) -m pytest
+
+## The default job: model 1, load case 2, 1000 s; outputs into out/, summary printed.
+sim: $(STAMP)
+	$(PY) -m tlpgen sim --model 1 --load-case 2 --duration 1000 --out out/sim
+
+## Speed and accuracy benchmarks (not tests); prints a table and writes out/bench.json.
+bench: $(STAMP)
+	$(PY) -m tlpgen.bench --out out/bench.json
+
+clean:
+	rm -rf out .tlpgen-cache .pytest_cache build *.egg-info

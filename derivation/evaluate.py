@@ -1,0 +1,100 @@
+"""Numeric evaluation of the symbolic model in either engine (the reference for every check).
+
+``Evaluator("sympy")`` lambdifies the SymPy graph with NumPy; ``Evaluator("casadi")`` wraps
+the SX graph in ``casadi.Function``. Both are built from the same functions of
+:mod:`derivation.model`; they take flat float arrays in the manifest's orders.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from . import model as m
+from .mathns import engine
+
+
+def parameter_vector(values: dict) -> np.ndarray:
+    """Pack a name -> value mapping (tlpgen.inputs.parameter_values) in the model's order."""
+    return np.array([float(values[n]) for n in m.PARAMETER_NAMES])
+
+
+class Evaluator:
+    """Evaluators of the model pieces for one engine and one grid, staged as the compiled
+    driver is: surface probe -> free surface -> wet points -> wave field at each point (a sum
+    over components) -> accelerations. ``composed`` (CasADi only) is the whole right-hand side
+    as one graph, which checks the staging."""
+
+    def __init__(self, name: str, grid: m.Grid = m.Grid()):
+        self.ns = ns = engine(name)
+        self.grid = grid
+        P = m.Params.symbols(ns)
+        p = [getattr(P, k) for k in m.PARAMETER_NAMES]
+        t, x, z, eta_l, eta_c, u_turb = (ns.symbol(s) for s in ("t", "x", "z", "eta_l", "eta_c", "u_turb"))
+        y = [ns.symbol(f"y{i}") for i in range(6)]
+        q, qd = y[:3], y[3:]
+        comp = [ns.symbol(f"wave_{j}") for j in range(m.N_WAVE)]
+        kin = [ns.symbol(f"kin{i}") for i in range(m.N_KIN * grid.n_wet)]
+        qdd, Fw, Fa, oop = m.accelerations(ns, q, qd, eta_c, kin, u_turb, P, grid)
+        Mq = m.mass_matrix(ns, q, eta_c, P)
+        self.functions = {
+            "probe": ([q, p], [m.surface_probe_x(ns, q, P)]),
+            "elevation": ([comp, [x, t], p], [m.wave_elevation(ns, comp, x, t, P)]),
+            "kinematics": ([comp, [x, z, eta_l, t], p], list(m.wave_kinematics(ns, comp, x, z, eta_l, t, P))),
+            "points": ([q, qd, [eta_c], p], m.wet_points(ns, q, qd, eta_c, P, grid)),
+            "accelerations": ([q, qd, [eta_c], kin, [u_turb], p], qdd + Fw + Fa + oop),
+            "restoring": ([q, p], m.restoring_b(ns, q, P)),
+            "restoring_c": ([q, p], m.restoring_c(ns, q, P)),
+            "tensions": ([q, p], [leg[0] for leg in m.leg_tethers(ns, q, P)]),
+            "mass": ([q, [eta_c], p], [Mq[i][j] for i in range(3) for j in range(3)]),
+            "wind_loads": ([y, [u_turb], p], m.wind_loads(ns, q, qd, u_turb, P, grid)),
+            "damping": ([p], m.rayleigh_damping(ns, P)),
+            "rest_diagonals": ([p], [v for part in m.rest_diagonals(ns, P) for v in part]),
+        }
+        if ns.name == "casadi":
+            comps = [comp]
+            f, eta_out, Fw_c, _ = m.regular_rhs(ns, t, y, P, comps, u_turb, grid)
+            self.functions["composed"] = ([[t], y, comp, [u_turb], p], f + [eta_out] + Fw_c)
+        self._compiled = {k: self._compile(*v) for k, v in self.functions.items()}
+
+    def _compile(self, args, outs):
+        if self.ns.name == "sympy":
+            import sympy as sp
+            fn = sp.lambdify(args, outs, modules="numpy", cse=True)
+            return lambda *a: np.array(fn(*[np.asarray(x, float) for x in a]), dtype=float)
+        ca = self.ns.ca
+        fn = ca.Function("f", [ca.vertcat(*a) for a in args], [ca.vertcat(*outs)])
+        return lambda *a: np.array(fn(*[np.asarray(x, float) for x in a])).ravel()
+
+    def __call__(self, name, *args):
+        return self._compiled[name](*args)
+
+    def with_damping(self, pvec: np.ndarray) -> np.ndarray:
+        """The parameter vector with c11, c33, c55 filled from Eq. 21."""
+        out = np.array(pvec, float)
+        idx = [m.PARAMETER_NAMES.index(k) for k in ("c11", "c33", "c55")]
+        out[idx] = self("damping", out)
+        return out
+
+    # -- the staged sea state, as the compiled driver evaluates it ---------------------------
+    def _elevation(self, comps, x, t, p):
+        return sum(self("elevation", c, [x, t], p)[0] for c in comps)
+
+    def sea_state(self, t, y, comps, p):
+        """Free surface at the column and the kinematics (u, w, du/dt, dw/dt, p) at every wet point."""
+        q, qd = y[:3], y[3:]
+        eta_c = self._elevation(comps, self("probe", q, p)[0], t, p)
+        pts = self("points", q, qd, [eta_c], p).reshape(-1, 2)
+        kin = []
+        for x, z in pts:
+            eta = self._elevation(comps, x, t, p)
+            kin.append(sum(self("kinematics", c, [x, z, eta, t], p) for c in comps))
+        return eta_c, np.concatenate(kin)
+
+    def loads(self, t, y, comps, u_turb, p):
+        """(q'' (3), wave force (3), wind force (3), out-of-plane wave loads (3)) at (t, y)."""
+        eta_c, kin = self.sea_state(t, y, comps, p)
+        out = self("accelerations", y[:3], y[3:], [eta_c], kin, [u_turb], p)
+        return out[0:3], out[3:6], out[6:9], out[9:12]
+
+    def rhs(self, t, y, comps, u_turb, p):
+        """f(t, y) = (q', q'') of Eq. 44."""
+        return np.concatenate([np.asarray(y[3:], float), self.loads(t, y, comps, u_turb, p)[0]])

@@ -1,0 +1,476 @@
+"""The TLP model of ``shared/spec/MODEL.md``, written once over a math namespace ``ns``.
+
+Every function takes ``ns`` (:mod:`derivation.mathns`) and builds SymPy or CasADi
+expressions from the same source. Layer B (the paper model, repaired) is the default; the
+paper's "as printed" readings are switches in the parameter vector (off = 0). Layer C (first
+principles: exact tether geometry, linear hydrostatics about G, keel added mass) shares the
+geometry with B.
+
+Frames (spec section 1): x along the wave, z up, z = 0 at SWL; q = (x1, x3, x5) surge (m),
+heave (m), pitch (rad, positive about +y: tower top towards +x) of the system CG G.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+# -- parameters -----------------------------------------------------------------------------
+# (name, unit, meaning). The runtime fills them by name from tlpgen.params (tlpgen/inputs.py).
+PARAMETERS = [
+    ("rho_w", "kg/m^3", "water density"),
+    ("g", "m/s^2", "gravity"),
+    ("h", "m", "water depth"),
+    ("rho_air", "kg/m^3", "air density (0 when the load case has no wind, Table 1)"),
+    ("D", "m", "column diameter"),
+    ("d", "m", "draft"),
+    ("n_t", "-", "number of tethers (4 legs)"),
+    ("EA", "N", "tether axial stiffness"),
+    ("L", "m", "tether length h - d"),
+    ("P_a", "m", "fairlead radius D/2 + L_s (Eq. 14)"),
+    ("L_s", "m", "spoke length"),
+    ("A_c", "m^2", "column area"),
+    ("V", "m^3", "displaced volume"),
+    ("M", "kg", "system mass"),
+    ("z_G", "m", "system CG below SWL (negative)"),
+    ("dh", "m", "G to keel (Eq. 9)"),
+    ("T0", "N", "pretension per tether"),
+    ("I55", "kg m^2", "pitch inertia about G"),
+    ("GM", "m", "metacentric height"),
+    ("F_b", "N", "buoyancy (Eq. 12)"),
+    ("Cm", "-", "Morison inertia coefficient"),
+    ("Cd", "-", "Morison drag coefficient"),
+    ("D_s", "m", "spoke diameter"),
+    ("beta", "rad", "wave heading relative to the forward leg"),
+    ("H_tw", "m", "tower height above SWL"),
+    ("D_tb", "m", "tower base diameter"),
+    ("D_tt", "m", "tower top diameter"),
+    ("C_tw", "-", "tower drag coefficient"),
+    ("z_hub", "m", "hub height"),
+    ("A_rn", "m^2", "rotor-nacelle drag area"),
+    ("C_rn", "-", "rotor-nacelle drag coefficient"),
+    ("V_hub", "m/s", "mean wind speed at hub height"),
+    ("z0", "m", "roughness length (Eq. 41)"),
+    ("c11", "N s/m", "damping, surge (filled from rayleigh_damping)"),
+    ("c33", "N s/m", "damping, heave (filled from rayleigh_damping)"),
+    ("c55", "N m s", "damping, pitch (filled from rayleigh_damping)"),
+    ("zeta1", "-", "Rayleigh target damping ratio at w1"),
+    ("zeta2", "-", "Rayleigh target damping ratio at w2"),
+    ("w1", "rad/s", "Rayleigh target frequency 1 (0: surge natural frequency)"),
+    ("w2", "rad/s", "Rayleigh target frequency 2 (0: heave natural frequency)"),
+    ("ray_given", "-", "1: use ray_alpha, ray_beta as given"),
+    ("ray_alpha", "1/s", "Rayleigh mass coefficient when given"),
+    ("ray_beta", "s", "Rayleigh stiffness coefficient when given"),
+    ("T_ramp", "s", "wave start-up ramp duration (0 = sudden start)"),
+    ("stretch", "-", "0 Wheeler, 1 none (wet to z = 0), 2 vertical extrapolation"),
+    ("freeze_lw", "-", "1: wetted length frozen at the still-water draft"),
+    ("eq5_printed", "-", "1: Eq. 5 as printed (-3 T0)"),
+    ("eq10_printed", "-", "1: Eq. 10 as printed (rho g A_c d)"),
+    ("eq13_printed", "-", "1: Eq. 13 as printed (K55 = F_b GM + 2 (T0 + dT5) P_a)"),
+    ("eq17_keel", "-", "1: heave added mass of the keel (layer C) instead of Eq. 17"),
+    ("eq18_printed", "-", "1: Eq. 18 as printed (d for d^2)"),
+    ("eq35_printed", "-", "1: Eqs. 35-36 as printed (drag on du/dt - dx/dt)"),
+]
+PARAMETER_NAMES = [p[0] for p in PARAMETERS]
+STRETCH_MODES = {"wheeler": 0, "none": 1, "extrapolation": 2}
+SWITCHES = ["eq5_printed", "eq10_printed", "eq13_printed", "eq17_keel", "eq18_printed", "eq35_printed"]
+# Drag regularisation: |v| ~ sqrt(v.v + eps^2) so that derivatives exist at v = 0
+# (assumption: changes a drag force by at most 0.5 rho Cd D eps |v|, eps = 1e-6 m/s).
+DRAG_EPS = 1e-6
+N_WAVE = 4          # one wave component: (amplitude m, omega rad/s, k 1/m, phase rad)
+N_KIN = 5           # per wet point: u, w (m/s), du/dt, dw/dt (m/s^2), dynamic pressure (Pa)
+
+
+class Params:
+    """Attribute access to the parameter symbols (or numbers) by name."""
+
+    def __init__(self, values):
+        self.__dict__.update(dict(zip(PARAMETER_NAMES, values)))
+
+    @classmethod
+    def symbols(cls, ns):
+        return cls([ns.symbol(n) for n in PARAMETER_NAMES])
+
+
+def _on(ns, flag):
+    return flag > 0.5
+
+
+# -- quadrature grids ------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Grid:
+    """Strip counts: Gauss-Legendre on the column, each spoke and the tower; Gauss-Chebyshev
+    (second kind, exact for chord-weighted polynomials) across the keel disk."""
+    n_column: int = 40
+    n_spoke: int = 4
+    n_keel: int = 8
+    n_tower: int = 10
+
+    @property
+    def n_wet(self):
+        return self.n_column + 4 * self.n_spoke + self.n_keel
+
+    def legendre(self, n):
+        return np.polynomial.legendre.leggauss(n)
+
+    def chebyshev_u(self):
+        """Nodes u_j, weights w_j with sum w_j f(u_j) ~ int_{-1}^{1} f(u) sqrt(1 - u^2) du."""
+        n = self.n_keel
+        j = np.arange(1, n + 1)
+        theta = j * np.pi / (n + 1)
+        return np.cos(theta), np.pi / (n + 1) * np.sin(theta) ** 2
+
+
+# -- kinematics of body points (spec section 1) -----------------------------------------------
+def body_point(ns, q, qd, P, xi, eta, zeta):
+    """Position and velocity of body point (xi, eta, zeta) about G: x = x1 + xi c + zeta s,
+    z = z_G + x3 - xi s + zeta c (m); velocity the time derivative (m/s)."""
+    c, s = ns.cos(q[2]), ns.sin(q[2])
+    x = q[0] + xi * c + zeta * s
+    z = P.z_G + q[1] - xi * s + zeta * c
+    vx = qd[0] + (-xi * s + zeta * c) * qd[2]
+    vz = qd[1] + (-xi * c - zeta * s) * qd[2]
+    return x, eta, z, vx, vz
+
+
+def body_axis(ns, q, a, b, c):
+    """Body-frame unit vector (a, b, c) rotated by pitch into inertial axes."""
+    cs, sn = ns.cos(q[2]), ns.sin(q[2])
+    return (a * cs + c * sn, b, -a * sn + c * cs)
+
+
+def generalised(q, P, x, z, fx, fz):
+    """Surge, heave, pitch generalised force of a load (fx, fz) at (x, z): pitch moment about
+    the current G, M_y = r_z F_x - r_x F_z (N, N, N m)."""
+    return (fx, fz, (z - P.z_G - q[1]) * fx - (x - q[0]) * fz)
+
+
+# -- waves (Eqs. 22-26) ----------------------------------------------------------------------
+def ramp(ns, t, P):
+    """Half-cosine start-up factor over T_ramp (spec section 6); 1 after it, 1 when T_ramp = 0."""
+    T = ns.fmax(P.T_ramp, 1e-9)
+    return ns.if_else(t < P.T_ramp, (1 - ns.cos(ns.pi * t / T)) / 2, 1)
+
+
+def wave_elevation(ns, comp, x, t, P):
+    """Eq. 22 surface elevation of one component: eta = A r(t) cos(k x - omega t + phi), m."""
+    A, om, k, ph = comp
+    return A * ramp(ns, t, P) * ns.cos(k * x - om * t + ph)
+
+
+def stretched_z(ns, z, eta, P):
+    """Depth at which the Airy profile is evaluated: Wheeler z' = h (z - eta)/(h + eta),
+    none z' = z, vertical extrapolation z' = min(z, 0) (spec section 6), m."""
+    wheeler = P.h * (z - eta) / (P.h + eta)
+    return ns.if_else(P.stretch < 0.5, wheeler,
+                      ns.if_else(P.stretch < 1.5, z, ns.fmin(z, 0)))
+
+
+def depth_profiles(ns, k, zs, P):
+    """cosh k(z+h)/sinh kh, sinh k(z+h)/sinh kh, cosh k(z+h)/cosh kh in exponential form,
+    which is the same function but finite for any kh (Eqs. 23-26)."""
+    e1 = ns.exp(k * zs)
+    e2 = ns.exp(-k * (zs + 2 * P.h))
+    e3 = ns.exp(-2 * k * P.h)
+    return (e1 + e2) / (1 - e3), (e1 - e2) / (1 - e3), (e1 + e2) / (1 + e3)
+
+
+def wave_kinematics(ns, comp, x, z, eta_local, t, P):
+    """Eqs. 23-26 and the dynamic pressure of one component at (x, z), evaluated at the
+    stretched depth: u, w (m/s), du/dt, dw/dt (m/s^2), p (Pa)."""
+    A, om, k, ph = comp
+    a = A * ramp(ns, t, P)
+    th = k * x - om * t + ph
+    ch, sh, cp = depth_profiles(ns, k, stretched_z(ns, z, eta_local, P), P)
+    c, s = ns.cos(th), ns.sin(th)
+    return (a * om * ch * c, a * om * sh * s, a * om ** 2 * ch * s, -a * om ** 2 * sh * c,
+            P.rho_w * P.g * a * cp * c)
+
+
+def sea_elevation(ns, comps, x, t, P):
+    """Sum of component elevations at x, m."""
+    return sum(wave_elevation(ns, c, x, t, P) for c in comps)
+
+
+def sea_kinematics(ns, comps, x, z, t, P):
+    """Sum over components of the kinematics at (x, z) with the local total elevation."""
+    eta = sea_elevation(ns, comps, x, t, P)
+    parts = [wave_kinematics(ns, c, x, z, eta, t, P) for c in comps]
+    return [sum(p[i] for p in parts) for i in range(N_KIN)]
+
+
+# -- wetted geometry --------------------------------------------------------------------------
+def surface_probe_x(ns, q, P):
+    """x where the column axis crosses z = 0; the free surface is sampled there (m)."""
+    zeta0 = -(P.z_G + q[1]) / ns.cos(q[2])
+    return q[0] + zeta0 * ns.sin(q[2])
+
+
+def wetted_top(ns, q, eta_c, P):
+    """Body coordinate zeta of the top of the wet column: the free surface eta_c at the axis
+    (Wheeler, extrapolation), min(eta_c, 0) (no stretching), or SWL at rest (frozen), m."""
+    z_top = ns.if_else(P.stretch < 0.5, eta_c, ns.if_else(P.stretch < 1.5, ns.fmin(eta_c, 0), eta_c))
+    moving = (z_top - P.z_G - q[1]) / ns.cos(q[2])
+    return ns.if_else(_on(ns, P.freeze_lw), -P.z_G, moving)
+
+
+@dataclass
+class Strip:
+    """One quadrature point of a member: body coords, inertial position/velocity, axis, weight."""
+    xi: object
+    eta: object
+    zeta: object
+    x: object
+    z: object
+    vx: object
+    vz: object
+    axis: tuple
+    weight: object     # m (line strips) or m^2 (keel disk)
+    diameter: object
+
+
+def wet_strips(ns, q, qd, eta_c, P, grid):
+    """The wet quadrature points in order: column, 4 spokes, keel disk (spec section 7)."""
+    strips = []
+    top = wetted_top(ns, q, eta_c, P)
+    lw = top + P.dh
+    e_col = body_axis(ns, q, 0, 0, 1)
+    u, w = grid.legendre(grid.n_column)
+    for ui, wi in zip(u, w):
+        zeta = -P.dh + lw * ns.const((1 + ui) / 2)
+        x, _, z, vx, vz = body_point(ns, q, qd, P, 0, 0, zeta)
+        strips.append(Strip(0, 0, zeta, x, z, vx, vz, e_col, lw * ns.const(wi / 2), P.D))
+    u, w = grid.legendre(grid.n_spoke)
+    for leg in range(4):
+        psi = P.beta + leg * ns.pi / 2
+        cp, sp = ns.cos(psi), ns.sin(psi)
+        e = body_axis(ns, q, cp, sp, 0)
+        for ui, wi in zip(u, w):
+            r = P.D / 2 + P.L_s * ns.const((1 + ui) / 2)
+            x, _, z, vx, vz = body_point(ns, q, qd, P, r * cp, r * sp, -P.dh)
+            strips.append(Strip(r * cp, r * sp, -P.dh, x, z, vx, vz, e, P.L_s * ns.const(wi / 2), P.D_s))
+    u, w = grid.chebyshev_u()
+    for ui, wi in zip(u, w):
+        R = P.D / 2
+        x, _, z, vx, vz = body_point(ns, q, qd, P, R * ns.const(ui), 0, -P.dh)
+        strips.append(Strip(R * ns.const(ui), 0, -P.dh, x, z, vx, vz, e_col, 2 * R ** 2 * ns.const(wi), P.D))
+    return strips
+
+
+def wet_points(ns, q, qd, eta_c, P, grid):
+    """Flat (x0, z0, x1, z1, ...) of the wet points where the wave field is needed, m."""
+    out = []
+    for s in wet_strips(ns, q, qd, eta_c, P, grid):
+        out += [s.x, s.z]
+    return out
+
+
+# -- Morison (Eqs. 27-39) and keel pressure ---------------------------------------------------
+def _dot(a, b):
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def _normal(v, e):
+    d = _dot(v, e)
+    return (v[0] - d * e[0], v[1] - d * e[1], v[2] - d * e[2])
+
+
+def _norm(ns, v):
+    return ns.sqrt(_dot(v, v) + DRAG_EPS ** 2)
+
+
+def morison_per_length(ns, s, kin, P):
+    """Morison force per unit length on a strip (Eqs. 30-36, relative-velocity drag), N/m:
+    f = C_m rho (pi D^2/4) a_n + (1/2) rho C_d D |v_r| v_r, normal to the member axis.
+    The -(C_m - 1) rho A x'' term of Eqs. 35-36 is the added mass of Eqs. 16-20, not here."""
+    u, w, ax, az, _ = kin
+    e = s.axis
+    a_n = _normal((ax, 0, az), e)
+    v_r = _normal((u - s.vx, 0, w - s.vz), e)
+    area = ns.pi * s.diameter ** 2 / 4
+    drag = P.rho_w * P.Cd * s.diameter / 2
+    # Eqs. 35-36 as printed: |U_N| of the water alone times (du/dt - dx/dt), normal parts
+    printed = _normal((ax - s.vx, 0, az - s.vz), e)
+    u_n = _normal((u, 0, w), e)
+    f = []
+    for i in range(3):
+        f_b = drag * _norm(ns, v_r) * v_r[i]
+        f_a = drag * _norm(ns, u_n) * printed[i]
+        f.append(P.Cm * P.rho_w * area * a_n[i] + ns.if_else(_on(ns, P.eq35_printed), f_a, f_b))
+    return f
+
+
+def wave_loads(ns, q, qd, eta_c, kin, P, grid):
+    """Eqs. 37-39: generalised wave force (F_x N, F_z N, M_y N m) by quadrature over the
+    wet column and spokes (Morison) and the keel disk (dynamic pressure along the axis),
+    plus the out-of-plane resultants the 3-DOF model drops (F_y N, M_x N m, M_z N m)."""
+    strips = wet_strips(ns, q, qd, eta_c, P, grid)
+    n_line = grid.n_column + 4 * grid.n_spoke
+    Q = [0, 0, 0]
+    oop = [0, 0, 0]
+    for i, s in enumerate(strips):
+        k = kin[N_KIN * i: N_KIN * (i + 1)]
+        if i < n_line:
+            f = [fi * s.weight for fi in morison_per_length(ns, s, k, P)]
+        else:
+            f = [k[4] * s.weight * ei for ei in s.axis]
+        g = generalised(q, P, s.x, s.z, f[0], f[2])
+        Q = [Q[j] + g[j] for j in range(3)]
+        rx, ry, rz = s.x - q[0], s.eta, s.z - P.z_G - q[1]
+        oop = [oop[0] + f[1], oop[1] + ry * f[2] - rz * f[1], oop[2] + rx * f[1] - ry * f[0]]
+    return Q, oop
+
+
+# -- wind (Eqs. 41-43) -------------------------------------------------------------------------
+def wind_speed(ns, z, u_turb, P):
+    """Eq. 41 log profile V_hub ln(z/z0)/ln(z_hub/z0), zero below z0, plus the turbulence u'(t)
+    added uniformly over height (spec section 8), m/s."""
+    return P.V_hub * ns.log(ns.fmax(z, P.z0) / P.z0) / ns.log(P.z_hub / P.z0) + u_turb
+
+
+def wind_loads(ns, q, qd, u_turb, P, grid):
+    """Eq. 43 tower drag on Gauss strips with the relative velocity (so the wind damps the
+    motion), plus optional rotor-nacelle drag at the hub; generalised (N, N, N m)."""
+    u, w = grid.legendre(grid.n_tower)
+    Q = [0, 0, 0]
+    base = -P.z_G  # body coordinate of the tower base (SWL at rest)
+    points = []
+    for ui, wi in zip(u, w):
+        frac = ns.const((1 + ui) / 2)
+        dia = P.D_tb + (P.D_tt - P.D_tb) * frac
+        points.append((base + P.H_tw * frac, P.C_tw * dia * P.H_tw * ns.const(wi / 2)))
+    points.append((P.z_hub - P.z_G, P.C_rn * P.A_rn))
+    for zeta, cda in points:
+        x, _, z, vx, vz = body_point(ns, q, qd, P, 0, 0, zeta)
+        vrel = wind_speed(ns, z, u_turb, P) - vx
+        fx = P.rho_air * cda / 2 * ns.sqrt(vrel ** 2 + DRAG_EPS ** 2) * vrel
+        g = generalised(q, P, x, z, fx, 0)
+        Q = [Q[j] + g[j] for j in range(3)]
+    return Q
+
+
+# -- stiffness, model B (Eqs. 1-14) ------------------------------------------------------------
+def restoring_b(ns, q, P):
+    """Model B restoring force R(q) = K(q) q (N, N, N m):
+    K11 = n_t (T0 + dT1)/sqrt(x1^2 + L^2) (Eq. 4), dT1 = (EA/L)(sqrt(x1^2 + L^2) - L);
+    K31 x1 = n_t [T0 (cos th - 1) + dT1 cos th] (Eqs. 5, 7); K33 = n_t EA/L + rho g A_c (Eq. 10);
+    K51 = -K11 dh (Eq. 9); K55 x5 = F_b GM x5 + (n_t/2) dT5 P_a, dT5 = (EA/L) P_a cos x5 x5
+    (Eqs. 11, 13). Switches give Eqs. 5, 10, 13 as printed."""
+    x1, x3, x5 = q
+    r = ns.sqrt(x1 ** 2 + P.L ** 2)
+    dT1 = P.EA / P.L * (r - P.L)
+    cos_th = P.L / r
+    K11 = P.n_t * (P.T0 + dT1) / r
+    k31x1 = ns.if_else(_on(ns, P.eq5_printed), P.n_t * (P.T0 + dT1) * cos_th - 3 * P.T0,
+                       P.n_t * (P.T0 * (cos_th - 1) + dT1 * cos_th))
+    K33 = P.n_t * P.EA / P.L + P.rho_w * P.g * P.A_c * ns.if_else(_on(ns, P.eq10_printed), P.d, 1)
+    dT5 = P.EA / P.L * P.P_a * ns.cos(x5) * x5
+    legs = P.n_t / 4  # tethers per leg ("2" in Eq. 13)
+    k55x5 = ns.if_else(_on(ns, P.eq13_printed), (P.F_b * P.GM + 2 * legs * (P.T0 + dT5) * P.P_a) * x5,
+                       P.F_b * P.GM * x5 + 2 * legs * dT5 * P.P_a)
+    return [K11 * x1, k31x1 + K33 * x3, -K11 * P.dh * x1 + k55x5]
+
+
+# -- tethers and first principles (layer C) ----------------------------------------------------
+def leg_tethers(ns, q, P):
+    """Each leg's tether from the exact geometry (the n_t/4 tethers of a leg share a fairlead):
+    fairlead at (P_a cos psi, P_a sin psi, -dh) on the body, psi = beta + k 90 deg, anchor
+    straight below its rest position; tension T = T0 + (EA/L)(l - L) (N), the force of one
+    tether on the body along it (N), and the fairlead's (x, z) (m)."""
+    out = []
+    for leg in range(4):
+        psi = P.beta + leg * ns.pi / 2
+        a, b = P.P_a * ns.cos(psi), P.P_a * ns.sin(psi)
+        x, y, z, _, _ = body_point(ns, q, (0, 0, 0), P, a, b, -P.dh)
+        dx, dy, dz = a - x, b - y, (P.z_G - P.dh - P.L) - z
+        length = ns.sqrt(dx ** 2 + dy ** 2 + dz ** 2)
+        T = P.T0 + P.EA / P.L * (length - P.L)
+        out.append((T, (T * dx / length, T * dy / length, T * dz / length), (x, z)))
+    return out
+
+
+def restoring_c(ns, q, P):
+    """Layer C restoring force (N, N, N m): minus the generalised force of the exact tethers,
+    gravity and linear hydrostatics about G (F_z = F_b - M g - rho g A_wp x3, M_y = -F_b GM x5)."""
+    Q = [0, 0, 0]
+    for _, f, (x, z) in leg_tethers(ns, q, P):
+        g = generalised(q, P, x, z, P.n_t / 4 * f[0], P.n_t / 4 * f[2])
+        Q = [Q[j] + g[j] for j in range(3)]
+    Q[1] += P.F_b - P.M * P.g - P.rho_w * P.g * P.A_c * q[1]
+    Q[2] += -P.F_b * P.GM * q[2]
+    return [-v for v in Q]
+
+
+# -- mass and added mass (Eqs. 15-20) ----------------------------------------------------------
+def mass_matrix(ns, q, eta_c, P, layer="B"):
+    """M(q) = [[M + Ma11, 0, Ma15], [0, M + Ma33, 0], [Ma51, 0, I55 + Ma55]] (kg, kg m, kg m^2)
+    with m_a = rho (C_m - 1) A_c over the wet column zeta in [-dh, top] (Eqs. 16-20 about G):
+    Ma11 = Ma33 = m_a l_w, Ma15 = m_a (top^2 - dh^2)/2, Ma55 = m_a (top^3 + dh^3)/3.
+    Layer C (or the eq17_keel switch): Ma33 = rho (2/3) pi R^3, the keel end plate."""
+    top = wetted_top(ns, q, eta_c, P)
+    ma = P.rho_w * (P.Cm - 1) * P.A_c
+    lw = top + P.dh
+    ma15 = ma * (top ** 2 - P.dh ** 2) / 2
+    keel = P.rho_w * 2 * ns.pi * (P.D / 2) ** 3 / 3
+    ma33 = keel if layer == "C" else ns.if_else(_on(ns, P.eq17_keel), keel, ma * lw)
+    ma51 = ns.if_else(_on(ns, P.eq18_printed), ns.pi * P.rho_w * P.D ** 2 * P.d / 8, ma15)
+    return [[P.M + ma * lw, 0, ma15],
+            [0, P.M + ma33, 0],
+            [ma51, 0, P.I55 + ma * (top ** 3 + P.dh ** 3) / 3]]
+
+
+def solve_mass(Mq, r):
+    """Solve M a = r for the surge-pitch coupled, heave-decoupled structure of Eq. 15."""
+    a, b, c, e, m33 = Mq[0][0], Mq[0][2], Mq[2][0], Mq[2][2], Mq[1][1]
+    det = a * e - b * c
+    return [(e * r[0] - b * r[2]) / det, r[1] / m33, (a * r[2] - c * r[0]) / det]
+
+
+# -- damping (Eq. 21) ---------------------------------------------------------------------------
+def rest_diagonals(ns, P):
+    """Diagonals of the mass matrix and of the model-B tangent stiffness at rest (kg, kg, kg m^2;
+    N/m, N/m, N m/rad): M0 and K0 of Eq. 21."""
+    q = [ns.symbol("x1_rest"), ns.symbol("x3_rest"), ns.symbol("x5_rest")]
+    K = ns.jacobian_at_zero(restoring_b(ns, q, P), q)
+    M = mass_matrix(ns, [0, 0, 0], 0, P)
+    return [M[i][i] for i in range(3)], [K[i][i] for i in range(3)]
+
+
+def rayleigh_damping(ns, P):
+    """Eq. 21: C = alpha M0 + beta K0 (diagonal), with alpha, beta from zeta_i = alpha/(2 w_i)
+    + beta w_i/2 at two frequencies (default the uncoupled surge and heave natural
+    frequencies), or as given. Returns (c11 N s/m, c33 N s/m, c55 N m s)."""
+    M0, K0 = rest_diagonals(ns, P)
+    w1 = ns.if_else(P.w1 > 0, P.w1, ns.sqrt(K0[0] / M0[0]))
+    w2 = ns.if_else(P.w2 > 0, P.w2, ns.sqrt(K0[1] / M0[1]))
+    beta = 2 * (P.zeta2 * w2 - P.zeta1 * w1) / (w2 ** 2 - w1 ** 2)
+    alpha = 2 * w1 * w2 * (P.zeta1 * w2 - P.zeta2 * w1) / (w2 ** 2 - w1 ** 2)
+    alpha = ns.if_else(_on(ns, P.ray_given), P.ray_alpha, alpha)
+    beta = ns.if_else(_on(ns, P.ray_given), P.ray_beta, beta)
+    return [alpha * M0[i] + beta * K0[i] for i in range(3)]
+
+
+# -- equation of motion (Eq. 44) ---------------------------------------------------------------
+def accelerations(ns, q, qd, eta_c, kin, u_turb, P, grid):
+    """Eq. 44 solved for q'': M(q) q'' = F_wave + F_wind - C q' - R(q), with the Rayleigh
+    damping C = diag(c11, c33, c55) of Eq. 21. Returns (q'', F_wave, F_wind, out-of-plane)."""
+    Fw, oop = wave_loads(ns, q, qd, eta_c, kin, P, grid)
+    Fa = wind_loads(ns, q, qd, u_turb, P, grid)
+    R = restoring_b(ns, q, P)
+    C = (P.c11, P.c33, P.c55)
+    rhs = [Fw[i] + Fa[i] - C[i] * qd[i] - R[i] for i in range(3)]
+    return solve_mass(mass_matrix(ns, q, eta_c, P), rhs), Fw, Fa, oop
+
+
+def regular_rhs(ns, t, y, P, comps, u_turb, grid):
+    """The whole right-hand side f(t, y) = (q', q'') for a sea given as components, with the
+    wave field evaluated symbolically at the instantaneous wet points (used by the checks and
+    the symbolic Jacobian; the compiled driver evaluates the same pieces with a C loop)."""
+    q, qd = list(y[:3]), list(y[3:])
+    eta_c = sea_elevation(ns, comps, surface_probe_x(ns, q, P), t, P)
+    pts = wet_points(ns, q, qd, eta_c, P, grid)
+    kin = []
+    for i in range(0, len(pts), 2):
+        kin += sea_kinematics(ns, comps, pts[i], pts[i + 1], t, P)
+    qdd, Fw, Fa, oop = accelerations(ns, q, qd, eta_c, kin, u_turb, P, grid)
+    return qd + qdd, eta_c, Fw, Fa

@@ -1,0 +1,156 @@
+"""Layer A: the paper's equations as printed, beside layer B's adopted forms, with units.
+
+Each :class:`Equation` holds the literal transcription (typos included, the paper's n_t = 8
+written as 8) and the adopted form of :mod:`derivation.model`, both in SymPy, and the
+dimension every additive term should have. :func:`units_verdict` checks each term with
+``sympy.physics.units`` (dimension system SI), so a test and the report can say exactly where
+and why a printed equation is wrong.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import sympy as sp
+from sympy.physics.units import Dimension, acceleration, force, length, mass, time, velocity
+from sympy.physics.units.systems.si import dimsys_SI
+
+_SIGNED = {"x1", "x3", "theta5", "dT1", "dT5", "xdd", "thetadd", "xd", "u", "ud", "z", "z_G", "zeta"}
+
+
+def S(name):
+    """Sizes are positive (so sqrt(L^2) = L); motions and loads are real."""
+    return sp.Symbol(name, real=True) if name in _SIGNED else sp.Symbol(name, positive=True)
+
+
+x1, x3, th5, L, T0, dT1, dT5, EA, E, A_c, A_t = (S(n) for n in ("x1", "x3", "theta5", "L", "T0", "dT1", "dT5",
+                                                             "EA", "E", "A_c", "A_t"))
+rho, g, d, D, F_b, GM, P_a, L_s, dh, n_t, c_m, c_d = (S(n) for n in ("rho", "g", "d", "D", "F_b", "GM", "P_a",
+                                                                  "L_spoke", "dh", "n_t", "c_m", "c_d"))
+xdd, thdd, xd, u, ud, U_N, z, z_G, zeta = (S(n) for n in ("xdd", "thetadd", "xd", "u", "ud", "U_N", "z",
+                                                          "z_G", "zeta"))
+K11, V_r, z_r, z0, C_aero, rho_air, A_sec, V_sec = (S(n) for n in ("K11", "V_r", "z_r", "z0", "C_aero",
+                                                                 "rho_air", "A_sec", "V_sec"))
+cos_th = L / sp.sqrt(x1 ** 2 + L ** 2)
+
+ONE = Dimension(1)  # dimensionless symbols (a plain 1 would make c_m - 1 vanish)
+DIMENSIONS = {
+    x1: length, x3: length, th5: ONE, L: length, T0: force, dT1: force, dT5: force, EA: force,
+    E: force / length ** 2, A_c: length ** 2, A_t: length ** 2, rho: mass / length ** 3,
+    g: acceleration, d: length, D: length, F_b: force, GM: length, P_a: length, L_s: length,
+    dh: length, n_t: ONE, c_m: ONE, c_d: ONE, xdd: acceleration, thdd: 1 / time ** 2, xd: velocity,
+    u: velocity, ud: acceleration, U_N: velocity, z: length, z_G: length, zeta: length,
+    K11: force / length, V_r: velocity, z_r: length, z0: length, C_aero: ONE, rho_air: mass / length ** 3,
+    A_sec: length ** 2, V_sec: velocity,
+}
+STIFFNESS = force / length
+PITCH_STIFFNESS = force * length
+MASS, MASS_LENGTH, INERTIA = mass, mass * length, mass * length ** 2
+FORCE_PER_LENGTH = force / length
+
+
+@dataclass(frozen=True)
+class Equation:
+    """One paper equation: as printed (layer A) and as adopted (layer B)."""
+    number: str
+    quantity: str
+    printed: sp.Expr
+    adopted: sp.Expr
+    dimension: object       # what every term should be
+    why: str
+
+
+def _dims(expr):
+    return dimsys_SI.get_dimensional_dependencies(sp.sympify(expr).subs(DIMENSIONS))
+
+
+def units_verdict(expr, expected):
+    """'consistent' when every additive term has the expected dimension, else a description
+    of each term's dimension (the test and the report use the same words)."""
+    want = _dims(expected)
+    terms = sp.Add.make_args(sp.expand(expr))
+    found = []
+    for term in terms:
+        try:
+            found.append(_dims(term))
+        except (TypeError, ValueError):
+            found.append(None)
+    if all(f == want for f in found):
+        return "consistent"
+    names = sorted({_dim_text(f) for f in found})
+    return f"inconsistent: terms in {', '.join(names)}, expected {_dim_text(want)}"
+
+
+def _dim_text(deps):
+    if deps is None:
+        return "mixed units"
+    if not deps:
+        return "1"
+    sym = {"mass": "kg", "length": "m", "time": "s"}
+    parts = []
+    for k, v in sorted(deps.items(), key=lambda kv: str(kv[0])):
+        name = sym.get(str(k.name), str(k.name))
+        parts.append(name if v == 1 else f"{name}^{v}")
+    return " ".join(parts)
+
+
+ma = rho * (c_m - 1) * sp.pi * D ** 2 / 4  # added mass per unit length of the column
+
+
+def equations():
+    """The paper's equations of the spec's repair table, printed vs adopted."""
+    return [
+        Equation("4", "surge stiffness K11", 8 * (T0 + dT1) / sp.sqrt(x1 ** 2 + L ** 2),
+                 n_t * (T0 + dT1) / sp.sqrt(x1 ** 2 + L ** 2), STIFFNESS,
+                 "as printed (8 = n_t)"),
+        Equation("5", "set-down force K31 x1", 8 * T0 * cos_th + 8 * dT1 * cos_th - 3 * T0,
+                 n_t * (T0 * (cos_th - 1) + dT1 * cos_th), force,
+                 "printed -3 T0 leaves 5 T0 at x1 = 0 (no equilibrium); Eq. 7 has -8 T0"),
+        Equation("7", "K31", (8 * T0 * (cos_th - 1) + 8 * dT1 * cos_th) / x1,
+                 n_t * (T0 * (cos_th - 1) + dT1 * cos_th) / x1, STIFFNESS,
+                 "as printed; 0/0 at x1 = 0, so the code generates K31 x1"),
+        Equation("9", "K51", -K11 * dh, -K11 * dh, force, "as printed"),
+        Equation("10", "heave stiffness K33", 8 * A_c * E / L + rho * g * A_c * d,
+                 n_t * EA / L + rho * g * A_c, STIFFNESS,
+                 "rho g A_c d is the buoyancy (a force), not a stiffness; A_c E is the tethers' EA"),
+        Equation("11", "tension change from pitch dT5", A_t * E / L * (D / 2 + L_s) * sp.cos(th5) * th5,
+                 EA / L * P_a * sp.cos(th5) * th5, force, "as printed (A_t E = EA, D/2 + L_spoke = P_a)"),
+        Equation("12", "buoyancy F_b", rho * g * A_c * d, rho * g * A_c * d, force, "as printed"),
+        Equation("13", "pitch restoring moment K55 x5", (F_b * GM + 2 * (T0 + dT5) * P_a) * th5,
+                 F_b * GM * th5 + (2 * (T0 + dT5) - 2 * (T0 - dT5)) * P_a, PITCH_STIFFNESS,
+                 "printed is the forward leg's moment alone; the aft leg's 2 (T0 - dT5) P_a "
+                 "cancels its T0 part, so K55 = F_b GM + 4 (EA/L) P_a^2 cos x5"),
+        Equation("16", "surge added mass Ma11", A_c * (c_m - 1) * rho * d * xdd, A_c * (c_m - 1) * rho * d,
+                 MASS, "the printed x-double-dot belongs to the force, not the mass"),
+        Equation("17", "heave added mass Ma33", A_c * (c_m - 1) * rho * d * xdd, A_c * (c_m - 1) * rho * d,
+                 MASS, "as Eq. 16; layer C uses the keel's rho (2/3) pi R^3 instead"),
+        Equation("18", "coupling added mass Ma51", sp.Rational(1, 8) * sp.pi * rho * D ** 2 * thdd * d,
+                 sp.integrate(ma * (zeta), (zeta, -d, 0)), MASS_LENGTH,
+                 "printed d where d^2 is meant (kg instead of kg m); adopted is the integral "
+                 "of m_a (z - z_G) over the wet column (here z_G -> 0)"),
+        Equation("19", "coupling added mass Ma15", sp.Rational(1, 8) * sp.pi * rho * D ** 2 * xdd * d ** 2,
+                 sp.integrate(ma * (zeta), (zeta, -d, 0)), MASS_LENGTH,
+                 "equals the G-referenced integral with z_G -> 0, C_m = 2, up to sign; the paper "
+                 "refers it to SWL, inconsistent with moments about G"),
+        Equation("20", "pitch added inertia Ma55", sp.Rational(1, 12) * sp.pi * rho * D ** 2 * thdd * d ** 3,
+                 sp.integrate(ma * zeta ** 2, (zeta, -d, 0)), INERTIA,
+                 "equals the G-referenced integral with z_G -> 0, C_m = 2 (times thetadd, as Eq. 16)"),
+        Equation("35", "Morison force per length f_x",
+                 c_m * rho * sp.pi * D ** 2 / 4 * ud + c_d * rho / 2 * D * U_N * (ud - xd)
+                 - sp.pi * D ** 2 / 4 * (c_m - 1) * rho * xdd,
+                 c_m * rho * sp.pi * D ** 2 / 4 * ud + c_d * rho / 2 * D * V_r * V_r, FORCE_PER_LENGTH,
+                 "drag printed on du/dt - dx/dt (acceleration minus velocity): read as the relative "
+                 "velocity; the last term is the added mass, moved to the mass matrix"),
+        Equation("41", "log wind profile V(z)", V_r * sp.log(z / z0) / sp.log(z_r / z0),
+                 V_r * sp.log(z / z0) / sp.log(z_r / z0), velocity, "as printed (zero below z0 added)"),
+        Equation("43", "wind load on a tower section", C_aero * rho_air * A_sec * V_sec ** 2 / 2,
+                 C_aero * rho_air * A_sec * V_sec ** 2 / 2, force,
+                 "as printed, with the velocity relative to the moving tower"),
+    ]
+
+
+def printed_divided(eq):
+    """The printed form with a stray acceleration factor divided out (Eqs. 16-20), else itself."""
+    for acc in (xdd, thdd):
+        if eq.printed.has(acc) and eq.number in ("16", "17", "18", "19", "20"):
+            return sp.simplify(eq.printed / acc)
+    return eq.printed

@@ -1,0 +1,104 @@
+"""Layer A (as printed) against B (adopted), and layer C (first principles) against B."""
+import numpy as np
+import pytest
+import sympy as sp
+
+from derivation import printed as A
+from derivation.first_principles import tangent_matrices, tether_stiffness
+from tests.conftest import PLATFORMS
+from tlpgen import Platform
+from tlpgen.inputs import parameter_values
+
+EQ = {eq.number: eq for eq in A.equations()}
+
+
+def test_eq5_printed_has_no_equilibrium_and_eq7_agrees_with_adopted_eq5():
+    at_rest = {A.x1: 0, A.dT1: 0}
+    assert sp.simplify(EQ["5"].printed.subs(at_rest) - 5 * A.T0) == 0      # -3 T0 leaves 5 T0
+    assert EQ["5"].adopted.subs(at_rest) == 0
+    assert sp.simplify(EQ["7"].printed * A.x1 - EQ["5"].adopted.subs(A.n_t, 8)) == 0
+
+
+def test_eq10_printed_adds_a_force_to_a_stiffness():
+    assert A.units_verdict(EQ["10"].printed, A.STIFFNESS).startswith("inconsistent")
+    assert A.units_verdict(EQ["10"].adopted, A.STIFFNESS) == "consistent"
+    # the intended form by the stated substitution: A_c E -> EA, and the buoyancy term without d
+    second = EQ["10"].printed.subs(A.E, A.EA / A.A_c) - 8 * A.EA / A.L
+    assert sp.simplify(second / (A.rho * A.g * A.A_c)) == A.d
+    assert sp.simplify(EQ["10"].printed.subs({A.E: A.EA / A.A_c, A.d: 1})
+                       - EQ["10"].adopted.subs(A.n_t, 8)) == 0
+
+
+def test_eq13_printed_moment_does_not_vanish_and_adopted_stiffness_is_4EAPa2():
+    th = A.th5
+    forward_leg = 2 * (A.T0 + A.dT5) * A.P_a
+    assert sp.simplify(forward_leg.subs({A.dT5: 0}) - 2 * A.T0 * A.P_a) == 0   # nonzero at rest
+    dT5 = EQ["11"].adopted
+    moment = EQ["13"].adopted.subs(A.dT5, dT5)
+    assert moment.subs(th, 0) == 0
+    assert sp.simplify(sp.diff(moment, th).subs(th, 0) - (A.F_b * A.GM + 4 * A.EA / A.L * A.P_a ** 2)) == 0
+
+
+@pytest.mark.parametrize("number,acc,expected", [("16", A.xdd, A.MASS), ("17", A.xdd, A.MASS)])
+def test_eq16_17_printed_acceleration_belongs_to_the_force(number, acc, expected):
+    eq = EQ[number]
+    assert A.units_verdict(eq.printed, expected).startswith("inconsistent")
+    assert sp.simplify(eq.printed / acc - eq.adopted) == 0
+    assert A.units_verdict(eq.adopted, expected) == "consistent"
+
+
+def test_eq18_to_20_from_the_G_referenced_integrals():
+    z = sp.Symbol("z")
+    ma = A.rho * (A.c_m - 1) * sp.pi * A.D ** 2 / 4
+    at_swl = {A.z_G: 0, A.c_m: 2}
+    i1 = sp.integrate(ma * (z - A.z_G), (z, -A.d, 0)).subs(at_swl)
+    i2 = sp.integrate(ma * (z - A.z_G) ** 2, (z, -A.d, 0)).subs(at_swl)
+    assert sp.simplify(EQ["19"].printed / A.xdd + i1) == 0            # Eq. 19 = integral, up to sign
+    assert sp.simplify(EQ["20"].printed / A.thdd - i2) == 0           # Eq. 20 = integral
+    ma51 = EQ["18"].printed / A.thdd
+    assert A.units_verdict(ma51, A.MASS_LENGTH).startswith("inconsistent")   # kg, not kg m
+    assert sp.simplify(ma51 * A.d + i1) == 0                          # d for d^2
+
+
+def test_eq35_printed_drag_mixes_acceleration_and_velocity():
+    assert "kg s^-3" in A.units_verdict(EQ["35"].printed, A.FORCE_PER_LENGTH)
+    assert A.units_verdict(EQ["35"].adopted, A.FORCE_PER_LENGTH) == "consistent"
+
+
+@pytest.mark.parametrize("name", PLATFORMS)
+def test_layer_c_equals_b_where_b_is_exact_and_differs_by_the_pretension_lever(name):
+    pl = Platform.preset(name)
+    dv = pl.derived
+    mats = tangent_matrices(parameter_values(pl))
+    KB, KC = mats["K_B"], mats["K_C"]
+    scale = np.abs(KB).max()
+    differ = {(i, j) for i in range(3) for j in range(3) if abs(KB[i, j] - KC[i, j]) > 1e-12 * scale}
+    assert differ == {(0, 2), (2, 2)}                                  # K15 and K55
+    for i, j in ((0, 0), (1, 1), (2, 0)):                              # K11, K33, K51
+        assert KC[i, j] == pytest.approx(KB[i, j], rel=1e-12)
+    assert KC[0, 2] == pytest.approx(KC[2, 0], rel=1e-12)              # C is symmetric
+    lever = pl.n_tethers * dv.T0 * dv.dh * (1 + dv.dh / dv.L)
+    assert KC[2, 2] - KB[2, 2] == pytest.approx(lever, rel=1e-9)
+    assert mats["M_C"][1, 1] - dv.M == pytest.approx(
+        pl.site.rho_water * 2 / 3 * np.pi * (pl.diameter / 2) ** 3, rel=1e-12)
+
+
+@pytest.mark.parametrize("heading", [0.0, 45.0, 20.0])
+def test_tether_stiffness_about_the_fairlead_plane_closed_form(heading):
+    pl = Platform.preset("model1")
+    dv = pl.derived
+    K = tether_stiffness(pl, about=(0.0, -pl.draft), heading_deg=heading)
+    n, EA, L = pl.n_tethers, pl.tether_ea, dv.L
+    assert K[0, 0] == pytest.approx(n * dv.T0 / L, rel=1e-12)
+    assert K[1, 1] == pytest.approx(n * EA / L, rel=1e-12)
+    assert K[2, 2] == pytest.approx(n * EA * dv.P_a ** 2 / (2 * L), rel=1e-12)
+    assert abs(K[0, 2]) < 1e-9 * K[0, 0]
+    for about in ((0.0, 0.0), (3.0, -20.0)):
+        K = tether_stiffness(pl, about=about, heading_deg=heading)
+        assert np.allclose(K, K.T, rtol=0, atol=1e-9 * np.abs(K).max())
+
+
+def test_tether_stiffness_of_a_user_platform_without_a_preset():
+    K = tether_stiffness(None, about=(0.0, -10.0), n_tethers=4, ea=1e8, length=50.0, pretension=1e6,
+                         fairlead_radius=10.0, fairlead_z=-10.0)
+    assert K[1, 1] == pytest.approx(4 * 1e8 / 50.0) and K[0, 0] == pytest.approx(4 * 1e6 / 50.0)

@@ -1,0 +1,342 @@
+"""Platform, turbine, site and load-case data (Tables 1-3, 7, 8 of Ebrahimi et al. 2014).
+
+Every number carries its unit and its source next to it (field metadata ``unit`` and
+``source``). Derived quantities (tether length, fairlead radius, system CG, pretension from
+static equilibrium, pitch inertia about G, metacentric height, ...) are computed in
+:class:`Derived`, never typed in. SI units throughout (m, kg, s, N, rad).
+
+This module is plain data: it imports neither SymPy nor the compiled runtime, so the
+derivation (build step) and the runtime share it.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from functools import cached_property
+from pathlib import Path
+
+from .errors import InputError
+
+
+def _param(default, unit, source, *, gt=None, ge=None, lt=None, le=None, integer=False):
+    """A dataclass field whose metadata carries its unit, its source and its allowed range."""
+    return field(default=default, metadata=dict(unit=unit, source=source, gt=gt, ge=ge,
+                                                 lt=lt, le=le, integer=integer))
+
+
+def _range_text(meta):
+    parts = []
+    for key, sym in (("gt", ">"), ("ge", ">="), ("lt", "<"), ("le", "<=")):
+        if meta.get(key) is not None:
+            parts.append(f"{sym} {meta[key]:g}")
+    text = " and ".join(parts) if parts else "any finite number"
+    return ("an integer " + text) if meta.get("integer") else text
+
+
+def _validate_fields(obj, prefix):
+    """Check every field of a parameter dataclass against its metadata range."""
+    for f in dataclasses.fields(obj):
+        meta = f.metadata
+        if "unit" not in meta:
+            continue
+        value = getattr(obj, f.name)
+        name = f"{prefix}.{f.name}"
+        unit = f" {meta['unit']}" if meta["unit"] not in ("-", "") else ""
+        allowed = _range_text(meta)
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise InputError(f"{name} = {value!r}: must be a number ({allowed}{unit})")
+        if not math.isfinite(value):
+            raise InputError(f"{name} = {value!r}: must be finite ({allowed}{unit})")
+        if meta.get("integer") and int(value) != value:
+            raise InputError(f"{name} = {value!r}: must be {allowed}")
+        bad = ((meta["gt"] is not None and not value > meta["gt"])
+               or (meta["ge"] is not None and not value >= meta["ge"])
+               or (meta["lt"] is not None and not value < meta["lt"])
+               or (meta["le"] is not None and not value <= meta["le"]))
+        if bad:
+            raise InputError(f"{name} = {value:g}{unit}: must be {allowed}{unit}")
+
+
+@dataclass(frozen=True)
+class Site:
+    """Water, air and gravity at the site."""
+    water_depth: float = _param(150.0, "m", "Table 7 (water depth)", gt=0)
+    rho_water: float = _param(1025.0, "kg/m^3", "assumption: sea water (spec section 2); 1000 reproduces Table 7's pretension", gt=0)
+    rho_air: float = _param(1.225, "kg/m^3", "assumption: ISA sea level (spec section 2)", ge=0)
+    g: float = _param(9.80665, "m/s^2", "standard gravity", gt=0)
+
+    def __post_init__(self):
+        _validate_fields(self, "site")
+
+
+@dataclass(frozen=True)
+class Turbine:
+    """The NREL 5-MW turbine on the platform, parked (Tables 3 and 8)."""
+    nacelle_mass: float = _param(240000.0, "kg", "Table 8", ge=0)
+    rotor_mass: float = _param(110000.0, "kg", "Table 8", ge=0)
+    tower_mass: float = _param(347460.0, "kg", "Table 8", gt=0)
+    cg_height: float = _param(64.0, "m", "Table 3 (turbine centre of mass above SWL)")
+    hub_height: float = _param(90.0, "m", "Table 3", gt=0)
+    tower_height: float = _param(87.6, "m", "NREL 5-MW tower top above SWL (spec section 2)", gt=0)
+    tower_base_diameter: float = _param(6.0, "m", "NREL 5-MW tower (spec section 2)", gt=0)
+    tower_top_diameter: float = _param(3.87, "m", "NREL 5-MW tower (spec section 2)", gt=0)
+    tower_cd: float = _param(1.0, "-", "assumption: OpenFAST TwrCd (spec section 8)", ge=0)
+    rotor_drag_area: float = _param(0.0, "m^2", "assumption: off, the paper loads the tower only (spec section 8)", ge=0)
+    rotor_cd: float = _param(1.0, "-", "assumption: used only when rotor_drag_area > 0", ge=0)
+
+    def __post_init__(self):
+        _validate_fields(self, "turbine")
+
+    @property
+    def mass(self):
+        """Turbine mass, kg."""
+        return self.nacelle_mass + self.rotor_mass + self.tower_mass
+
+    @property
+    def rna_mass(self):
+        """Rotor + nacelle mass (a point mass at the hub), kg."""
+        return self.nacelle_mass + self.rotor_mass
+
+    @property
+    def tower_cg(self):
+        """Tower CG above SWL placed so that the turbine CG is at ``cg_height``, m (spec section 2)."""
+        return (self.mass * self.cg_height - self.rna_mass * self.hub_height) / self.tower_mass
+
+
+@dataclass(frozen=True)
+class Hydro:
+    """Morison coefficients and the spokes' size."""
+    cm: float = _param(2.0, "-", "paper section 2.2.2 (C_m = 2)", ge=1)
+    cd: float = _param(0.6, "-", "assumption: OpenFAST MIT/NREL TLP hull (spec section 2)", ge=0)
+    spoke_diameter: float = _param(2.0, "m", "assumption: the paper gives none; a slender arm, "
+                                   "its volume 4 x 9 m x pi m^2 is 1 % of model 1's column", gt=0)
+
+    def __post_init__(self):
+        _validate_fields(self, "hydro")
+
+
+def assumed_platform_cg(draft):
+    """Platform CG for models 2, 3: the model-1 fraction of the draft, -40.612/47.89 = -0.848 (assumption)."""
+    return -40.612 / 47.89 * draft
+
+
+def assumed_platform_inertia(mass, diameter, draft):
+    """Platform pitch inertia about its own CG for models 2, 3, kg m^2 (assumption, spec section 2).
+
+    Solid cylinder m (D^2/16 + d^2/12) times model 1's ratio 5.71624e8 / 1.818e9."""
+    ratio = 5.71624e8 / (8.6e6 * (18.0 ** 2 / 16 + 47.89 ** 2 / 12))
+    return ratio * mass * (diameter ** 2 / 16 + draft ** 2 / 12)
+
+
+@dataclass(frozen=True)
+class Platform:
+    """A TLP: column, spokes, tethers, with its turbine, hydrodynamic coefficients and site."""
+    name: str = "custom"
+    diameter: float = _param(18.0, "m", "Table 2", gt=0)
+    draft: float = _param(47.89, "m", "Table 2", gt=0)
+    mass: float = _param(8.6e6, "kg", "Table 2 (platform mass)", gt=0)
+    cg_z: float = _param(-40.612, "m", "platform's own CG below SWL", le=0)
+    pitch_inertia: float = _param(5.71624e8, "kg m^2", "platform's own pitch inertia about its CG", gt=0)
+    spoke_length: float = _param(9.0, "m", "Table 2", gt=0)
+    n_tethers: int = _param(8, "-", "Table 2 (4 legs x 2)", gt=0, integer=True)
+    tether_ea: float = _param(1.5e9, "N", "Table 7 (tether stiffness 1,500,000 kN read as EA)", gt=0)
+    turbine: Turbine = field(default_factory=Turbine)
+    hydro: Hydro = field(default_factory=Hydro)
+    site: Site = field(default_factory=Site)
+
+    def __post_init__(self):
+        _validate_fields(self, "platform")
+        if self.n_tethers % 4:
+            raise InputError(f"platform.n_tethers = {self.n_tethers}: must be a multiple of 4 (four legs)")
+        if not self.draft < self.site.water_depth:
+            raise InputError(f"platform.draft = {self.draft:g} m: must be > 0 and < site.water_depth "
+                             f"({self.site.water_depth:g} m)")
+        if not -self.draft <= self.cg_z:
+            raise InputError(f"platform.cg_z = {self.cg_z:g} m: must be >= -draft ({-self.draft:g} m) and <= 0")
+        dv = self.derived
+        if not dv.T0 > 0:
+            raise InputError(
+                f"platform.mass = {self.mass:g} kg: buoyancy {dv.buoyancy:.4g} N must exceed the weight "
+                f"{dv.M * self.site.g:.4g} N (system mass {dv.M:.4g} kg), else the tethers are slack at "
+                f"rest; allowed platform.mass < {self.site.rho_water * dv.V - self.turbine.mass:.6g} kg")
+
+    @cached_property
+    def derived(self) -> "Derived":
+        return Derived.of(self)
+
+    # -- construction -----------------------------------------------------------------------
+    @classmethod
+    def preset(cls, name: str) -> "Platform":
+        """One of the paper's three platforms: "model1" (MIT/NREL TLP), "model2", "model3"."""
+        try:
+            return _PRESETS[name]()
+        except KeyError:
+            raise InputError(f"platform preset {name!r}: must be one of {', '.join(_PRESETS)}") from None
+
+    def replace(self, **changes) -> "Platform":
+        """A copy with some fields changed (validated again)."""
+        return dataclasses.replace(self, **changes)
+
+    @classmethod
+    def from_dict(cls, data: dict, source: str = "platform") -> "Platform":
+        """Build from a nested mapping of the same fields as :meth:`to_yaml` writes."""
+        if not isinstance(data, dict):
+            raise InputError(f"{source}: must be a mapping of platform fields, got {type(data).__name__}")
+        nested = {"turbine": Turbine, "hydro": Hydro, "site": Site}
+        kwargs = {}
+        top = {f.name for f in dataclasses.fields(cls)}
+        for key, value in data.items():
+            if key not in top:
+                raise InputError(f"{source}: unknown field {key!r}; allowed: {', '.join(sorted(top))}")
+            if key in nested:
+                kwargs[key] = _section(nested[key], value, key, source)
+            else:
+                kwargs[key] = value
+        missing = [f.name for f in dataclasses.fields(cls)
+                   if f.name not in data and f.name not in ("name", *nested)]
+        if missing:
+            raise InputError(f"{source}: missing field {missing[0]!r} (all of {', '.join(missing)} missing)")
+        return cls(**kwargs)
+
+    @classmethod
+    def from_yaml(cls, path) -> "Platform":
+        """Load a user platform from a YAML file (the template is what :meth:`to_yaml` writes)."""
+        import yaml
+        path = Path(path)
+        try:
+            text = path.read_text()
+        except OSError as exc:
+            raise InputError(f"platform file {path}: cannot be read ({exc.strerror})") from None
+        try:
+            data = yaml.safe_load(text)
+        except yaml.YAMLError as exc:
+            mark = getattr(exc, "problem_mark", None)
+            where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+            raise InputError(f"platform file {path}: malformed YAML{where}") from None
+        return cls.from_dict(data, source=str(path))
+
+    def to_yaml(self, path) -> Path:
+        """Write this platform as a commented YAML template (unit and source on every line)."""
+        lines = [f"# tlpgen platform '{self.name}': SI units; edit and load with Platform.from_yaml",
+                 f"name: {self.name}"]
+        lines += _yaml_lines(self, "")
+        for sec in ("turbine", "hydro", "site"):
+            lines.append(f"{sec}:")
+            lines += _yaml_lines(getattr(self, sec), "  ")
+        path = Path(path)
+        path.write_text("\n".join(lines) + "\n")
+        return path
+
+
+def _section(cls, value, key, source):
+    if not isinstance(value, dict):
+        raise InputError(f"{source}: field {key!r} must be a mapping")
+    names = {f.name for f in dataclasses.fields(cls)}
+    for k in value:
+        if k not in names:
+            raise InputError(f"{source}: unknown field {key}.{k}; allowed: {', '.join(sorted(names))}")
+    return cls(**value)
+
+
+def _yaml_lines(obj, indent):
+    out = []
+    for f in dataclasses.fields(obj):
+        if "unit" in f.metadata:
+            out.append(f"{indent}{f.name}: {getattr(obj, f.name)!r}  # [{f.metadata['unit']}] {f.metadata['source']}")
+    return out
+
+
+@dataclass(frozen=True)
+class Derived:
+    """Quantities computed from a :class:`Platform` (spec section 2). Units in each comment."""
+    L: float        # m, tether length h - d (Table 7: 102.11 m for model 1)
+    P_a: float      # m, fairlead radius D/2 + L_s (Eq. 14)
+    A_c: float      # m^2, column cross-section = waterplane area pi D^2/4
+    V: float        # m^3, displaced volume A_c d
+    M: float        # kg, system mass m_p + m_turbine
+    z_G: float      # m, system CG relative to SWL
+    dh: float       # m, G to keel d + z_G (Eq. 9)
+    T0: float       # N, pretension per tether from static equilibrium (rho V - M) g / n_t
+    I55: float      # kg m^2, system pitch inertia about G
+    I_wp: float     # m^4, waterplane second moment pi D^4/64
+    z_B: float      # m, centre of buoyancy -d/2
+    GM: float       # m, metacentric height z_B - z_G + I_wp/V
+    buoyancy: float  # N, F_b = rho g V (Eq. 12)
+
+    @classmethod
+    def of(cls, p: Platform) -> "Derived":
+        t, s = p.turbine, p.site
+        A_c = math.pi * p.diameter ** 2 / 4
+        V = A_c * p.draft
+        M = p.mass + t.mass
+        z_G = (p.mass * p.cg_z + t.mass * t.cg_height) / M
+        I_wp = math.pi * p.diameter ** 4 / 64
+        z_B = -p.draft / 2
+        I55 = (p.pitch_inertia + p.mass * (p.cg_z - z_G) ** 2
+               + t.rna_mass * (t.hub_height - z_G) ** 2
+               + t.tower_mass * (t.tower_height ** 2 / 12 + (t.tower_cg - z_G) ** 2))
+        return cls(L=s.water_depth - p.draft, P_a=p.diameter / 2 + p.spoke_length, A_c=A_c, V=V, M=M,
+                   z_G=z_G, dh=p.draft + z_G, T0=(s.rho_water * V - M) * s.g / p.n_tethers, I55=I55,
+                   I_wp=I_wp, z_B=z_B, GM=z_B - z_G + I_wp / V, buoyancy=s.rho_water * s.g * V)
+
+
+def _model1():
+    return Platform(name="model1")  # the defaults are the MIT/NREL TLP (model 1)
+
+
+def _paper_model(name, diameter, draft, mass):
+    return Platform(name=name, diameter=diameter, draft=draft, mass=mass, cg_z=assumed_platform_cg(draft),
+                    pitch_inertia=assumed_platform_inertia(mass, diameter, draft))
+
+
+_PRESETS = {
+    "model1": _model1,
+    # Table 2: D, d, platform mass; CG and inertia by the documented assumptions
+    "model2": lambda: _paper_model("model2", 34.0, 10.79, 8.0e6),
+    "model3": lambda: _paper_model("model3", 29.0, 21.73, 8.3e6),
+}
+
+
+@dataclass(frozen=True)
+class LoadCase:
+    """Environmental conditions (Table 1): a regular wave and, optionally, turbulent sheared wind."""
+    number: int = 0
+    wave_height: float = _param(6.6, "m", "Table 1", ge=0)
+    wave_period: float = _param(9.5, "s", "Table 1", gt=0)
+    heading: float = _param(0.0, "deg", "assumption: wave along the forward leg (spec section 7)", ge=-180, le=180)
+    wind_speed: float = _param(0.0, "m/s", "Table 1 (V_hub, 1-hour mean; 0 = no wind)", ge=0)
+    turbulence_intensity: float = _param(0.12, "-", "Eq. 42, GL offshore", ge=0, lt=1)
+    roughness: float = _param(0.05, "m", "Eq. 41, DNV", gt=0)
+    seed: int = _param(1, "-", "assumption: turbulence phases' seed", ge=0, integer=True)
+
+    def __post_init__(self):
+        _validate_fields(self, "load_case")
+
+    def replace(self, **changes) -> "LoadCase":
+        return dataclasses.replace(self, **changes)
+
+    @property
+    def amplitude(self):
+        """Wave amplitude H/2, m (Eq. 22)."""
+        return self.wave_height / 2
+
+    @property
+    def omega(self):
+        """Wave angular frequency 2 pi / T, rad/s."""
+        return 2 * math.pi / self.wave_period
+
+
+_LOAD_CASES = {
+    1: dict(wave_height=3.3, wave_period=9.5),
+    2: dict(wave_height=6.6, wave_period=9.5),
+    3: dict(wave_height=6.6, wave_period=9.5, wind_speed=23.0),
+}
+
+
+def load_case(number: int) -> LoadCase:
+    """Load case 1, 2 or 3 of Table 1."""
+    try:
+        return LoadCase(number=number, **_LOAD_CASES[int(number)])
+    except (KeyError, ValueError, TypeError):
+        raise InputError(f"load case {number!r}: must be 1, 2 or 3 (Table 1)") from None

@@ -17,6 +17,42 @@ def parameter_vector(values: dict) -> np.ndarray:
     return np.array([float(values[n]) for n in m.PARAMETER_NAMES])
 
 
+def model_functions(ns, grid: m.Grid):
+    """The model's pieces as named functions: name -> ([(argument name, [symbols])], [outputs]).
+
+    One table serves the Python evaluators, the C code generators and the manifest."""
+    P = m.Params.symbols(ns)
+    p = [getattr(P, k) for k in m.PARAMETER_NAMES]
+    t, x, z, eta_l, eta_c, u_turb, r = (ns.symbol(s) for s in ("t", "x", "z", "eta_l", "eta_c", "u_turb", "r"))
+    y = [ns.symbol(f"y{i}") for i in range(6)]
+    q, qd = y[:3], y[3:]
+    comp = [ns.symbol(f"wave_{j}") for j in range(m.N_WAVE)]
+    aux = [ns.symbol(f"aux_{j}") for j in range(3)]
+    cs = [ns.symbol("cos_theta"), ns.symbol("sin_theta")]
+    kin = [ns.symbol(f"kin{i}") for i in range(m.N_KIN * grid.n_wet)]
+    qdd, Fw, Fa, oop = m.accelerations(ns, q, qd, eta_c, kin, u_turb, P, grid)
+    Mq = m.mass_matrix(ns, q, eta_c, P)
+    return {
+        "probe": ([("q", q), ("p", p)], [m.surface_probe_x(ns, q, P)]),
+        "ramp": ([("t", [t]), ("p", p)], [m.ramp(ns, t, P)]),
+        "constants": ([("comp", comp), ("p", p)], m.component_constants(ns, comp, P)),
+        "phase": ([("comp", comp), ("xt", [x, t])], list(m.wave_phase(ns, comp, x, t))),
+        "elevation": ([("comp", comp), ("cs", cs), ("r", [r])], [m.wave_elevation(ns, comp, cs, r)]),
+        "kinematics": ([("comp", comp), ("aux", aux), ("cs", cs), ("zer", [z, eta_l, r]), ("p", p)],
+                       list(m.wave_kinematics(ns, comp, aux, cs, z, eta_l, r, P))),
+        "points": ([("q", q), ("qd", qd), ("eta_c", [eta_c]), ("p", p)], m.wet_points(ns, q, qd, eta_c, P, grid)),
+        "accelerations": ([("q", q), ("qd", qd), ("eta_c", [eta_c]), ("kin", kin), ("u_turb", [u_turb]), ("p", p)],
+                          qdd + Fw + Fa + oop),
+        "restoring": ([("q", q), ("p", p)], m.restoring_b(ns, q, P)),
+        "restoring_c": ([("q", q), ("p", p)], m.restoring_c(ns, q, P)),
+        "tensions": ([("q", q), ("p", p)], [leg[0] for leg in m.leg_tethers(ns, q, P)]),
+        "mass": ([("q", q), ("eta_c", [eta_c]), ("p", p)], [Mq[i][j] for i in range(3) for j in range(3)]),
+        "wind_loads": ([("y", y), ("u_turb", [u_turb]), ("p", p)], m.wind_loads(ns, q, qd, u_turb, P, grid)),
+        "damping": ([("p", p)], m.rayleigh_damping(ns, P)),
+        "rest_diagonals": ([("p", p)], [v for part in m.rest_diagonals(ns, P) for v in part]),
+    }
+
+
 class Evaluator:
     """Evaluators of the model pieces for one engine and one grid, staged as the compiled
     driver is: surface probe -> free surface -> wet points -> wave field at each point (a sum
@@ -26,32 +62,14 @@ class Evaluator:
     def __init__(self, name: str, grid: m.Grid = m.Grid()):
         self.ns = ns = engine(name)
         self.grid = grid
-        P = m.Params.symbols(ns)
-        p = [getattr(P, k) for k in m.PARAMETER_NAMES]
-        t, x, z, eta_l, eta_c, u_turb = (ns.symbol(s) for s in ("t", "x", "z", "eta_l", "eta_c", "u_turb"))
-        y = [ns.symbol(f"y{i}") for i in range(6)]
-        q, qd = y[:3], y[3:]
-        comp = [ns.symbol(f"wave_{j}") for j in range(m.N_WAVE)]
-        kin = [ns.symbol(f"kin{i}") for i in range(m.N_KIN * grid.n_wet)]
-        qdd, Fw, Fa, oop = m.accelerations(ns, q, qd, eta_c, kin, u_turb, P, grid)
-        Mq = m.mass_matrix(ns, q, eta_c, P)
-        self.functions = {
-            "probe": ([q, p], [m.surface_probe_x(ns, q, P)]),
-            "elevation": ([comp, [x, t], p], [m.wave_elevation(ns, comp, x, t, P)]),
-            "kinematics": ([comp, [x, z, eta_l, t], p], list(m.wave_kinematics(ns, comp, x, z, eta_l, t, P))),
-            "points": ([q, qd, [eta_c], p], m.wet_points(ns, q, qd, eta_c, P, grid)),
-            "accelerations": ([q, qd, [eta_c], kin, [u_turb], p], qdd + Fw + Fa + oop),
-            "restoring": ([q, p], m.restoring_b(ns, q, P)),
-            "restoring_c": ([q, p], m.restoring_c(ns, q, P)),
-            "tensions": ([q, p], [leg[0] for leg in m.leg_tethers(ns, q, P)]),
-            "mass": ([q, [eta_c], p], [Mq[i][j] for i in range(3) for j in range(3)]),
-            "wind_loads": ([y, [u_turb], p], m.wind_loads(ns, q, qd, u_turb, P, grid)),
-            "damping": ([p], m.rayleigh_damping(ns, P)),
-            "rest_diagonals": ([p], [v for part in m.rest_diagonals(ns, P) for v in part]),
-        }
+        self.functions = {k: ([a for _, a in args], outs) for k, (args, outs) in model_functions(ns, grid).items()}
         if ns.name == "casadi":
-            comps = [comp]
-            f, eta_out, Fw_c, _ = m.regular_rhs(ns, t, y, P, comps, u_turb, grid)
+            P = m.Params.symbols(ns)
+            t, u_turb = ns.symbol("t"), ns.symbol("u_turb")
+            y = [ns.symbol(f"y{i}") for i in range(6)]
+            comp = [ns.symbol(f"wave_{j}") for j in range(m.N_WAVE)]
+            f, eta_out, Fw_c, _ = m.regular_rhs(ns, t, y, P, [comp], u_turb, grid)
+            p = [getattr(P, k) for k in m.PARAMETER_NAMES]
             self.functions["composed"] = ([[t], y, comp, [u_turb], p], f + [eta_out] + Fw_c)
         self._compiled = {k: self._compile(*v) for k, v in self.functions.items()}
 
@@ -75,18 +93,21 @@ class Evaluator:
         return out
 
     # -- the staged sea state, as the compiled driver evaluates it ---------------------------
-    def _elevation(self, comps, x, t, p):
-        return sum(self("elevation", c, [x, t], p)[0] for c in comps)
-
     def sea_state(self, t, y, comps, p):
         """Free surface at the column and the kinematics (u, w, du/dt, dw/dt, p) at every wet point."""
         q, qd = y[:3], y[3:]
-        eta_c = self._elevation(comps, self("probe", q, p)[0], t, p)
+        r = self("ramp", [t], p)
+        aux = [self("constants", c, p) for c in comps]
+
+        def phases(x):
+            cs = [self("phase", c, [x, t]) for c in comps]
+            return cs, sum(self("elevation", c, s, r)[0] for c, s in zip(comps, cs))
+        eta_c = phases(self("probe", q, p)[0])[1]
         pts = self("points", q, qd, [eta_c], p).reshape(-1, 2)
         kin = []
         for x, z in pts:
-            eta = self._elevation(comps, x, t, p)
-            kin.append(sum(self("kinematics", c, [x, z, eta, t], p) for c in comps))
+            cs, eta = phases(x)
+            kin.append(sum(self("kinematics", c, a, s, [z, eta, r[0]], p) for c, a, s in zip(comps, aux, cs)))
         return eta_c, np.concatenate(kin)
 
     def loads(self, t, y, comps, u_turb, p):

@@ -100,11 +100,14 @@ def _on(ns, flag):
 @dataclass(frozen=True)
 class Grid:
     """Strip counts: Gauss-Legendre on the column, each spoke and the tower; Gauss-Chebyshev
-    (second kind, exact for chord-weighted polynomials) across the keel disk."""
-    n_column: int = 40
+    (second kind, exact for chord-weighted polynomials) across the keel disk. The defaults keep
+    the wave-load quadrature error near 1e-6 relative (make bench measures it): the drag's
+    |v_r| v_r has a kink where v_r changes sign along a member, so the column converges
+    algebraically (about n^-4), the keel disk spectrally."""
+    n_column: int = 24
     n_spoke: int = 4
-    n_keel: int = 8
-    n_tower: int = 10
+    n_keel: int = 4
+    n_tower: int = 8
 
     @property
     def n_wet(self):
@@ -152,10 +155,22 @@ def ramp(ns, t, P):
     return ns.if_else(t < P.T_ramp, (1 - ns.cos(ns.pi * t / T)) / 2, 1)
 
 
-def wave_elevation(ns, comp, x, t, P):
-    """Eq. 22 surface elevation of one component: eta = A r(t) cos(k x - omega t + phi), m."""
-    A, om, k, ph = comp
-    return A * ramp(ns, t, P) * ns.cos(k * x - om * t + ph)
+def wave_phase(ns, comp, x, t):
+    """cos and sin of the phase theta = k x - omega t + phi of one component (Eqs. 22-26)."""
+    _, om, k, ph = comp
+    th = k * x - om * t + ph
+    return ns.cos(th), ns.sin(th)
+
+
+def component_constants(ns, comp, P):
+    """Depth constants of one component, fixed for a run: e^(-2kh), 1/(1 - e^(-2kh)), 1/(1 + e^(-2kh))."""
+    e3 = ns.exp(-2 * comp[2] * P.h)
+    return [e3, 1 / (1 - e3), 1 / (1 + e3)]
+
+
+def wave_elevation(ns, comp, cs, r):
+    """Eq. 22 surface elevation of one component: eta = r A cos theta (r the start-up ramp), m."""
+    return r * comp[0] * cs[0]
 
 
 def stretched_z(ns, z, eta, P):
@@ -166,36 +181,35 @@ def stretched_z(ns, z, eta, P):
                       ns.if_else(P.stretch < 1.5, z, ns.fmin(z, 0)))
 
 
-def depth_profiles(ns, k, zs, P):
-    """cosh k(z+h)/sinh kh, sinh k(z+h)/sinh kh, cosh k(z+h)/cosh kh in exponential form,
-    which is the same function but finite for any kh (Eqs. 23-26)."""
-    e1 = ns.exp(k * zs)
-    e2 = ns.exp(-k * (zs + 2 * P.h))
-    e3 = ns.exp(-2 * k * P.h)
-    return (e1 + e2) / (1 - e3), (e1 - e2) / (1 - e3), (e1 + e2) / (1 + e3)
-
-
-def wave_kinematics(ns, comp, x, z, eta_local, t, P):
-    """Eqs. 23-26 and the dynamic pressure of one component at (x, z), evaluated at the
-    stretched depth: u, w (m/s), du/dt, dw/dt (m/s^2), p (Pa)."""
-    A, om, k, ph = comp
-    a = A * ramp(ns, t, P)
-    th = k * x - om * t + ph
-    ch, sh, cp = depth_profiles(ns, k, stretched_z(ns, z, eta_local, P), P)
-    c, s = ns.cos(th), ns.sin(th)
+def wave_kinematics(ns, comp, aux, cs, z, eta_local, r, P):
+    """Eqs. 23-26 and the dynamic pressure of one component at depth z (stretched with the
+    local total elevation): u, w (m/s), du/dt, dw/dt (m/s^2), p (Pa). The depth profiles
+    cosh k(z+h)/sinh kh, sinh k(z+h)/sinh kh, cosh k(z+h)/cosh kh are written with
+    e1 = e^(kz'), e2 = e^(-k(z'+2h)) = e^(-2kh)/e1: the same functions, finite for any kh."""
+    A, om, k, _ = comp
+    e3, inv_sinh, inv_cosh = aux
+    e1 = ns.exp(k * stretched_z(ns, z, eta_local, P))
+    e2 = e3 / e1
+    ch, sh, cp = (e1 + e2) * inv_sinh, (e1 - e2) * inv_sinh, (e1 + e2) * inv_cosh
+    a = r * A
+    c, s = cs
     return (a * om * ch * c, a * om * sh * s, a * om ** 2 * ch * s, -a * om ** 2 * sh * c,
             P.rho_w * P.g * a * cp * c)
 
 
 def sea_elevation(ns, comps, x, t, P):
     """Sum of component elevations at x, m."""
-    return sum(wave_elevation(ns, c, x, t, P) for c in comps)
+    r = ramp(ns, t, P)
+    return sum(wave_elevation(ns, c, wave_phase(ns, c, x, t), r) for c in comps)
 
 
 def sea_kinematics(ns, comps, x, z, t, P):
     """Sum over components of the kinematics at (x, z) with the local total elevation."""
-    eta = sea_elevation(ns, comps, x, t, P)
-    parts = [wave_kinematics(ns, c, x, z, eta, t, P) for c in comps]
+    r = ramp(ns, t, P)
+    phases = [wave_phase(ns, c, x, t) for c in comps]
+    eta = sum(wave_elevation(ns, c, cs, r) for c, cs in zip(comps, phases))
+    parts = [wave_kinematics(ns, c, component_constants(ns, c, P), cs, z, eta, r, P)
+             for c, cs in zip(comps, phases)]
     return [sum(p[i] for p in parts) for i in range(N_KIN)]
 
 

@@ -2,4 +2,23 @@
 from .errors import BuildError, InputError, SimulationError
 from .params import LoadCase, Platform, load_case
 
-__all__ = ["Platform", "LoadCase", "load_case", "InputError", "BuildError", "SimulationError"]
+__all__ = ["Platform", "LoadCase", "load_case", "InputError", "BuildError", "SimulationError", "simulate",
+           "wave_loads", "restoring"]
+
+
+def simulate(*args, **kwargs):
+    """Run a simulation (see :func:`tlpgen.sim.simulate`); builds the compiled library on first use."""
+    from .sim import simulate as _simulate
+    return _simulate(*args, **kwargs)
+
+
+def wave_loads(*args, **kwargs):
+    """Compiled wave loads (see :func:`tlpgen.compiled.wave_loads`)."""
+    from .compiled import wave_loads as _wave_loads
+    return _wave_loads(*args, **kwargs)
+
+
+def restoring(*args, **kwargs):
+    """Compiled model-B restoring force (see :func:`tlpgen.compiled.restoring`)."""
+    from .compiled import restoring as _restoring
+    return _restoring(*args, **kwargs)

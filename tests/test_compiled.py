@@ -1,0 +1,181 @@
+"""The generated C against the lambdified SymPy reference, the closed forms, and the build."""
+import math
+import os
+import subprocess
+import sys
+import threading
+
+import numpy as np
+import pytest
+import scipy.special
+
+import tlpgen
+from derivation import model as m
+from tests.conftest import PLATFORMS, random_state
+from tlpgen import InputError, Platform, load_case
+from tlpgen.build import ROOT, load
+from tlpgen.compiled import CompiledModel
+from tlpgen.inputs import PRINTED_READINGS, ModelOptions
+from tlpgen.params import Hydro, LoadCase
+from tlpgen.waves import regular_components
+
+
+@pytest.mark.parametrize("backend", ["sympy", "casadi"])
+def test_compiled_rhs_equals_lambdified_at_200_random_states(sympy_model, backend):
+    rng = np.random.default_rng(7)
+    modes = list(m.STRETCH_MODES)
+    for i in range(200):
+        pl = Platform.preset(PLATFORMS[i % 3])
+        case = LoadCase(wave_height=rng.uniform(1, 8), wave_period=rng.uniform(6, 14), wind_speed=23.0,
+                        heading=rng.uniform(-45, 45))
+        opts = ModelOptions(stretch=modes[i % 3], freeze_wetted=bool(i % 2),
+                            printed=tuple(k for k in PRINTED_READINGS if rng.random() < 0.2))
+        cm = CompiledModel(pl, case, opts, ramp=rng.uniform(0, 200), backend=backend)
+        assert np.allclose(sympy_model.with_damping(cm.p), cm.p, rtol=1e-13, atol=0)
+        sea = np.vstack([regular_components(case, pl.site), [[0.3, 1.1, 1.1 ** 2 / 9.80665, 0.4]]])
+        y, t, u = random_state(rng), rng.uniform(0, 300), rng.uniform(-3, 3)
+        f, loads = cm.rhs(t, y, sea, wind=(1.0, np.full(2, u)))
+        ref = sympy_model.rhs(t, y, sea, u, cm.p)
+        ref_loads = sympy_model.loads(t, y, sea, u, cm.p)
+        assert np.max(np.abs(f - ref)) <= 1e-12 * np.max(np.abs(ref))
+        for got, want in zip((loads[3:6], loads[6:9]), ref_loads[1:3]):
+            assert np.max(np.abs(got - want)) <= 1e-12 * max(np.max(np.abs(want)), 1e-300)
+        q = y[:3]
+        assert np.max(np.abs(cm.restoring(q) - sympy_model("restoring", q, cm.p))) <= 1e-12 * np.abs(cm.restoring(q)).max()
+        M = cm.mass(q, 0.4).ravel()
+        assert np.max(np.abs(M - sympy_model("mass", q, [0.4], cm.p))) <= 1e-12 * np.abs(M).max()
+
+
+def test_compiled_wave_loads_equal_the_closed_forms():
+    pl = Platform.preset("model1").replace(hydro=Hydro(cd=0.0, spoke_diameter=1e-9))
+    case = load_case(2)
+    A, om, k, _ = regular_components(case, pl.site)[0]
+    h, d, R = pl.site.water_depth, pl.draft, pl.diameter / 2
+    opts = ModelOptions(stretch="none")
+    Fx = tlpgen.wave_loads(pl, case, 0.75 * case.wave_period, np.zeros(3), np.zeros(3), options=opts)[0]
+    assert Fx == pytest.approx(pl.hydro.cm * pl.site.rho_water * pl.derived.A_c * A * om ** 2
+                               * (math.sinh(k * h) - math.sinh(k * (h - d))) / (k * math.sinh(k * h)), rel=1e-10)
+    Fz = tlpgen.wave_loads(pl, case, 0.0, np.zeros(3), np.zeros(3), options=opts, backend="casadi")[1]
+    p_keel = pl.site.rho_water * pl.site.g * A * math.cosh(k * (h - d)) / math.cosh(k * h)
+    assert Fz == pytest.approx(p_keel * 2 * math.pi * R * scipy.special.j1(k * R) / k, rel=1e-10)
+    assert np.all(tlpgen.restoring(pl, np.zeros(3)) == 0)
+
+
+def test_dopri5_equals_solve_ivp_dop853_over_600_s():
+    from scipy.integrate import solve_ivp
+    pl, case = Platform.preset("model1"), load_case(2)
+    res = tlpgen.simulate(pl, case, duration=600.0, dt=0.25, ramp=100.0, rtol=1e-9, atol=1e-11)
+    cm = CompiledModel(pl, case, ramp=100.0)
+    sea = cm.sea()
+    ref = solve_ivp(lambda t, y: cm.rhs(t, y, sea)[0], (0, 600), np.zeros(6), method="DOP853", rtol=1e-11,
+                    atol=1e-13, t_eval=res.t)
+    assert ref.success and res.ok
+    assert np.max(np.abs(res.q[:, 0] - ref.y[0])) < 1e-6
+    # and the default tolerances stay within a millimetre of it
+    loose = tlpgen.simulate(pl, case, duration=600.0, dt=0.25, ramp=100.0)
+    assert np.max(np.abs(loose.q[:, 0] - ref.y[0])) < 1e-3
+
+
+def test_rk4_is_fourth_order():
+    pl, case = Platform.preset("model1"), load_case(2)
+    kw = dict(duration=60.0, dt=0.2, ramp=20.0)
+    ref = tlpgen.simulate(pl, case, rtol=1e-12, atol=1e-14, **kw)
+    err = [np.max(np.abs(tlpgen.simulate(pl, case, method="rk4", rk4_substeps=n, **kw).y - ref.y))
+           for n in (2, 4)]
+    assert 13 < err[0] / err[1] < 19
+
+
+@pytest.mark.parametrize("kwargs,words", [
+    (dict(duration=-1.0), "duration"),
+    (dict(dt=0.3), "tenth of the shortest natural period"),
+    (dict(dt=0.0), "dt"),
+    (dict(method="euler"), "method"),
+    (dict(backend="fortran"), "backend"),
+    (dict(y0=[0, 0, 0]), "y0"),
+    (dict(y0=[np.nan] * 6), "y0"),
+    (dict(wind=(0.1, [np.inf])), "wind"),
+    (dict(sea=[[1.0, 20.0, 40.0, 0.0]]), "wave"),
+])
+def test_bad_simulation_input_is_refused_before_the_c_side(kwargs, words):
+    with pytest.raises(InputError, match=words):
+        tlpgen.simulate(Platform.preset("model1"), load_case(1), **{"duration": 10.0, **kwargs})
+
+
+def test_library_checks_shapes_and_dtypes():
+    lib = load("sympy")
+    p = CompiledModel(Platform.preset("model1")).p
+    with pytest.raises(ValueError, match="argument q has 2 values"):
+        lib.call("restoring", [0.0, 0.0], p)
+    with pytest.raises(TypeError, match="takes 2 arguments"):
+        lib.call("restoring", [0.0, 0.0, 0.0])
+    assert np.all(lib.call("restoring", np.zeros(3, dtype=np.int32), p) == 0)  # converted, not reinterpreted
+    with pytest.raises(InputError, match="parameter"):
+        CompiledModel(Platform.preset("model1"), ramp=float("nan"))
+
+
+def test_runaway_run_stops_with_time_and_state():
+    res = tlpgen.simulate(Platform.preset("model1"), load_case(1), duration=20.0, dt=0.05, method="rk4",
+                          y0=[0, 0, 0, 0, 0, 1e3])
+    assert not res.ok and "t = " in res.message and "state" in res.message
+    assert 0 < len(res.t) < 401 and np.all(np.isfinite(res.y))
+
+
+def test_parallel_threads_give_the_sequential_results():
+    pl = Platform.preset("model1")
+    cases = [LoadCase(wave_height=2.0, wave_period=T) for T in (7.0, 9.0, 11.0, 13.0)]
+    seq = [tlpgen.simulate(pl, c, duration=100.0, dt=0.1, ramp=20.0).y for c in cases]
+    par = [None] * len(cases)
+
+    def run(i):
+        par[i] = tlpgen.simulate(pl, cases[i], duration=100.0, dt=0.1, ramp=20.0).y
+    threads = [threading.Thread(target=run, args=(i,)) for i in range(len(cases))]
+    for th in threads:
+        th.start()
+    for th in threads:
+        th.join()
+    for a, b in zip(seq, par):
+        assert np.array_equal(a, b)
+
+
+def test_two_processes_building_at_once_load_the_same_file(tmp_path):
+    code = ("import sys; from tlpgen.build import library_path, Library; "
+            "p = library_path(sys.argv[1]); Library(sys.argv[1]); print(p)")
+    env = {**os.environ, "TLPGEN_CACHE": str(tmp_path)}
+    procs = [subprocess.Popen([sys.executable, "-c", code, "sympy"], cwd=ROOT, env=env, stdout=subprocess.PIPE,
+                              stderr=subprocess.PIPE, text=True) for _ in range(2)]
+    outs = [pr.communicate(timeout=300) for pr in procs]
+    assert all(pr.returncode == 0 for pr in procs), [o[1] for o in outs]
+    assert outs[0][0] == outs[1][0]
+    assert [f.name for f in tmp_path.iterdir()] == [os.path.basename(outs[0][0].strip())]  # no temporaries left
+
+
+def test_cli_sim_json_and_clean_errors(tmp_path):
+    import json
+    run = subprocess.run([sys.executable, "-m", "tlpgen", "sim", "--model", "1", "--load-case", "1", "--duration",
+                          "150", "--json", "--out", str(tmp_path)], cwd=ROOT, capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    s = json.loads(run.stdout)
+    for key in ("surge", "heave", "pitch", "max_horizontal_acceleration", "tension", "status", "wall_time_s"):
+        assert key in s
+    assert set(s["surge"]) >= {"max", "min", "mean", "std", "amplitude", "peak", "harmonic"}
+    out = (tmp_path / "model1_lc1.out").read_text().splitlines()
+    assert out[4].split("\t")[:4] == ["Time", "PtfmSurge", "PtfmHeave", "PtfmPitch"] and out[5].split("\t")[3] == "(deg)"
+    assert (tmp_path / "model1_lc1.png").stat().st_size > 1000
+    bad = subprocess.run([sys.executable, "-m", "tlpgen", "sim", "--model", "1", "--dt", "3"], cwd=ROOT,
+                         capture_output=True, text=True)
+    assert bad.returncode == 2 and "Traceback" not in bad.stderr and "dt = 3 s" in bad.stderr
+
+
+@pytest.mark.parametrize("case_number", [2, 3])
+def test_hand_vectorised_numpy_rhs_equals_the_generated_c(case_number):
+    from tlpgen.build import manifest
+    from tlpgen.numpy_rhs import NumpyRHS
+    case = load_case(case_number)
+    cm = CompiledModel(Platform.preset("model1"), case, ramp=30.0)
+    damping = cm.p[[cm.index("c11"), cm.index("c33"), cm.index("c55")]]
+    ref = NumpyRHS(cm.platform, case, cm.sea(), damping, manifest()["grid"], ramp=30.0)
+    rng = np.random.default_rng(case_number)
+    for _ in range(50):
+        y, t = random_state(rng), rng.uniform(0, 60)
+        f = cm.rhs(t, y)[0]
+        assert np.max(np.abs(f - ref(t, y))) <= 1e-12 * np.max(np.abs(f))

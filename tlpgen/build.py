@@ -1,0 +1,146 @@
+"""Compile the generated C (one backend) and the driver into a shared library, cached by
+content hash, and load it with ctypes, with every signature set once from the manifest.
+
+The cache is ``$TLPGEN_CACHE`` or ``~/.cache/tlpgen``. A library is compiled to a temporary
+name and renamed into place, so two processes building at once both end with the same
+complete file.
+"""
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import threading
+from pathlib import Path
+
+import numpy as np
+from numpy.ctypeslib import ndpointer
+
+from .errors import BuildError
+
+ROOT = Path(__file__).resolve().parent.parent
+GENERATED = ROOT / "generated"
+DRIVER = Path(__file__).resolve().parent / "csrc" / "driver.c"
+CFLAGS = ["-O3", "-fPIC", "-shared", "-std=c99", "-fno-semantic-interposition"]
+BACKENDS = ("sympy", "casadi")
+_lock = threading.Lock()
+_loaded: dict = {}
+
+
+def manifest() -> dict:
+    """generated/manifest.json: the contract between the derivation and the runtime."""
+    path = GENERATED / "manifest.json"
+    try:
+        return json.loads(path.read_text())
+    except FileNotFoundError:
+        raise BuildError(f"{path} is missing: run `make derive`") from None
+
+
+def cache_dir() -> Path:
+    return Path(os.environ.get("TLPGEN_CACHE", Path.home() / ".cache" / "tlpgen"))
+
+
+def compiler() -> str:
+    cc = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc") or shutil.which("clang")
+    if not cc:
+        raise BuildError("no C compiler found: install gcc (e.g. `apt-get install gcc`) or set CC")
+    return cc
+
+
+def _sources(backend: str, man: dict):
+    """The backend's generated source (included by the driver) and the driver."""
+    if backend not in BACKENDS:
+        from .errors import InputError
+        raise InputError(f"backend = {backend!r}: must be one of {', '.join(BACKENDS)}")
+    return [GENERATED / man["backends"][backend], DRIVER]
+
+
+def library_path(backend: str = "sympy") -> Path:
+    """Build (if not cached) and return the shared library of a backend."""
+    man = manifest()
+    sources = _sources(backend, man)
+    cc = compiler()
+    h = hashlib.sha256()
+    for part in [GENERATED / man["header"], *sources]:
+        h.update(part.read_bytes())
+    h.update(" ".join([cc, *CFLAGS, sys.platform]).encode())
+    target = cache_dir() / f"libtlp_{backend}_{h.hexdigest()[:16]}.so"
+    if target.exists():
+        return target
+    target.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=target.stem + ".", suffix=".tmp.so", dir=target.parent)
+    os.close(fd)
+    cmd = [cc, *CFLAGS, "-I", str(GENERATED), f'-DTLP_BACKEND_SOURCE="{sources[0].name}"', "-o", tmp,
+           str(DRIVER), "-lm"]
+    try:
+        proc = subprocess.run(cmd, capture_output=True, text=True, cwd=str(ROOT))
+        if proc.returncode != 0:
+            raise BuildError(f"compiling the {backend} library failed ({' '.join(cmd)}):\n{proc.stderr}")
+        os.replace(tmp, target)   # atomic: a concurrent build replaces it with an identical file
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+    return target
+
+
+_DOUBLES = ndpointer(np.float64, flags="C_CONTIGUOUS")
+_LONG, _INT, _DOUBLE = ctypes.c_long, ctypes.c_int, ctypes.c_double
+# driver.c's exported functions (hand-written, so their table is here)
+DRIVER_SIGNATURES = {
+    "tlp_rhs": [_DOUBLES, _LONG, _DOUBLES, _LONG, _DOUBLE, _DOUBLES, _DOUBLE, _DOUBLES, _DOUBLES, _DOUBLES],
+    "tlp_rhs_many": [_DOUBLES, _LONG, _DOUBLES, _LONG, _DOUBLE, _DOUBLES, _LONG, _DOUBLES, _DOUBLES, _DOUBLES],
+    "tlp_simulate": [_DOUBLES, _LONG, _DOUBLES, _LONG, _DOUBLE, _DOUBLES, _DOUBLES, _LONG, _DOUBLE, _INT,
+                     _DOUBLE, _DOUBLES, _DOUBLE, _LONG, _LONG, _DOUBLES, _DOUBLES, _DOUBLES, _DOUBLES,
+                     _DOUBLES, _DOUBLES],
+}
+
+
+class Library:
+    """A loaded backend: the generated functions (checked against the manifest) and the driver."""
+
+    def __init__(self, backend: str = "sympy"):
+        self.backend = backend
+        self.manifest = man = manifest()
+        self.path = library_path(backend)
+        self.lib = ctypes.CDLL(str(self.path))
+        self.parameter_names = [p["name"] for p in man["parameters"]]
+        self.n_wet = man["grid"]["n_wet"]
+        self.functions = {}
+        for name, entry in man["functions"].items():
+            fn = getattr(self.lib, f"{man['prefix']}_{name}")
+            fn.argtypes = [_DOUBLES] * (len(entry["args"]) + 1)
+            fn.restype = None
+            self.functions[name] = (fn, [(a["name"], a["size"]) for a in entry["args"]], entry["out_size"])
+        for name, argtypes in DRIVER_SIGNATURES.items():
+            fn = getattr(self.lib, name)
+            fn.argtypes = argtypes
+            fn.restype = ctypes.c_int
+        self.driver = {name: getattr(self.lib, name) for name in DRIVER_SIGNATURES}
+
+    def call(self, name, *args):
+        """Evaluate a generated function; each argument's shape is checked against the manifest."""
+        fn, spec, n_out = self.functions[name]
+        if len(args) != len(spec):
+            raise TypeError(f"{name} takes {len(spec)} arguments ({', '.join(a for a, _ in spec)})")
+        arrays = []
+        for value, (arg, size) in zip(args, spec):
+            a = np.ascontiguousarray(value, dtype=np.float64).ravel()
+            if a.size != size:
+                raise ValueError(f"{name}: argument {arg} has {a.size} values, the manifest says {size}")
+            arrays.append(a)
+        out = np.empty(n_out)
+        fn(*arrays, out)
+        return out
+
+
+def load(backend: str = "sympy") -> Library:
+    """The loaded library of a backend (built on first use, then shared)."""
+    with _lock:
+        if backend not in _loaded:
+            _loaded[backend] = Library(backend)
+        return _loaded[backend]

@@ -1,0 +1,100 @@
+"""Time-domain simulation of Eq. 44: one ctypes call integrates a whole run in C."""
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from .compiled import CompiledModel
+from .errors import InputError
+from .inputs import ModelOptions
+from .params import LoadCase, Platform
+from .result import Result
+from .wind import turbulence
+
+METHODS = {"dopri5": 0, "rk4": 1}
+STATUS = {0: "ok", 1: "non-finite state", 2: "step size collapsed", 3: "too many steps"}
+# atol is scaled per state by these sizes (m, m, rad, m/s, m/s, rad/s): a pitch of 0.01 rad moves
+# the tower top about as much as 1 m of surge (assumption).
+STATE_SCALE = np.array([1.0, 1.0, 0.01, 1.0, 1.0, 0.01])
+
+
+def default_ramp(model: CompiledModel) -> float:
+    """Wave start-up ramp: twice the longest uncoupled natural period, s (spec section 6)."""
+    return 2.0 * float(np.max(model.natural_periods()))
+
+
+def _check(name, value, allowed, ok):
+    if not (isinstance(value, (int, float)) and math.isfinite(value) and ok(value)):
+        raise InputError(f"{name} = {value!r}: must be {allowed}")
+
+
+def simulate(platform: Platform, case: LoadCase, duration: float = 1000.0, dt: float = 0.05,
+             method: str = "dopri5", rtol: float = 1e-6, atol: float = 1e-8, ramp: float | None = None,
+             backend: str = "sympy", options: ModelOptions | None = None, wind=None, y0=None,
+             rk4_substeps: int = 1, sea=None) -> Result:
+    """Integrate a run of ``duration`` s with outputs every ``dt`` s.
+
+    ramp: wave start-up time, s (None: twice the longest natural period; 0: the paper's sudden
+    start). wind: None (the load case's Kaimal turbulence if it has wind) or (dt_s, u'(t) m/s).
+    sea: wave components (n x 4: amplitude m, omega rad/s, k 1/m, phase rad) instead of the
+    load case's regular wave. A run that fails returns what it has, with ``status`` and
+    ``message`` naming the time and the state."""
+    _check("duration", duration, "> 0 s", lambda v: v > 0)
+    _check("dt", dt, "> 0 s and <= duration", lambda v: 0 < v <= duration)
+    if method not in METHODS:
+        raise InputError(f"method = {method!r}: must be one of {', '.join(METHODS)}")
+    _check("rtol", rtol, "> 0 and < 1", lambda v: 0 < v < 1)
+    _check("atol", atol, "> 0", lambda v: v > 0)
+    probe = CompiledModel(platform, case, options, 0.0, backend)
+    if ramp is None:
+        ramp = default_ramp(probe)
+    _check("ramp", ramp, ">= 0 s", lambda v: v >= 0)
+    model = CompiledModel(platform, case, options, ramp, backend) if ramp else probe
+    periods = model.natural_periods()
+    if dt > periods.min() / 10:
+        raise InputError(f"dt = {dt:g} s: must be <= a tenth of the shortest natural period "
+                         f"({periods.min():.3f} s), i.e. <= {periods.min() / 10:.4f} s")
+    components = model.sea() if sea is None else np.ascontiguousarray(sea, float).reshape(-1, 4)
+    if not np.all(np.isfinite(components)):
+        raise InputError("sea: wave components must be finite")
+    if len(components) and dt > 2 * math.pi / components[:, 1].max() / 10:
+        raise InputError(f"dt = {dt:g} s: must be <= a tenth of the shortest wave period "
+                         f"({2 * math.pi / components[:, 1].max():.3f} s) to resolve the wave")
+    if wind is None:
+        wind = (turbulence(case.wind_speed, case.turbulence_intensity, duration + 1.0,
+                           platform.turbine.hub_height, seed=case.seed)
+                if case.wind_speed > 0 else (1.0, np.zeros(1)))
+    wind_dt, wind_u = float(wind[0]), np.ascontiguousarray(wind[1], float)
+    if not (wind_dt > 0 and wind_u.size and np.all(np.isfinite(wind_u))):
+        raise InputError("wind: must be (dt > 0 s, finite speeds m/s)")
+    y0 = np.zeros(6) if y0 is None else np.ascontiguousarray(y0, float)
+    if y0.shape != (6,) or not np.all(np.isfinite(y0)):
+        raise InputError("y0: must be 6 finite values (surge m, heave m, pitch rad, and their rates)")
+    _check("rk4_substeps", rk4_substeps, "an integer >= 1", lambda v: v >= 1 and int(v) == v)
+
+    n = int(math.floor(duration / dt + 1e-9)) + 1
+    out_y, out_acc = np.zeros((n, 6)), np.zeros((n, 12))
+    out_eta, out_ten, out_wind, info = np.zeros(n), np.zeros((n, 4)), np.zeros(n), np.zeros(12)
+    h_max = 2 * math.pi / components[:, 1].max() / 8 if len(components) else periods.min() / 4
+    max_steps = int(duration / 1e-4) + 10000
+    t0 = time.perf_counter()
+    model.lib.driver["tlp_simulate"](
+        model.p, len(components), components.ravel() if len(components) else np.zeros(4), wind_u.size,
+        wind_dt, wind_u, y0, n, float(dt), METHODS[method], float(rtol), atol * STATE_SCALE, float(h_max),
+        int(rk4_substeps), max_steps, out_y, out_acc, out_eta, out_ten, out_wind, info)
+    wall = time.perf_counter() - t0
+    status, written = int(info[0]), int(info[11])
+    message = STATUS[status]
+    if status:
+        message = (f"{STATUS[status]} at t = {info[1]:.4f} s, state (surge m, heave m, pitch rad, rates) = "
+                   + ", ".join(f"{v:.6g}" for v in info[2:8]) + f"; {written} of {n} output rows written")
+    t = np.arange(written) * dt
+    k = written
+    return Result(t=t, y=out_y[:k], acc=out_acc[:k], eta=out_eta[:k],
+                  tension=np.repeat(out_ten[:k], platform.n_tethers // 4, axis=1),
+                  wind_speed=out_wind[:k] + case.wind_speed, status=status, message=message,
+                  stats=dict(n_rhs=int(info[8]), n_steps=int(info[9]), n_rejected=int(info[10])),
+                  wall_time=wall, platform=platform, case=case, ramp=float(ramp), method=method,
+                  backend=backend, omega=float(components[0, 1]) if len(components) else 0.0)

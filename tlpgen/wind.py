@@ -1,0 +1,47 @@
+"""Turbulent longitudinal wind at hub height (Eq. 42): IEC 61400-1 Kaimal spectrum, random phases.
+
+u'(t) is added uniformly over height to the log profile of Eq. 41 (spec section 8); the profile
+itself is in the generated model.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .errors import InputError
+
+
+def kaimal_length(hub_height):
+    """IEC 61400-1 longitudinal integral length L_u = 8.1 Lambda_1, Lambda_1 = 0.7 z (z <= 60 m) or 42 m."""
+    return 8.1 * (0.7 * hub_height if hub_height <= 60 else 42.0)
+
+
+def kaimal_spectrum(f, mean_speed, sigma, hub_height):
+    """One-sided Kaimal spectrum S_u(f) = 4 sigma^2 (L/V) / (1 + 6 f L/V)^(5/3), (m/s)^2/Hz."""
+    r = kaimal_length(hub_height) / mean_speed
+    return 4 * sigma ** 2 * r / (1 + 6 * np.asarray(f) * r) ** (5 / 3)
+
+
+def turbulence(mean_speed, intensity, duration, hub_height=90.0, dt=0.25, seed=1):
+    """u'(t) at t = 0, dt, ..., with zero mean and standard deviation intensity x mean_speed.
+
+    Frequencies j / T (T = n dt >= duration, n even) up to the Nyquist 1/(2 dt) (2 Hz by
+    default); amplitudes sqrt(2 S(f_j) df), uniform random phases from ``seed``. The band
+    resolved misses the spectrum's tails (about 5 % of the variance for 1 h at 23 m/s), so the
+    amplitudes are scaled to give the requested sigma exactly. Returns (dt, samples)."""
+    if mean_speed <= 0:
+        raise InputError(f"wind_speed = {mean_speed:g} m/s: must be > 0 for turbulence")
+    if not (0 <= intensity < 1):
+        raise InputError(f"turbulence_intensity = {intensity:g}: must be >= 0 and < 1")
+    n = 2 * int(math.ceil(duration / dt / 2)) + 2
+    sigma = intensity * mean_speed
+    if sigma == 0:
+        return dt, np.zeros(n)
+    f = np.fft.rfftfreq(n, dt)[1:]
+    amp = np.sqrt(2 * kaimal_spectrum(f, mean_speed, sigma, hub_height) / (n * dt))
+    amp *= sigma / math.sqrt(np.sum(amp ** 2) / 2)
+    phase = np.random.default_rng(seed).uniform(0, 2 * np.pi, f.size)
+    spec = np.zeros(n // 2 + 1, complex)
+    spec[1:] = amp * np.exp(1j * phase) * n / 2
+    return dt, np.fft.irfft(spec, n)

@@ -29,7 +29,7 @@ sim: $(STAMP)
 
 ## Speed and accuracy benchmarks (not tests); prints a table and writes out/bench.json.
 bench: $(STAMP)
-	$(PY) -m tlpgen.bench --out out/bench.json
+	OPENBLAS_NUM_THREADS=1 $(PY) -m tlpgen.bench --out out/bench.json
 
 clean:
 	rm -rf out .tlpgen-cache .pytest_cache build *.egg-info

@@ -33,6 +33,10 @@ class SymPyMath:
     def fmin(self, a, b):
         return self.sp.Min(a, b)
 
+    def reciprocal(self, x):
+        """1/x kept as a reciprocal (SymPy would turn 1/exp(a) into a second exp(-a))."""
+        return 1 / self.sp.UnevaluatedExpr(x)
+
     def fmax(self, a, b):
         return self.sp.Max(a, b)
 
@@ -65,6 +69,9 @@ class CasadiMath:
 
     def fmin(self, a, b):
         return self.ca.fmin(a, b)
+
+    def reciprocal(self, x):
+        return 1 / x
 
     def fmax(self, a, b):
         return self.ca.fmax(a, b)

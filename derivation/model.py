@@ -189,7 +189,7 @@ def wave_kinematics(ns, comp, aux, cs, z, eta_local, r, P):
     A, om, k, _ = comp
     e3, inv_sinh, inv_cosh = aux
     e1 = ns.exp(k * stretched_z(ns, z, eta_local, P))
-    e2 = e3 / e1
+    e2 = e3 * ns.reciprocal(e1)
     ch, sh, cp = (e1 + e2) * inv_sinh, (e1 - e2) * inv_sinh, (e1 + e2) * inv_cosh
     a = r * A
     c, s = cs
@@ -303,15 +303,15 @@ def morison_per_length(ns, s, kin, P):
     v_r = _normal((u - s.vx, 0, w - s.vz), e)
     area = ns.pi * s.diameter ** 2 / 4
     drag = P.rho_w * P.Cd * s.diameter / 2
-    # Eqs. 35-36 as printed: |U_N| of the water alone times (du/dt - dx/dt), normal parts
+    # Eqs. 35-36 as printed: |U_N| of the water alone times (du/dt - dx/dt), normal parts.
+    # The vectors are selected first, so that one norm serves either reading.
     printed = _normal((ax - s.vx, 0, az - s.vz), e)
     u_n = _normal((u, 0, w), e)
-    f = []
-    for i in range(3):
-        f_b = drag * _norm(ns, v_r) * v_r[i]
-        f_a = drag * _norm(ns, u_n) * printed[i]
-        f.append(P.Cm * P.rho_w * area * a_n[i] + ns.if_else(_on(ns, P.eq35_printed), f_a, f_b))
-    return f
+    on = _on(ns, P.eq35_printed)
+    speed_of = [ns.if_else(on, u_n[i], v_r[i]) for i in range(3)]
+    times = [ns.if_else(on, printed[i], v_r[i]) for i in range(3)]
+    speed = _norm(ns, speed_of)
+    return [P.Cm * P.rho_w * area * a_n[i] + drag * speed * times[i] for i in range(3)]
 
 
 def wave_loads(ns, q, qd, eta_c, kin, P, grid):

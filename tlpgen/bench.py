@@ -1,0 +1,212 @@
+"""`make bench`: speed and accuracy of the compiled model, with ratios to baselines measured in
+the same run (model 1, load case 2). Not a test: it prints a table and writes JSON.
+
+    python -m tlpgen.bench [--duration 3600] [--runs 100] [--out out/bench.json]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform as _platform
+import time
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+from .build import manifest
+from .compiled import CompiledModel
+from .params import LoadCase, Platform, load_case
+from .sim import STATE_SCALE, simulate
+
+
+def _per_call(fn, n):
+    fn()
+    t0 = time.perf_counter()
+    for _ in range(n):
+        fn()
+    return (time.perf_counter() - t0) / n
+
+
+def _machine():
+    model = ""
+    try:
+        for line in open("/proc/cpuinfo"):
+            if line.startswith("model name"):
+                model = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return f"{model or _platform.processor()}, {os.cpu_count()} cores, {_platform.system()} {_platform.machine()}"
+
+
+def rhs_costs(pl, case, rows, n=20000):
+    """ns per right-hand side of each implementation."""
+    from derivation.evaluate import Evaluator
+    rng = np.random.default_rng(0)
+    y = np.ascontiguousarray(rng.normal(size=(n, 6)) * [1, 0.1, 0.01, 0.5, 0.05, 0.005])
+    t = rng.uniform(0, 100, n)
+    f, w = np.empty_like(y), np.zeros(1)
+    for backend in ("sympy", "casadi"):
+        cm = CompiledModel(pl, case, backend=backend)
+        sea = cm.sea()
+        fn = cm.lib.driver["tlp_rhs_many"]
+        fn(cm.p, 1, sea.ravel(), 1, 1.0, w, n, t, y, f)
+        t0 = time.perf_counter()
+        fn(cm.p, 1, sea.ravel(), 1, 1.0, w, n, t, y, f)
+        rows[f"rhs_ns_{backend}_c"] = (time.perf_counter() - t0) / n * 1e9
+    cm = CompiledModel(pl, case)
+    sea = cm.sea()
+    rows["rhs_ns_compiled_from_python"] = _per_call(lambda: cm.rhs(1.0, y[0], sea), 2000) * 1e9
+    ev = Evaluator("sympy")
+    rows["rhs_ns_lambdified_numpy"] = _per_call(lambda: ev.rhs(1.0, y[0], sea, 0.0, cm.p), 20) * 1e9
+    from .numpy_rhs import NumpyRHS
+    ref = NumpyRHS(pl, case, sea, cm.p[[cm.index("c11"), cm.index("c33"), cm.index("c55")]], manifest()["grid"])
+    rows["rhs_ns_hand_vectorised_numpy"] = _per_call(lambda: ref(1.0, y[0]), 2000) * 1e9
+    cas = Evaluator("casadi")
+    comp = sea[0]
+    rows["rhs_ns_casadi_function_from_python"] = _per_call(
+        lambda: cas("composed", [1.0], y[0], comp, [0.0], cm.p), 2000) * 1e9
+    return ref, cas
+
+
+def whole_runs(pl, case, duration, dt, rows, ref, cas):
+    """Wall time of a whole run by each method, and the surge accuracy against a tight reference."""
+    from scipy.integrate import solve_ivp
+    ramp = None
+    res = {b: simulate(pl, case, duration=duration, dt=dt, backend=b) for b in ("sympy", "casadi")}
+    ramp = res["sympy"].ramp
+    rows["run_s_ours_sympy"] = res["sympy"].wall_time
+    rows["run_s_ours_casadi"] = res["casadi"].wall_time
+    rows["run_n_rhs_ours"] = res["sympy"].stats["n_rhs"]
+    t_eval = res["sympy"].t
+    atol = 1e-8 * STATE_SCALE
+    ref_ramped = type(ref)(pl, case, ref.comps, ref.c, manifest()["grid"], ramp=ramp)
+    t0 = time.perf_counter()
+    sol = solve_ivp(ref_ramped, (0, duration), np.zeros(6), method="RK45", rtol=1e-6, atol=atol, t_eval=t_eval)
+    rows["run_s_solve_ivp_numpy"] = time.perf_counter() - t0
+    rows["run_n_rhs_solve_ivp_numpy"] = int(sol.nfev)
+    cm = CompiledModel(pl, case, ramp=ramp)
+    sea = cm.sea()
+    t0 = time.perf_counter()
+    sol_c = solve_ivp(lambda t, y: cm.rhs(t, y, sea)[0], (0, duration), np.zeros(6), method="RK45", rtol=1e-6,
+                      atol=atol, t_eval=t_eval)
+    rows["run_s_solve_ivp_compiled_rhs"] = time.perf_counter() - t0
+    rows["run_s_cvodes"] = _cvodes(cm, sea, t_eval)
+    t0 = time.perf_counter()
+    tight = solve_ivp(lambda t, y: cm.rhs(t, y, sea)[0], (0, duration), np.zeros(6), method="DOP853",
+                      rtol=1e-11, atol=1e-13, t_eval=t_eval)
+    rows["reference_s_dop853_rtol1e-11"] = time.perf_counter() - t0
+    rows["surge_max_abs_err_m_ours"] = float(np.max(np.abs(res["sympy"].q[:, 0] - tight.y[0])))
+    rows["surge_max_abs_err_m_solve_ivp_rk45"] = float(np.max(np.abs(sol_c.y[0] - tight.y[0])))
+    rows["surge_max_abs_diff_m_sympy_vs_casadi"] = float(np.max(np.abs(res["sympy"].q[:, 0] - res["casadi"].q[:, 0])))
+    rows["ramp_s"] = ramp
+
+
+def _cvodes(cm, sea, t_eval):
+    """CasADi's cvodes on the whole right-hand side as one SX graph; seconds for the run."""
+    import casadi as ca
+    from derivation import model as m
+    from derivation.mathns import CasadiMath
+    ns = CasadiMath()
+    P = m.Params.symbols(ns)
+    y, t = ca.SX.sym("y", 6), ca.SX.sym("t")
+    f = m.regular_rhs(ns, t, [y[i] for i in range(6)], P, [list(map(float, sea[0]))], 0.0, m.Grid(
+        **{k: v for k, v in manifest()["grid"].items() if k != "n_wet"}))[0]
+    p = ca.vertcat(*[getattr(P, k) for k in m.PARAMETER_NAMES])
+    dae = {"x": y, "t": t, "p": p, "ode": ca.vertcat(*f)}
+    F = ca.integrator("F", "cvodes", dae, 0.0, t_eval[1:], {"reltol": 1e-6, "abstol": 1e-8})
+    t0 = time.perf_counter()
+    F(x0=np.zeros(6), p=cm.p)
+    return time.perf_counter() - t0
+
+
+def thread_scaling(pl, runs, duration, dt, rows):
+    cases = [LoadCase(wave_height=6.6, wave_period=T) for T in np.linspace(6.0, 14.0, runs)]
+
+    def one(c):
+        return simulate(pl, c, duration=duration, dt=dt, ramp=100.0).wall_time
+    for n in (1, 2):
+        t0 = time.perf_counter()
+        with ThreadPoolExecutor(max_workers=n) as ex:
+            list(ex.map(one, cases))
+        rows[f"sweep_s_{n}_thread{'s' if n > 1 else ''}"] = time.perf_counter() - t0
+
+
+def quadrature_error(pl, case, rows):
+    """Largest wave-load difference of the compiled grid against a 64-point grid, relative."""
+    from derivation import model as m
+    from derivation.evaluate import Evaluator, parameter_vector
+    from .inputs import parameter_values
+    from .waves import regular_components
+    g = manifest()["grid"]
+    comps = regular_components(case, pl.site)
+    rng = np.random.default_rng(3)
+    states = [(rng.normal(size=6) * [1.5, 0.1, 0.01, 0.5, 0.05, 0.005], rng.uniform(0, 60)) for _ in range(20)]
+    out = []
+    for grid in (m.Grid(g["n_column"], g["n_spoke"], g["n_keel"], g["n_tower"]), m.Grid(64, 32, 32, g["n_tower"])):
+        ev = Evaluator("casadi", grid)
+        p = ev.with_damping(parameter_vector(parameter_values(pl, case)))
+        out.append(np.array([ev.loads(t, y, comps, 0.0, p)[1] for y, t in states]))
+    rows["wave_load_quadrature_rel_err"] = float(np.max(np.abs(out[0] - out[1]) / np.abs(out[1]).max(axis=0)))
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="python -m tlpgen.bench", description=__doc__)
+    ap.add_argument("--duration", type=float, default=3600.0, help="s of the whole-run comparisons (3600)")
+    ap.add_argument("--dt", type=float, default=0.05, help="output step, s")
+    ap.add_argument("--runs", type=int, default=100, help="runs in the thread-scaling sweep (100)")
+    ap.add_argument("--sweep-duration", type=float, default=600.0, help="s of each sweep run (600)")
+    ap.add_argument("--out", default="out/bench.json")
+    args = ap.parse_args(argv)
+    pl, case = Platform.preset("model1"), load_case(2)
+    rows = {"machine": _machine(), "grid": manifest()["grid"], "duration_s": args.duration}
+    print(f"tlpgen bench on {rows['machine']}: model 1, load case 2, {args.duration:g} s", flush=True)
+    ref, cas = rhs_costs(pl, case, rows)
+    print("  right-hand sides timed", flush=True)
+    whole_runs(pl, case, args.duration, args.dt, rows, ref, cas)
+    print("  whole runs timed", flush=True)
+    thread_scaling(pl, args.runs, args.sweep_duration, args.dt, rows)
+    quadrature_error(pl, case, rows)
+    r = rows
+    lines = [
+        ("right-hand side, SymPy-generated C", f"{r['rhs_ns_sympy_c']:.0f} ns", ""),
+        ("right-hand side, CasADi-generated C", f"{r['rhs_ns_casadi_c']:.0f} ns", ""),
+        ("right-hand side, compiled, called from Python", f"{r['rhs_ns_compiled_from_python']:.0f} ns", ""),
+        ("right-hand side, hand-vectorised NumPy", f"{r['rhs_ns_hand_vectorised_numpy']:.0f} ns",
+         f"{r['rhs_ns_hand_vectorised_numpy'] / r['rhs_ns_sympy_c']:.0f}x the C"),
+        ("right-hand side, lambdified SymPy (staged NumPy)", f"{r['rhs_ns_lambdified_numpy']:.0f} ns",
+         f"{r['rhs_ns_lambdified_numpy'] / r['rhs_ns_hand_vectorised_numpy']:.1f}x the hand-vectorised"),
+        ("right-hand side, CasADi Function from Python", f"{r['rhs_ns_casadi_function_from_python']:.0f} ns", ""),
+        (f"whole run, tlpgen C dopri5 (SymPy C), {r['run_n_rhs_ours']} rhs", f"{r['run_s_ours_sympy']:.3f} s", "1"),
+        ("whole run, tlpgen C dopri5 (CasADi C)", f"{r['run_s_ours_casadi']:.3f} s",
+         f"{r['run_s_ours_casadi'] / r['run_s_ours_sympy']:.2f}"),
+        (f"whole run, solve_ivp RK45 + hand-vectorised NumPy, {r['run_n_rhs_solve_ivp_numpy']} rhs",
+         f"{r['run_s_solve_ivp_numpy']:.2f} s", f"{r['run_s_solve_ivp_numpy'] / r['run_s_ours_sympy']:.0f}"),
+        ("whole run, solve_ivp RK45 + compiled rhs per step", f"{r['run_s_solve_ivp_compiled_rhs']:.2f} s",
+         f"{r['run_s_solve_ivp_compiled_rhs'] / r['run_s_ours_sympy']:.0f}"),
+        ("whole run, CasADi integrator (cvodes) on the SX model", f"{r['run_s_cvodes']:.2f} s",
+         f"{r['run_s_cvodes'] / r['run_s_ours_sympy']:.1f}"),
+        (f"{args.runs} runs x {args.sweep_duration:g} s, 1 thread", f"{r['sweep_s_1_thread']:.2f} s", ""),
+        (f"{args.runs} runs x {args.sweep_duration:g} s, 2 threads", f"{r['sweep_s_2_threads']:.2f} s",
+         f"speed-up {r['sweep_s_1_thread'] / r['sweep_s_2_threads']:.2f}"),
+        ("surge error vs DOP853 rtol 1e-11, tlpgen rtol 1e-6", f"{r['surge_max_abs_err_m_ours']:.2e} m", ""),
+        ("surge error vs DOP853 rtol 1e-11, solve_ivp RK45 rtol 1e-6", f"{r['surge_max_abs_err_m_solve_ivp_rk45']:.2e} m", ""),
+        ("surge, SymPy C vs CasADi C", f"{r['surge_max_abs_diff_m_sympy_vs_casadi']:.2e} m", ""),
+        (f"wave-load quadrature error (grid {r['grid']['n_column']}/{r['grid']['n_spoke']}/{r['grid']['n_keel']} "
+         f"vs 64/32/32)", f"{r['wave_load_quadrature_rel_err']:.1e}", "relative"),
+    ]
+    w = max(len(a) for a, _, _ in lines)
+    print(f"\n| {'what':{w}} | {'measured':>12} | ratio |\n|{'-' * (w + 2)}|{'-' * 14}|-------|")
+    for a, b, c in lines:
+        print(f"| {a:{w}} | {b:>12} | {c} |")
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(rows, indent=1) + "\n")
+    print(f"\nwrote {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

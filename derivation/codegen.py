@@ -83,8 +83,9 @@ def _casadi_source(tables, head):
     funcs = []
     for name, (args, outs) in tables.items():
         try:
-            f = ca.Function(f"{PREFIX}_casadi_{name}", [ca.vertcat(*s) for _, s in args], [ca.vertcat(*outs)],
-                            [a for a, _ in args], ["out"])
+            # densified: the flat wrapper's out[] is the dense vector, structural zeros included
+            f = ca.Function(f"{PREFIX}_casadi_{name}", [ca.vertcat(*s) for _, s in args],
+                            [ca.densify(ca.vertcat(*outs))], [a for a, _ in args], ["out"])
         except RuntimeError as exc:
             raise GenerationError(f"{name}: {exc}") from None
         if f.has_free():

@@ -17,10 +17,11 @@ def parameter_vector(values: dict) -> np.ndarray:
     return np.array([float(values[n]) for n in m.PARAMETER_NAMES])
 
 
-def model_functions(ns, grid: m.Grid):
+def model_functions(ns, grid: m.Grid, linear: bool = True):
     """The model's pieces as named functions: name -> ([(argument name, [symbols])], [outputs]).
 
-    One table serves the Python evaluators, the C code generators and the manifest."""
+    One table serves the Python evaluators, the C code generators and the manifest. With
+    ``linear``, also the symbolic Jacobians of spec section 10 (slow to build in SymPy)."""
     P = m.Params.symbols(ns)
     p = [getattr(P, k) for k in m.PARAMETER_NAMES]
     t, x, z, eta_l, eta_c, u_turb, r = (ns.symbol(s) for s in ("t", "x", "z", "eta_l", "eta_c", "u_turb", "r"))
@@ -32,7 +33,7 @@ def model_functions(ns, grid: m.Grid):
     kin = [ns.symbol(f"kin{i}") for i in range(m.N_KIN * grid.n_wet)]
     qdd, Fw, Fa, oop = m.accelerations(ns, q, qd, eta_c, kin, u_turb, P, grid)
     Mq = m.mass_matrix(ns, q, eta_c, P)
-    return {
+    table = {
         "probe": ([("q", q), ("p", p)], [m.surface_probe_x(ns, q, P)]),
         "ramp": ([("t", [t]), ("p", p)], [m.ramp(ns, t, P)]),
         "constants": ([("comp", comp), ("p", p)], m.component_constants(ns, comp, P)),
@@ -51,6 +52,16 @@ def model_functions(ns, grid: m.Grid):
         "damping": ([("p", p)], m.rayleigh_damping(ns, P)),
         "rest_diagonals": ([("p", p)], [v for part in m.rest_diagonals(ns, P) for v in part]),
     }
+    if linear:
+        f_still = y[3:] + m.accelerations(ns, q, qd, 0, [0] * (m.N_KIN * grid.n_wet), u_turb, P, grid)[0]
+        table.update({
+            # df/dy of the still-water (and steady-wind) right-hand side, row-major 6 x 6
+            "jacobian_still": ([("y", y), ("u_turb", [u_turb]), ("p", p)], ns.jacobian(f_still, y)),
+            "stiffness_b": ([("q", q), ("p", p)], ns.jacobian(m.restoring_b(ns, q, P), q)),
+            "stiffness_c": ([("q", q), ("p", p)], ns.jacobian(m.restoring_c(ns, q, P), q)),
+            "tensions_jacobian": ([("q", q), ("p", p)], ns.jacobian([leg[0] for leg in m.leg_tethers(ns, q, P)], q)),
+        })
+    return table
 
 
 class Evaluator:
@@ -59,10 +70,11 @@ class Evaluator:
     over components) -> accelerations. ``composed`` (CasADi only) is the whole right-hand side
     as one graph, which checks the staging."""
 
-    def __init__(self, name: str, grid: m.Grid = m.Grid()):
+    def __init__(self, name: str, grid: m.Grid = m.Grid(), linear: bool = False):
         self.ns = ns = engine(name)
         self.grid = grid
-        self.functions = {k: ([a for _, a in args], outs) for k, (args, outs) in model_functions(ns, grid).items()}
+        self.functions = {k: ([a for _, a in args], outs)
+                          for k, (args, outs) in model_functions(ns, grid, linear=linear).items()}
         if ns.name == "casadi":
             P = m.Params.symbols(ns)
             t, u_turb = ns.symbol("t"), ns.symbol("u_turb")
@@ -71,7 +83,7 @@ class Evaluator:
             f, eta_out, Fw_c, _ = m.regular_rhs(ns, t, y, P, [comp], u_turb, grid)
             p = [getattr(P, k) for k in m.PARAMETER_NAMES]
             self.functions["composed"] = ([[t], y, comp, [u_turb], p], f + [eta_out] + Fw_c)
-        self._compiled = {k: self._compile(*v) for k, v in self.functions.items()}
+        self._compiled = {}
 
     def _compile(self, args, outs):
         if self.ns.name == "sympy":
@@ -83,6 +95,8 @@ class Evaluator:
         return lambda *a: np.array(fn(*[np.asarray(x, float) for x in a])).ravel()
 
     def __call__(self, name, *args):
+        if name not in self._compiled:  # compiled on first use
+            self._compiled[name] = self._compile(*self.functions[name])
         return self._compiled[name](*args)
 
     def with_damping(self, pvec: np.ndarray) -> np.ndarray:

@@ -40,6 +40,10 @@ class SymPyMath:
     def fmax(self, a, b):
         return self.sp.Max(a, b)
 
+    def jacobian(self, exprs, vars_):
+        """d exprs / d vars, row-major flat list."""
+        return list(self.sp.Matrix(exprs).jacobian(vars_))
+
     def jacobian_at_zero(self, exprs, vars_):
         """d exprs / d vars evaluated at vars = 0 (list of rows)."""
         zero = {v: 0 for v in vars_}
@@ -75,6 +79,11 @@ class CasadiMath:
 
     def fmax(self, a, b):
         return self.ca.fmax(a, b)
+
+    def jacobian(self, exprs, vars_):
+        """d exprs / d vars, row-major flat list."""
+        J = self.ca.jacobian(self.ca.vertcat(*exprs), self.ca.vertcat(*vars_))
+        return [J[i, j] for i in range(len(exprs)) for j in range(len(vars_))]
 
     def jacobian_at_zero(self, exprs, vars_):
         """d exprs / d vars evaluated at vars = 0 (list of rows)."""

@@ -3,7 +3,7 @@ from .errors import BuildError, InputError, SimulationError
 from .params import LoadCase, Platform, load_case
 
 __all__ = ["Platform", "LoadCase", "load_case", "InputError", "BuildError", "SimulationError", "simulate",
-           "wave_loads", "restoring"]
+           "wave_loads", "restoring", "linearize"]
 
 
 def simulate(*args, **kwargs):
@@ -22,3 +22,9 @@ def restoring(*args, **kwargs):
     """Compiled model-B restoring force (see :func:`tlpgen.compiled.restoring`)."""
     from .compiled import restoring as _restoring
     return _restoring(*args, **kwargs)
+
+
+def linearize(*args, **kwargs):
+    """Three Jacobians at an equilibrium (see :func:`tlpgen.linear.linearize`)."""
+    from .linear import linearize as _linearize
+    return _linearize(*args, **kwargs)

@@ -6,6 +6,8 @@ import json
 import sys
 from pathlib import Path
 
+import numpy as np
+
 from .errors import BuildError, InputError
 
 
@@ -63,6 +65,50 @@ def cmd_sim(args):
     return 0
 
 
+def cmd_eigen(args):
+    from .linear import eigen_analysis
+    from .params import load_case
+    out = eigen_analysis(_platform(args.model), load_case(args.load_case) if args.load_case else None)
+    if args.json:
+        print(json.dumps(out, indent=1))
+        return 0
+    eq = out["equilibrium"]
+    print(f"{out['platform']}: linearised at surge {eq[0]:.4g} m, heave {eq[1]:.4g} m, pitch {eq[2]:.4g} rad")
+    print(f"{'mode':7}{'period (s)':>12}{'damped (s)':>12}{'damping':>10}{'layer C (s)':>13}   shape (x1 m, x3 m, x5 rad)")
+    for m in out["modes"]:
+        shape = ", ".join(f"{v:.4g}" for v in m["shape"])
+        print(f"{m['name']:7}{m['period_s']:12.4f}{m['damped_period_s']:12.4f}{100 * m['damping_ratio']:9.2f}%"
+              f"{m['period_s_layer_c']:13.4f}   ({shape})")
+    d = out["jacobian_max_rel_diff"]
+    print(f"Jacobians (default {out['jacobian_default']}): SymPy vs CasADi {d['sympy_vs_casadi']:.2e}, "
+          f"SymPy vs finite differences {d['sympy_vs_fd']:.2e} (largest difference relative to its row)")
+    return 0
+
+
+def cmd_rao(args):
+    from . import rao
+    platform = _platform(args.model)
+    done = []
+
+    def progress(w):
+        done.append(w)
+        print(f"\rtime-domain RAOs: {len(done)} runs done", end="", file=sys.stderr, flush=True)
+    table = rao.rao_table(platform, n=args.n, amplitude=args.amplitude, time_domain=not args.linear_only,
+                          progress=progress)
+    if done:
+        print(file=sys.stderr)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    csv = rao.write_csv(table, out / f"rao_{platform.name}.csv")
+    png = rao.plot(table, out / f"rao_{platform.name}.png", f"{platform.name}: RAOs per m of wave amplitude")
+    print(f"{'omega':>8}{'surge':>10}{'heave':>10}{'pitch':>10}{'tension':>10}   (linear; m/m, m/m, deg/m, kN/m)")
+    for i, w in enumerate(table["omega"]):
+        H, T = table["linear"][i], table["linear_tension"][i]
+        print(f"{w:8.4f}{abs(H[0]):10.4g}{abs(H[1]):10.4g}{np.degrees(abs(H[2])):10.4g}{abs(T) / 1e3:10.4g}")
+    print(f"wrote {csv}, {png}")
+    return 0
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="tlpgen", description="TLP floating wind turbine dynamics (Ebrahimi et al. 2014)")
     sub = ap.add_subparsers(dest="command", required=True)
@@ -79,6 +125,18 @@ def main(argv=None):
     sim.add_argument("--out", default=None, help="folder for .out, .csv, .png and the summary JSON")
     sim.add_argument("--json", action="store_true", help="print the summary as JSON")
     sim.set_defaults(func=cmd_sim)
+    eig = sub.add_parser("eigen", help="natural periods, mode shapes and damping from the linearised model")
+    eig.add_argument("--model", default="1", help="1, 2, 3, a preset name, or a platform YAML file")
+    eig.add_argument("--load-case", type=int, default=None, help="linearise under this case's mean wind")
+    eig.add_argument("--json", action="store_true")
+    eig.set_defaults(func=cmd_eigen)
+    ra = sub.add_parser("rao", help="linear and time-domain RAOs over the paper's Figure 8 range")
+    ra.add_argument("--model", default="1", help="1, 2, 3, a preset name, or a platform YAML file")
+    ra.add_argument("--n", type=int, default=30, help="wave frequencies (plus the natural ones; default 30)")
+    ra.add_argument("--amplitude", type=float, default=0.05, help="wave amplitude of the time-domain runs, m")
+    ra.add_argument("--linear-only", action="store_true", help="skip the time-domain runs")
+    ra.add_argument("--out", default="out/rao", help="folder for the CSV and PNG (default out/rao)")
+    ra.set_defaults(func=cmd_rao)
     args = ap.parse_args(argv)
     try:
         return args.func(args)

@@ -1,0 +1,126 @@
+"""Linearisation: three Jacobians that agree, eigen-analysis against free decay, RAOs."""
+import math
+
+import casadi as ca
+import numpy as np
+import pytest
+import scipy.linalg
+
+from derivation import model as m
+from derivation.evaluate import Evaluator
+from tests.conftest import PLATFORMS, pvec
+from tlpgen import InputError, Platform, load_case
+from tlpgen.compiled import CompiledModel
+from tlpgen.inputs import ModelOptions
+from tlpgen.linear import (damped_modes, eigen_analysis, equilibrium, fd_jacobian, generated_jacobian, linearize,
+                           row_relative_difference, undamped_modes)
+from tlpgen.rao import excitation, linear_rao, time_domain_rao
+
+
+@pytest.mark.parametrize("name", PLATFORMS)
+def test_three_jacobians_agree_at_equilibrium_and_20_random_states(name):
+    pl = Platform.preset(name)
+    model = CompiledModel(pl, load_case(3))   # mean wind: aerodynamic damping and an offset
+    rng = np.random.default_rng(5)
+    states = [np.concatenate([equilibrium(pl, load_case(3)), np.zeros(3)])]
+    states += [rng.uniform(-1, 1, 6) * [3, 0.2, 0.02, 1, 0.1, 0.01] for _ in range(20)]
+    for y in states:
+        A_s, A_c = generated_jacobian(model, y, "sympy"), generated_jacobian(model, y, "casadi")
+        A_f = fd_jacobian(model, y)
+        assert row_relative_difference(A_c, A_s) < 1e-10
+        assert row_relative_difference(A_f, A_s) < 1e-6
+        assert row_relative_difference(A_f, A_c) < 1e-6
+
+
+def test_equilibrium_under_mean_wind_balances_the_loads():
+    pl, case = Platform.preset("model1"), load_case(3)
+    q = equilibrium(pl, case)
+    model = CompiledModel(pl, case)
+    f, loads = model.rhs(0.0, np.concatenate([q, np.zeros(3)]), np.zeros((0, 4)))
+    assert np.max(np.abs(f)) < 1e-12
+    assert np.allclose(loads[6:9], model.restoring(q), rtol=1e-9, atol=1e-6)   # wind force = restoring
+    assert q[0] > 0 and q[2] > 0                                                   # pushed downwind, tower tilted
+    assert np.all(equilibrium(pl) == 0)
+    with pytest.raises(InputError, match="did not converge"):
+        equilibrium(pl, force=(1e12, 0, 0), max_iter=5)
+
+
+def _periods_by_name(modes, key="period_s"):
+    return {m_["name"]: m_[key] for m_ in modes}
+
+
+@pytest.mark.parametrize("dof,y0", [("surge", [0.1, 0, 0]), ("pitch", [0, 0, 1e-4]), ("heave", [0, 0.01, 0])])
+def test_free_decay_of_the_linearised_system_has_the_eigen_period_and_damping(dof, y0):
+    lin = linearize(Platform.preset("model1"))
+    A = lin.state_matrix()
+    mode = {mm["name"]: mm for mm in damped_modes(A, lin.M)}[dof]
+    T = mode["period_s"]
+    t = np.linspace(0, 12 * T, 24001)
+    Y = np.array([scipy.linalg.expm(A * ti) @ np.concatenate([y0, np.zeros(3)]) for ti in t[::40]])
+    t = t[::40]
+    x = Y[:, ("surge", "heave", "pitch").index(dof)]
+    # other modes are present where the DOFs couple: fit the mode's own decaying oscillation
+    up = np.where((x[:-1] < 0) & (x[1:] >= 0))[0]
+    tz = t[up] - x[up] * (t[up + 1] - t[up]) / (x[up + 1] - x[up])
+    period = np.mean(np.diff(tz))
+    assert period == pytest.approx(T, rel=5e-3)
+    peaks = [np.max(x[(t >= a) & (t < a + period)]) for a in tz[:-1]]
+    delta = np.mean(np.log(np.array(peaks[:-1]) / np.array(peaks[1:])))
+    zeta = delta / math.sqrt(4 * math.pi ** 2 + delta ** 2)
+    assert zeta == pytest.approx(mode["damping_ratio"], rel=0.02)
+
+
+def test_reference_periods_of_model1():
+    lin = linearize(Platform.preset("model1"))
+    per = _periods_by_name(undamped_modes(lin.K, lin.M))
+    # spec section 10: surge about 53 s, pitch about 4.7 s, heave about 2.7 s
+    assert per["surge"] == pytest.approx(53, rel=0.02)
+    assert per["pitch"] == pytest.approx(4.7, rel=0.03)
+    assert per["heave"] == pytest.approx(2.7, rel=0.02)
+
+
+def test_eigen_periods_do_not_depend_on_the_gauss_point_count():
+    pl = Platform.preset("model1")
+    periods = []
+    for grid in (m.Grid(4, 2, 2, 3), m.Grid(24, 4, 4, 8)):
+        ev = Evaluator("casadi", grid)
+        p = pvec(pl, model=ev)
+        y = ca.SX.sym("y", 6)
+        f = ca.vertcat(*m.regular_rhs(ev.ns, 0.0, [y[i] for i in range(6)], m.Params(list(p)), [], 0.0, grid)[0])
+        A = np.array(ca.Function("A", [y], [ca.jacobian(f, y)])(np.zeros(6)))
+        periods.append([d["period_s"] for d in damped_modes(A, np.eye(3))])
+    assert np.allclose(periods[0], periods[1], rtol=1e-12)
+
+
+@pytest.mark.parametrize("name", PLATFORMS)
+def test_layers_b_and_c_heave_periods_differ_by_the_root_of_their_mass_ratio(name):
+    pl = Platform.preset(name)
+    heave = {mm["name"]: mm for mm in eigen_analysis(pl)["modes"]}["heave"]
+    mb = CompiledModel(pl).mass(np.zeros(3))[1, 1]
+    mc = CompiledModel(pl, options=ModelOptions(printed=("eq17",))).mass(np.zeros(3))[1, 1]
+    assert heave["period_s"] / heave["period_s_layer_c"] == pytest.approx(math.sqrt(mb / mc), rel=1e-9)
+
+
+def test_linear_rao_at_zero_frequency_is_the_static_response():
+    pl = Platform.preset("model1")
+    lin = linearize(pl)
+    err = []
+    for w in (1e-3, 1e-4):
+        H, _ = linear_rao(lin, pl, [w])
+        static = np.linalg.solve(lin.K, excitation(pl, w))
+        err.append(np.max(np.abs(H[0] - static) / np.abs(static)))
+    # the inertia and damping terms vanish like omega: H -> K^-1 F_hat
+    assert err[1] < 1e-4 and 5 < err[0] / err[1] < 20
+    # the static heave load per m of amplitude is the keel pressure rho g cosh k(h-d)/cosh kh x area -> rho g A_c
+    assert excitation(pl, 1e-4)[1].real == pytest.approx(pl.site.rho_water * pl.site.g * pl.derived.A_c, rel=1e-3)
+
+
+def test_time_domain_rao_equals_linear_away_from_resonance():
+    pl = Platform.preset("model1")
+    lin = linearize(pl)
+    omegas = np.array([0.45, 0.66, 0.9])
+    H, HT = linear_rao(lin, pl, omegas)
+    Htd, HTtd = time_domain_rao(pl, omegas, amplitude=0.02)
+    for i in (0, 2):   # surge and pitch (heave is tiny here, below the nonlinear remainder)
+        assert np.allclose(np.abs(Htd[:, i]), np.abs(H[:, i]), rtol=0.02)
+    assert np.allclose(np.abs(HTtd), np.abs(HT), rtol=0.02)

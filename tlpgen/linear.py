@@ -1,0 +1,166 @@
+"""Linearisation at an equilibrium and eigen-analysis (spec section 10).
+
+The state matrix A = df/dy of the still-water (and steady-wind) right-hand side comes three
+ways: SymPy's symbolic Jacobian and CasADi's algorithmic one, both generated to C by
+``make derive``, and central finite differences of the compiled right-hand side. Frequency-
+domain RAOs are in :mod:`tlpgen.rao`.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+
+from .compiled import CompiledModel
+from .errors import InputError
+from .inputs import ModelOptions
+from .params import LoadCase, Platform
+
+DOF = ("surge", "heave", "pitch")
+JACOBIANS = ("sympy", "casadi", "fd")
+# Finite-difference steps per state (m, m, rad, m/s, m/s, rad/s): eps^(1/3) x a size for the
+# smooth positions; velocities much smaller, because the drag's |v| v is only C1 at v = 0.
+FD_STEP = np.array([6e-6, 6e-6, 6e-7, 1e-9, 1e-9, 1e-10])
+NO_SEA = np.zeros((0, 4))
+
+
+def _still(model):
+    return lambda y: model.rhs(0.0, y, NO_SEA, wind=(1.0, np.zeros(1)))[0]
+
+
+def fd_jacobian(model: CompiledModel, y) -> np.ndarray:
+    """Central finite differences of the compiled right-hand side in still water, 6 x 6."""
+    f = _still(model)
+    J = np.empty((6, 6))
+    for j in range(6):
+        h = FD_STEP[j] * max(1.0, abs(y[j]) / (FD_STEP[j] * 1e5))
+        e = np.zeros(6)
+        e[j] = h
+        J[:, j] = (f(y + e) - f(y - e)) / (2 * h)
+    return J
+
+
+def generated_jacobian(model: CompiledModel, y, backend: str) -> np.ndarray:
+    """df/dy (6 x 6) from the generated symbolic (sympy) or algorithmic (casadi) Jacobian."""
+    other = model if model.lib.backend == backend else CompiledModel(
+        model.platform, model.case, model.options, 0.0, backend)
+    return other.lib.call("jacobian_still", y, [0.0], model.p).reshape(6, 6)
+
+
+def row_relative_difference(a, b):
+    """Largest difference of two matrices, each row relative to the row's norm in b."""
+    scale = np.linalg.norm(b, axis=1)
+    scale[scale == 0] = 1.0
+    return float(np.max(np.abs(a - b) / scale[:, None]))
+
+
+def equilibrium(platform: Platform, case: LoadCase | None = None, force=(0.0, 0.0, 0.0), backend: str = "sympy",
+                options: ModelOptions | None = None, tol: float = 1e-12, max_iter: int = 50) -> np.ndarray:
+    """Mean position q (m, m, rad) under steady loads: still water, the case's mean wind (no
+    turbulence) and an extra generalised force (N, N, N m); Newton on q'' = M^-1 (F - R) = 0
+    with the generated Jacobian."""
+    model = CompiledModel(platform, case, options, 0.0, backend)
+    force = np.asarray(force, float)
+    y = np.zeros(6)
+    scale = np.array([1.0, 1.0, 0.01])  # m, m, rad
+    for _ in range(max_iter):
+        r = _still(model)(y)[3:] + np.linalg.solve(model.mass(y[:3]), force)
+        dq = np.linalg.solve(generated_jacobian(model, y, backend)[3:, :3], -r)
+        y[:3] += dq
+        if np.max(np.abs(dq) / scale) < tol:
+            return y[:3]
+    raise InputError(f"equilibrium: Newton did not converge in {max_iter} iterations (last step {dq}); "
+                     "the steady load may exceed what the tethers hold")
+
+
+@dataclass
+class Linearization:
+    """A = df/dy at ``y`` three ways, and the tangent stiffness K, damping C and mass M (3 x 3)
+    from the chosen one: A = [[0, I], [-M^-1 K, -M^-1 C]]."""
+    y: np.ndarray
+    A: dict
+    default: str
+    M: np.ndarray
+    K: np.ndarray
+    C: np.ndarray
+    differences: dict
+
+    def state_matrix(self, which: str | None = None):
+        return self.A[which or self.default]
+
+
+def linearize(platform: Platform, case: LoadCase | None = None, about=None, default: str = "sympy",
+              options: ModelOptions | None = None) -> Linearization:
+    """Linearise at ``about`` (a 6-state; None: the still-water or mean-wind equilibrium)."""
+    if default not in JACOBIANS:
+        raise InputError(f"default = {default!r}: must be one of {', '.join(JACOBIANS)}")
+    model = CompiledModel(platform, case, options)
+    y = np.concatenate([equilibrium(platform, case, options=options), np.zeros(3)]) if about is None \
+        else np.asarray(about, float)
+    if y.shape != (6,):
+        raise InputError("about: must be 6 values (surge m, heave m, pitch rad and their rates)")
+    A = {"sympy": generated_jacobian(model, y, "sympy"), "casadi": generated_jacobian(model, y, "casadi"),
+         "fd": fd_jacobian(model, y)}
+    diffs = {"sympy_vs_casadi": row_relative_difference(A["casadi"], A["sympy"]),
+             "sympy_vs_fd": row_relative_difference(A["fd"], A["sympy"]),
+             "casadi_vs_fd": row_relative_difference(A["fd"], A["casadi"])}
+    M = model.mass(y[:3])
+    Ad = A[default]
+    return Linearization(y=y, A=A, default=default, M=M, K=-M @ Ad[3:, :3], C=-M @ Ad[3:, 3:], differences=diffs)
+
+
+def _dominant(phi, M):
+    """Index of the DOF with the largest share of phi^H M phi (kinetic-energy fraction)."""
+    share = np.real(np.conj(phi) * (M @ phi))
+    return int(np.argmax(share))
+
+
+def undamped_modes(K, M):
+    """Natural periods (s) and mode shapes of K phi = omega^2 M phi, sorted by period, descending."""
+    w2, vec = scipy.linalg.eig(K, M)
+    w = np.sqrt(np.real(w2))
+    order = np.argsort(w)
+    modes = []
+    for i in order:
+        phi = np.real(vec[:, i])
+        dom = _dominant(phi, M)
+        phi = phi / phi[dom]  # unit motion in the dominant DOF (m or rad)
+        modes.append(dict(name=DOF[dom], omega=float(w[i]), period_s=float(2 * math.pi / w[i]),
+                          shape=[float(v) for v in phi]))
+    return modes
+
+
+def damped_modes(A, M):
+    """Damped natural frequencies and damping ratios from eig(A), one per conjugate pair."""
+    lam, vec = np.linalg.eig(A)
+    out = []
+    for i in np.argsort(np.abs(lam)):
+        if lam[i].imag <= 0:
+            continue
+        wn = abs(lam[i])
+        out.append(dict(name=DOF[_dominant(vec[:3, i], M)], omega_n=float(wn), omega_d=float(lam[i].imag),
+                        period_s=float(2 * math.pi / lam[i].imag), damping_ratio=float(-lam[i].real / wn)))
+    return out
+
+
+def eigen_analysis(platform: Platform, case: LoadCase | None = None) -> dict:
+    """Modes of layer B (undamped periods, shapes, damped periods, damping ratios), layer C's
+    undamped periods beside them, and the three Jacobians' agreement."""
+    lin = linearize(platform, case)
+    und = undamped_modes(lin.K, lin.M)
+    damp = {m["name"]: m for m in damped_modes(lin.state_matrix(), lin.M)}
+    model_c = CompiledModel(platform, case, ModelOptions(printed=("eq17",)))   # keel heave added mass
+    K_C = model_c.lib.call("stiffness_c", lin.y[:3], model_c.p).reshape(3, 3)
+    c_periods = {m["name"]: m["period_s"] for m in undamped_modes(K_C, model_c.mass(lin.y[:3]))}
+    modes = []
+    for m in und:
+        d = damp.get(m["name"], {})
+        modes.append(dict(name=m["name"], period_s=m["period_s"], damped_period_s=d.get("period_s"),
+                          damping_ratio=d.get("damping_ratio"), shape=m["shape"],
+                          period_s_layer_c=c_periods.get(m["name"])))
+    return {"platform": platform.name, "equilibrium": [float(v) for v in lin.y[:3]], "modes": modes,
+            "jacobian_max_rel_diff": {k: lin.differences[k] for k in ("sympy_vs_casadi", "sympy_vs_fd")},
+            "jacobian_default": lin.default}

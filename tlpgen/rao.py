@@ -1,0 +1,161 @@
+"""Response amplitude operators (spec section 10): linear, from the linearised model, and from
+regular-wave time histories of the nonlinear model, over the paper's Figure 8 range.
+
+Time convention q(t) = Re(Q e^(-i omega t)) with the wave crest at x = 0 at t = 0: |Q| per m
+of wave amplitude (m/m, rad/m, N/m), phase = angle(Q).
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+
+from .compiled import CompiledModel
+from .errors import InputError
+from .inputs import ModelOptions
+from .linear import Linearization, damped_modes, linearize
+from .params import LoadCase, Platform
+from .waves import wave_number
+
+SIGNIFICANT_OMEGA = 0.66    # rad/s, the paper's significant wave frequency (Section 3.4)
+FIGURE8_LENGTHS = (0.3 * 135, 3.0 * 135)   # m: 0.3 to 3 m wave lengths at model scale 1:135
+
+
+def wave_frequencies_from_lengths(lengths, depth, g=9.80665):
+    """omega (rad/s) of waves of the given lengths (m): omega^2 = g k tanh(k h), k = 2 pi / L."""
+    k = 2 * np.pi / np.asarray(lengths, float)
+    return np.sqrt(g * k * np.tanh(k * depth))
+
+
+def excitation(platform: Platform, omega: float, amplitude: float = 1e-4, backend: str = "sympy") -> np.ndarray:
+    """Linear wave excitation F_hat (N, N, N m per m of amplitude) on the body at rest: Morison
+    inertia and keel pressure (drag off, no stretching), F(t) = Re(F_hat e^(-i omega t))."""
+    lin_platform = platform.replace(hydro=dataclasses.replace(platform.hydro, cd=0.0))
+    model = CompiledModel(lin_platform, LoadCase(wave_height=0.0), ModelOptions(stretch="none"), 0.0, backend)
+    k = wave_number(omega, platform.site.water_depth, platform.site.g)
+    sea = np.array([[amplitude, omega, k, 0.0]])
+    f0 = model.rhs(0.0, np.zeros(6), sea)[1][3:6]
+    f1 = model.rhs(0.5 * math.pi / omega, np.zeros(6), sea)[1][3:6]
+    return (f0 + 1j * f1) / amplitude
+
+
+def tension_gradient(platform: Platform, q) -> np.ndarray:
+    """d(forward-leg tension)/dq (N/m, N/m, N/rad) at q, from the generated Jacobian."""
+    model = CompiledModel(platform)
+    return model.lib.call("tensions_jacobian", q, model.p).reshape(4, 3)[0]
+
+
+def linear_rao(lin: Linearization, platform: Platform, omegas):
+    """H(omega) = [-omega^2 M + K - i omega C]^-1 F_hat(omega), n x 3 (m/m, m/m, rad/m), and the
+    forward-leg tension RAO (N/m) through the linearised tension."""
+    H = np.array([np.linalg.solve(-w ** 2 * lin.M + lin.K - 1j * w * lin.C, excitation(platform, w)) for w in omegas])
+    return H, H @ tension_gradient(platform, lin.y[:3])
+
+
+def time_domain_rao(platform: Platform, omegas, amplitude: float = 0.05, workers: int | None = None, progress=None):
+    """RAOs from regular-wave runs of the nonlinear model at small amplitude, in parallel threads.
+
+    Each run ramps the wave over twice the longest natural period, then waits two more such
+    periods (and, near a resonance, four decay times 1/(zeta omega_n)) before a window of 40
+    wave periods. The steady amplitude is the omega component by least squares on (1, cos, sin
+    at omega, and cos, sin at the other damped natural frequencies, so that what is left of the
+    free oscillation does not leak into it). Returns (n x 3 complex, forward-leg tension n complex)."""
+    from .sim import simulate
+    lin = linearize(platform)
+    modes = damped_modes(lin.state_matrix(), lin.M)
+    T_long = max(m["period_s"] for m in modes)
+
+    def one(w):
+        T = 2 * math.pi / w
+        settle = 2 * T_long + sum(4 / (m["damping_ratio"] * m["omega_n"]) for m in modes
+                                  if abs(m["omega_d"] - w) < 0.1 * w)
+        ramp = 2 * T_long
+        sea = np.array([[amplitude, w, wave_number(w, platform.site.water_depth, platform.site.g), 0.0]])
+        res = simulate(platform, LoadCase(wave_height=2 * amplitude, wave_period=T), duration=ramp + settle + 40 * T,
+                       dt=min(0.05, T / 40), ramp=ramp, sea=sea, rtol=1e-8, atol=1e-10)
+        if not res.ok:
+            raise InputError(f"time-domain RAO at omega = {w:.4f} rad/s: {res.message}")
+        sel = res.t >= ramp + settle
+        t = res.t[sel]
+        cols = [np.ones_like(t), np.cos(w * t), np.sin(w * t)]
+        for m in modes:
+            if abs(m["omega_d"] - w) > 0.02 * w:
+                cols += [np.cos(m["omega_d"] * t), np.sin(m["omega_d"] * t)]
+        coef, *_ = np.linalg.lstsq(np.column_stack(cols), np.column_stack([res.q[sel], res.tension[sel, 0]]),
+                                   rcond=None)
+        if progress:
+            progress(w)
+        return (coef[1] + 1j * coef[2]) / amplitude
+    with ThreadPoolExecutor(max_workers=workers or os.cpu_count() or 1) as ex:
+        out = np.array(list(ex.map(one, omegas)))
+    return out[:, :3], out[:, 3]
+
+
+def rao_table(platform: Platform, n: int = 30, amplitude: float = 0.05, time_domain: bool = True, progress=None):
+    """Linear and time-domain RAOs at n frequencies over Figure 8's wave lengths plus the
+    undamped natural frequencies. Returns a dict of arrays."""
+    if n < 2:
+        raise InputError(f"n = {n}: must be >= 2 frequencies")
+    lin = linearize(platform)
+    from .linear import undamped_modes
+    nat = [m["omega"] for m in undamped_modes(lin.K, lin.M)]
+    lengths = np.geomspace(*FIGURE8_LENGTHS, n)
+    omegas = np.sort(np.concatenate([wave_frequencies_from_lengths(lengths, platform.site.water_depth), nat]))
+    H, HT = linear_rao(lin, platform, omegas)
+    table = {"omega": omegas, "linear": H, "linear_tension": HT, "natural_omegas": np.array(nat)}
+    if time_domain:
+        table["time_domain"], table["time_domain_tension"] = time_domain_rao(platform, omegas, amplitude,
+                                                                             progress=progress)
+    return table
+
+
+def write_csv(table, path):
+    """One row per frequency: magnitudes (m/m, deg/m, kN/m) and phases (deg), linear and time-domain."""
+    names = ["omega_rad_s", "period_s"]
+    cols = [table["omega"], 2 * np.pi / table["omega"]]
+    for src in ("linear", "time_domain"):
+        if src not in table:
+            continue
+        H, HT = table[src], table[f"{src}_tension"]
+        for i, (dof, scale, unit) in enumerate((("surge", 1, "m_per_m"), ("heave", 1, "m_per_m"),
+                                                ("pitch", 180 / np.pi, "deg_per_m"))):
+            names += [f"{src}_{dof}_{unit}", f"{src}_{dof}_phase_deg"]
+            cols += [np.abs(H[:, i]) * scale, np.degrees(np.angle(H[:, i]))]
+        names += [f"{src}_tension_kN_per_m", f"{src}_tension_phase_deg"]
+        cols += [np.abs(HT) / 1e3, np.degrees(np.angle(HT))]
+    with open(path, "w") as fh:
+        fh.write(",".join(names) + "\n")
+        np.savetxt(fh, np.column_stack(cols), fmt="%.8e", delimiter=",")
+    return path
+
+
+def plot(table, path, title):
+    """PNG of |RAO| of surge, heave, pitch and forward-leg tension: linear curve, time-domain marks."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    w = table["omega"]
+    fig, axes = plt.subplots(2, 2, figsize=(10, 7), sharex=True)
+    specs = [("surge (m/m)", 0, 1), ("heave (m/m)", 1, 1), ("pitch (deg/m)", 2, 180 / np.pi), ("tension (kN/m)", None, 1e-3)]
+    for ax, (label, i, scale) in zip(axes.ravel(), specs):
+        lin = table["linear"][:, i] if i is not None else table["linear_tension"]
+        ax.semilogy(w, np.abs(lin) * scale, "-", label="linear")
+        if "time_domain" in table:
+            td = table["time_domain"][:, i] if i is not None else table["time_domain_tension"]
+            ax.semilogy(w, np.abs(td) * scale, "o", ms=3, label="time domain")
+        ax.axvline(SIGNIFICANT_OMEGA, color="k", ls=":", lw=1)
+        for wn in table["natural_omegas"]:
+            ax.axvline(wn, color="grey", ls="--", lw=0.6)
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3, which="both")
+    axes[0, 0].legend(fontsize=8)
+    for ax in axes[1]:
+        ax.set_xlabel("wave frequency (rad/s); dotted: 0.66 rad/s (paper), dashed: natural")
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

@@ -4,7 +4,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: setup derive test sim bench clean
+.PHONY: setup derive test sim bench paper clean
 
 setup: $(STAMP)
 
@@ -26,6 +26,10 @@ test: $(STAMP)
 ## The default job: model 1, load case 2, 1000 s; outputs into out/, summary printed.
 sim: $(STAMP)
 	$(PY) -m tlpgen sim --model 1 --load-case 2 --duration 1000 --out out/sim
+
+## The paper's nine cases and out/paper/REPORT.md against Tables 4-6.
+paper: $(STAMP)
+	$(PY) -m tlpgen paper --out out/paper
 
 ## Speed and accuracy benchmarks (not tests); prints a table and writes out/bench.json.
 bench: $(STAMP)

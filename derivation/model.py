@@ -70,6 +70,7 @@ PARAMETERS = [
     ("eq17_keel", "-", "1: heave added mass of the keel (layer C) instead of Eq. 17"),
     ("eq18_printed", "-", "1: Eq. 18 as printed (d for d^2)"),
     ("eq35_printed", "-", "1: Eqs. 35-36 as printed (drag on du/dt - dx/dt)"),
+    ("layer_c", "-", "1: layer C restoring (exact tethers, hydrostatics about G) and keel heave added mass"),
 ]
 PARAMETER_NAMES = [p[0] for p in PARAMETERS]
 STRETCH_MODES = {"wheeler": 0, "none": 1, "extrapolation": 2}
@@ -415,18 +416,23 @@ def restoring_c(ns, q, P):
     return [-v for v in Q]
 
 
+def restoring(ns, q, P):
+    """The restoring force of the run: model B, or layer C with the layer_c switch (N, N, N m)."""
+    return [ns.if_else(_on(ns, P.layer_c), c, b) for b, c in zip(restoring_b(ns, q, P), restoring_c(ns, q, P))]
+
+
 # -- mass and added mass (Eqs. 15-20) ----------------------------------------------------------
 def mass_matrix(ns, q, eta_c, P, layer="B"):
     """M(q) = [[M + Ma11, 0, Ma15], [0, M + Ma33, 0], [Ma51, 0, I55 + Ma55]] (kg, kg m, kg m^2)
     with m_a = rho (C_m - 1) A_c over the wet column zeta in [-dh, top] (Eqs. 16-20 about G):
     Ma11 = Ma33 = m_a l_w, Ma15 = m_a (top^2 - dh^2)/2, Ma55 = m_a (top^3 + dh^3)/3.
-    Layer C (or the eq17_keel switch): Ma33 = rho (2/3) pi R^3, the keel end plate."""
+    Layer C (or the eq17_keel or layer_c switch): Ma33 = rho (2/3) pi R^3, the keel end plate."""
     top = wetted_top(ns, q, eta_c, P)
     ma = P.rho_w * (P.Cm - 1) * P.A_c
     lw = top + P.dh
     ma15 = ma * (top ** 2 - P.dh ** 2) / 2
     keel = P.rho_w * 2 * ns.pi * (P.D / 2) ** 3 / 3
-    ma33 = keel if layer == "C" else ns.if_else(_on(ns, P.eq17_keel), keel, ma * lw)
+    ma33 = keel if layer == "C" else ns.if_else(_on(ns, P.eq17_keel + P.layer_c), keel, ma * lw)
     ma51 = ns.if_else(_on(ns, P.eq18_printed), ns.pi * P.rho_w * P.D ** 2 * P.d / 8, ma15)
     return [[P.M + ma * lw, 0, ma15],
             [0, P.M + ma33, 0],
@@ -442,10 +448,10 @@ def solve_mass(Mq, r):
 
 # -- damping (Eq. 21) ---------------------------------------------------------------------------
 def rest_diagonals(ns, P):
-    """Diagonals of the mass matrix and of the model-B tangent stiffness at rest (kg, kg, kg m^2;
-    N/m, N/m, N m/rad): M0 and K0 of Eq. 21."""
+    """Diagonals of the mass matrix and of the tangent stiffness at rest (kg, kg, kg m^2;
+    N/m, N/m, N m/rad): M0 and K0 of Eq. 21 (of layer C with the layer_c switch)."""
     q = [ns.symbol("x1_rest"), ns.symbol("x3_rest"), ns.symbol("x5_rest")]
-    K = ns.jacobian_at_zero(restoring_b(ns, q, P), q)
+    K = ns.jacobian_at_zero(restoring(ns, q, P), q)
     M = mass_matrix(ns, [0, 0, 0], 0, P)
     return [M[i][i] for i in range(3)], [K[i][i] for i in range(3)]
 
@@ -467,10 +473,11 @@ def rayleigh_damping(ns, P):
 # -- equation of motion (Eq. 44) ---------------------------------------------------------------
 def accelerations(ns, q, qd, eta_c, kin, u_turb, P, grid):
     """Eq. 44 solved for q'': M(q) q'' = F_wave + F_wind - C q' - R(q), with the Rayleigh
-    damping C = diag(c11, c33, c55) of Eq. 21. Returns (q'', F_wave, F_wind, out-of-plane)."""
+    damping C = diag(c11, c33, c55) of Eq. 21 and R of model B (or layer C with the layer_c
+    switch). Returns (q'', F_wave, F_wind, out-of-plane)."""
     Fw, oop = wave_loads(ns, q, qd, eta_c, kin, P, grid)
     Fa = wind_loads(ns, q, qd, u_turb, P, grid)
-    R = restoring_b(ns, q, P)
+    R = restoring(ns, q, P)
     C = (P.c11, P.c33, P.c55)
     rhs = [Fw[i] + Fa[i] - C[i] * qd[i] - R[i] for i in range(3)]
     return solve_mass(mass_matrix(ns, q, eta_c, P), rhs), Fw, Fa, oop

@@ -42,8 +42,13 @@ def cmd_sim(args):
     platform, case = _platform(args.model), load_case(args.load_case)
     if args.heading is not None:
         case = case.replace(heading=args.heading)
+    wind = None
+    if args.wind_file:
+        from .wind import from_csv
+        mean, wind = from_csv(args.wind_file)
+        case = case.replace(wind_speed=mean)
     res = simulate(platform, case, duration=args.duration, dt=args.dt, method=args.method,
-                   ramp=args.ramp, backend=args.backend)
+                   ramp=args.ramp, backend=args.backend, wind=wind)
     s = res.summary()
     s["wall_time_s"] = res.wall_time
     if args.out:
@@ -109,6 +114,28 @@ def cmd_rao(args):
     return 0
 
 
+def cmd_paper(args):
+    from . import paper
+    paper.main(args.out, workers=args.workers, duration=args.duration)
+    return 0
+
+
+def cmd_wind(args):
+    from . import wind
+    from .params import load_case
+    case = load_case(3)
+    V = args.speed if args.speed is not None else case.wind_speed
+    dt, u = wind.turbulence(V, args.intensity, args.duration, seed=args.seed)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    png = wind.plot_series(dt, u, V, args.intensity, out / "wind.png")
+    csv = out / "wind.csv"
+    np.savetxt(csv, np.column_stack([np.arange(u.size) * dt, V + u]), delimiter=",", fmt="%.6f",
+               header="time,speed\ns,m/s", comments="")
+    print(f"mean {np.mean(V + u):.3f} m/s, std {np.std(u):.3f} m/s (target {args.intensity * V:.3f}); wrote {csv}, {png}")
+    return 0
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="tlpgen", description="TLP floating wind turbine dynamics (Ebrahimi et al. 2014)")
     sub = ap.add_subparsers(dest="command", required=True)
@@ -122,9 +149,23 @@ def main(argv=None):
                                                               "natural period; 0 = sudden start)")
     sim.add_argument("--heading", type=float, default=None, help="wave heading to the forward leg, deg")
     sim.add_argument("--backend", default="sympy", choices=["sympy", "casadi"])
+    sim.add_argument("--wind-file", default=None, help="CSV of time (s) and hub wind speed (m/s) instead of "
+                                                       "the Kaimal turbulence (the load case's mean is replaced)")
     sim.add_argument("--out", default=None, help="folder for .out, .csv, .png and the summary JSON")
     sim.add_argument("--json", action="store_true", help="print the summary as JSON")
     sim.set_defaults(func=cmd_sim)
+    pap = sub.add_parser("paper", help="the paper's nine cases and REPORT.md against Tables 4-6")
+    pap.add_argument("--out", default="out/paper")
+    pap.add_argument("--workers", type=int, default=2, help="parallel runs (threads)")
+    pap.add_argument("--duration", type=float, default=1200.0, help="s of every run (default 1200)")
+    pap.set_defaults(func=cmd_paper)
+    wnd = sub.add_parser("wind", help="a turbulent hub-height wind series (Kaimal) and its spectrum plot")
+    wnd.add_argument("--speed", type=float, default=None, help="mean at hub height, m/s (default 23)")
+    wnd.add_argument("--intensity", type=float, default=0.12)
+    wnd.add_argument("--duration", type=float, default=3600.0)
+    wnd.add_argument("--seed", type=int, default=1)
+    wnd.add_argument("--out", default="out/wind")
+    wnd.set_defaults(func=cmd_wind)
     eig = sub.add_parser("eigen", help="natural periods, mode shapes and damping from the linearised model")
     eig.add_argument("--model", default="1", help="1, 2, 3, a preset name, or a platform YAML file")
     eig.add_argument("--load-case", type=int, default=None, help="linearise under this case's mean wind")

@@ -35,13 +35,17 @@ class Damping:
 
 @dataclass(frozen=True)
 class ModelOptions:
-    """Model switches: wave stretching, frozen wetted length, "as printed" readings, damping."""
+    """Model switches: layer B (the paper model) or C (first-principles restoring and keel heave
+    added mass), wave stretching, frozen wetted length, "as printed" readings, damping."""
+    layer: str = "B"
     stretch: str = "wheeler"
     freeze_wetted: bool = False
     printed: tuple = ()
     damping: Damping = field(default_factory=Damping)
 
     def __post_init__(self):
+        if self.layer not in ("B", "C"):
+            raise InputError(f"layer = {self.layer!r}: must be 'B' (paper model) or 'C' (first principles)")
         if self.stretch not in STRETCH_MODES:
             raise InputError(f"stretch = {self.stretch!r}: must be one of {', '.join(STRETCH_MODES)}")
         for name in self.printed:
@@ -73,7 +77,7 @@ def parameter_values(platform: Platform, case: LoadCase | None = None, options: 
         zeta1=float(d.zeta[0]), zeta2=float(d.zeta[1]), w1=float(d.omega[0]), w2=float(d.omega[1]),
         ray_given=1.0 if given else 0.0, ray_alpha=float(d.alpha or 0.0), ray_beta=float(d.beta or 0.0),
         T_ramp=float(ramp), stretch=float(STRETCH_MODES[options.stretch]),
-        freeze_lw=1.0 if options.freeze_wetted else 0.0,
+        freeze_lw=1.0 if options.freeze_wetted else 0.0, layer_c=1.0 if options.layer == "C" else 0.0,
     )
     for name, key in PRINTED_READINGS.items():
         values[key] = 1.0 if name in options.printed else 0.0

@@ -45,3 +45,55 @@ def turbulence(mean_speed, intensity, duration, hub_height=90.0, dt=0.25, seed=1
     spec = np.zeros(n // 2 + 1, complex)
     spec[1:] = amp * np.exp(1j * phase) * n / 2
     return dt, np.fft.irfft(spec, n)
+
+
+def from_csv(path):
+    """A user's hub wind series: CSV of time (s) and speed (m/s), header lines allowed. Returns
+    (mean m/s, (dt s, fluctuation m/s)) resampled linearly to the series' smallest step."""
+    from pathlib import Path
+    path = Path(path)
+    try:
+        rows = [line.split(",")[:2] for line in path.read_text().splitlines() if line.strip()]
+    except OSError as exc:
+        raise InputError(f"wind file {path}: cannot be read ({exc.strerror})") from None
+    data = []
+    for i, r in enumerate(rows):
+        try:
+            data.append((float(r[0]), float(r[1])))
+        except (ValueError, IndexError):
+            if data:
+                raise InputError(f"wind file {path}, line {i + 1}: expected 'time,speed' numbers") from None
+    if len(data) < 2:
+        raise InputError(f"wind file {path}: needs at least two rows of 'time,speed'")
+    t, v = np.array(data).T
+    if np.any(np.diff(t) <= 0) or t[0] != 0 or not np.all(np.isfinite(v)) or np.any(v < 0):
+        raise InputError(f"wind file {path}: time must start at 0 and increase; speeds finite and >= 0 m/s")
+    dt = float(np.min(np.diff(t)))
+    grid = np.arange(0.0, t[-1] + 0.5 * dt, dt)
+    u = np.interp(grid, t, v)
+    mean = float(np.mean(u))
+    return mean, (dt, u - mean)
+
+
+def plot_series(dt, u, mean_speed, intensity, path, hub_height=90.0):
+    """PNG: the series against its mean (the paper's Figure 4) and its spectrum against Kaimal's."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from scipy.signal import welch
+    t = np.arange(u.size) * dt
+    f, S = welch(u, fs=1 / dt, nperseg=min(u.size, 4096))
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 7))
+    a1.plot(t, mean_speed + u, lw=0.5)
+    a1.axhline(mean_speed, color="k", lw=1)
+    a1.set_xlabel("time (s)")
+    a1.set_ylabel("hub wind speed (m/s)")
+    a2.loglog(f[1:], S[1:], label="generated (Welch)")
+    a2.loglog(f[1:], kaimal_spectrum(f[1:], mean_speed, intensity * mean_speed, hub_height), label="Kaimal (IEC 61400-1)")
+    a2.set_xlabel("frequency (Hz)")
+    a2.set_ylabel("PSD ((m/s)^2/Hz)")
+    a2.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path

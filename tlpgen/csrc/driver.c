@@ -17,6 +17,7 @@
 #define TLP_NONFINITE 1
 #define TLP_STEP_COLLAPSE 2
 #define TLP_MAX_STEPS 3
+#define TLP_RUNAWAY 4        /* |pitch| > 1 rad: far outside a TLP's range (the probe divides by cos x5) */
 #define TLP_NINFO 12   /* status, t, y(6), n_rhs, n_steps, n_rejected, n_written */
 
 typedef struct {
@@ -110,6 +111,11 @@ static int finite6(const double *y)
     return 1;
 }
 
+static int runaway(const double *y)
+{
+    return fabs(y[2]) > 1.0;
+}
+
 /* Write output row k at (t, y): state, q'', loads, eta_c, leg tensions, turbulence. */
 static void write_row(tlp_sea *s, long k, double t, const double *y, double *out_y, double *out_acc,
                       double *out_eta, double *out_tension, double *out_wind)
@@ -191,6 +197,10 @@ int tlp_simulate(const double *p, long n_comp, const double *comps, long n_wind,
                 steps++;
                 if (!finite6(y1)) {
                     fail(info, TLP_NONFINITE, tj + h, y);
+                    goto done;
+                }
+                if (runaway(y1)) {
+                    fail(info, TLP_RUNAWAY, tj + h, y1);
                     goto done;
                 }
                 memcpy(y, y1, sizeof y);
@@ -277,6 +287,7 @@ int tlp_simulate(const double *p, long n_comp, const double *comps, long n_wind,
         t = t1;
         memcpy(y, y1, sizeof y);
         memcpy(k1, k7, sizeof k1);
+        if (runaway(y)) { fail(info, TLP_RUNAWAY, t, y); goto done; }
         fac = fmin(10.0, fac);
         if (last_rejected) fac = fmin(1.0, fac);
         h = fmin(h * fac, h_max);

@@ -4,7 +4,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: setup derive test sim bench paper clean
+.PHONY: setup derive test sim bench paper model-tests clean
 
 setup: $(STAMP)
 
@@ -30,6 +30,10 @@ sim: $(STAMP)
 ## The paper's nine cases and out/paper/REPORT.md against Tables 4-6.
 paper: $(STAMP)
 	$(PY) -m tlpgen paper --out out/paper
+
+## The 1:135 model tests: out/model_tests/MODEL_TESTS.md (Tables 7, 9, 10).
+model-tests: $(STAMP)
+	$(PY) -m tlpgen model-tests --out out/model_tests
 
 ## Speed and accuracy benchmarks (not tests); prints a table and writes out/bench.json.
 bench: $(STAMP)

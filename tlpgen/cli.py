@@ -136,6 +136,18 @@ def cmd_wind(args):
     return 0
 
 
+def cmd_scale(args):
+    from .model_tests import print_table7
+    print_table7(args.lam)
+    return 0
+
+
+def cmd_model_tests(args):
+    from . import model_tests
+    model_tests.main(args.out, workers=args.workers)
+    return 0
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="tlpgen", description="TLP floating wind turbine dynamics (Ebrahimi et al. 2014)")
     sub = ap.add_subparsers(dest="command", required=True)
@@ -166,6 +178,13 @@ def main(argv=None):
     wnd.add_argument("--seed", type=int, default=1)
     wnd.add_argument("--out", default="out/wind")
     wnd.set_defaults(func=cmd_wind)
+    scl = sub.add_parser("scale", help="Table 7: the Froude-scaled model against the paper's model column")
+    scl.add_argument("--lambda", dest="lam", type=float, default=135.0, help="length ratio prototype/model")
+    scl.set_defaults(func=cmd_scale)
+    mts = sub.add_parser("model-tests", help="MODEL_TESTS.md: Tables 7, 9, 10 against the model")
+    mts.add_argument("--out", default="out/model_tests")
+    mts.add_argument("--workers", type=int, default=2)
+    mts.set_defaults(func=cmd_model_tests)
     eig = sub.add_parser("eigen", help="natural periods, mode shapes and damping from the linearised model")
     eig.add_argument("--model", default="1", help="1, 2, 3, a preset name, or a platform YAML file")
     eig.add_argument("--load-case", type=int, default=None, help="linearise under this case's mean wind")

@@ -178,6 +178,12 @@ class Platform:
         """A copy with some fields changed (validated again)."""
         return dataclasses.replace(self, **changes)
 
+    def scaled(self, scale: float, rho: float | None = None) -> "Platform":
+        """This platform Froude-scaled by ``scale`` (1/135: to model scale) in water of density
+        ``rho`` kg/m^3 (default unchanged); see :mod:`tlpgen.scaling`."""
+        from .scaling import scale_platform
+        return scale_platform(self, 1.0 / scale, rho)
+
     @classmethod
     def from_dict(cls, data: dict, source: str = "platform") -> "Platform":
         """Build from a nested mapping of the same fields as :meth:`to_yaml` writes."""
@@ -315,6 +321,11 @@ class LoadCase:
 
     def replace(self, **changes) -> "LoadCase":
         return dataclasses.replace(self, **changes)
+
+    def scaled(self, scale: float) -> "LoadCase":
+        """This load case Froude-scaled by ``scale`` (1/135: to model scale)."""
+        from .scaling import scale_case
+        return scale_case(self, 1.0 / scale)
 
     @property
     def amplitude(self):

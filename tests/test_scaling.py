@@ -1,0 +1,116 @@
+"""Froude scaling (Eqs. 45-52), similitude, wave-heading symmetry, and Table 7."""
+import math
+
+import numpy as np
+import pytest
+import sympy.physics.units as u
+from sympy.physics.units.systems.si import dimsys_SI
+
+from tlpgen import Platform, load_case, simulate
+from tlpgen.params import LoadCase
+from tlpgen.scaling import KINDS, factor, kind_factor, scale_result_back, unit_dimensions
+
+LAM = 135.0
+SYMPY_UNITS = {"m": u.meter, "kg": u.kilogram, "s": u.second, "N": u.newton, "Pa": u.pascal}
+
+
+def _sympy_dims(unit):
+    expr = 1
+    num, _, den = unit.partition("/")
+    for part, sign in ((num, 1), (den, -1)):
+        for tok in part.split():
+            name, _, power = tok.partition("^")
+            expr *= SYMPY_UNITS[name] ** (sign * int(power or 1))
+    deps = dimsys_SI.get_dimensional_dependencies(u.si.SI.get_dimensional_expr(expr))
+    return tuple(int(deps.get(u.Dimension(d), 0)) for d in ("length", "mass", "time"))
+
+
+@pytest.mark.parametrize("unit", ["m", "kg", "N", "kg m^2", "m/s^2", "kg/m^3", "m^2", "N s/m", "Pa", "s"])
+def test_unit_dimensions_agree_with_sympy_units(unit):
+    assert unit_dimensions(unit) == _sympy_dims(unit)
+
+
+@pytest.mark.parametrize("kind", sorted(KINDS))
+def test_every_scale_factor_is_lambda_to_a_plus_3b_plus_c_over_2_times_the_density_ratio_to_b(kind):
+    a, b, c = KINDS[kind]
+    for lam, ratio in ((135.0, 1.0), (50.0, 1.025)):
+        assert kind_factor(kind, lam, ratio) == pytest.approx(lam ** a * (lam ** 3 * ratio) ** b * lam ** (c / 2))
+
+
+def test_the_papers_scaling_laws():
+    r = 1025 / 1000
+    assert kind_factor("velocity", LAM) == pytest.approx(math.sqrt(LAM))          # Eq. 47
+    assert kind_factor("mass", LAM) == pytest.approx(LAM ** 3)                     # Eq. 48
+    assert kind_factor("force", LAM, r) == pytest.approx(LAM ** 3 * r)             # Eq. 49
+    assert kind_factor("acceleration", LAM) == pytest.approx(1.0)                  # Eq. 50
+    assert kind_factor("time", LAM) == pytest.approx(math.sqrt(LAM))               # Eq. 51
+    assert kind_factor("stiffness", LAM) == pytest.approx(LAM ** 2)                # Eq. 52: EA/L
+    assert kind_factor("axial_stiffness", LAM) == kind_factor("force", LAM)        # EA is a force
+
+
+def test_platform_scales_there_and_back():
+    pl = Platform.preset("model1")
+    m = pl.scaled(1 / LAM, rho=1000.0)
+    assert m.draft == pytest.approx(pl.draft / LAM) and m.site.rho_water == 1000.0
+    assert m.derived.T0 == pytest.approx(pl.derived.T0 / factor(KINDS["force"], LAM, 1.025), rel=1e-12)
+    assert m.derived.I55 == pytest.approx(pl.derived.I55 / factor(KINDS["inertia"], LAM, 1.025), rel=1e-12)
+    back = m.scaled(LAM, rho=pl.site.rho_water)
+    for f in ("diameter", "draft", "mass", "cg_z", "pitch_inertia", "tether_ea"):
+        assert getattr(back, f) == pytest.approx(getattr(pl, f), rel=1e-13)
+
+
+def _compare_back(proto, model, case, ratio):
+    rp = simulate(proto, case, duration=300.0, dt=0.05, rtol=1e-10, atol=1e-12)
+    rm = simulate(model, case.scaled(1 / LAM), duration=300.0 / math.sqrt(LAM), dt=0.05 / math.sqrt(LAM),
+                  rtol=1e-10, atol=1e-12)
+    back = scale_result_back(rm, LAM, ratio)
+    assert len(back["t"]) == len(rp.t) and np.allclose(back["t"], rp.t, rtol=1e-12)
+    for key in ("y", "eta", "tension"):
+        a, b = getattr(rp, key), back[key]
+        assert np.all(np.abs(a - b) <= 1e-7 * np.max(np.abs(a), axis=0) + 1e-300), key
+    # loads: in-plane against their own size, the out-of-plane resultants (zero at heading 0) against those
+    a, b = rp.acc, back["acc"]
+    scale = np.max(np.abs(a), axis=0)
+    scale[9:] = np.maximum(scale[9:], np.max(scale[3:6]))
+    assert np.all(np.abs(a - b) <= 1e-7 * scale)
+
+
+def test_model_scale_run_scaled_back_equals_the_prototype_run():
+    pl = Platform.preset("model1")
+    _compare_back(pl, pl.scaled(1 / LAM), load_case(2), 1.0)
+
+
+def test_basin_water_changes_only_what_the_density_ratio_predicts():
+    pl = Platform.preset("model1")
+    # masses scale with rho_m/rho_p too, so motions are the same and forces differ by the ratio
+    _compare_back(pl, pl.scaled(1 / LAM, rho=1000.0), load_case(2), 1025 / 1000)
+
+
+def _response(beta):
+    """The 3-DOF states of a 400 s run at heading beta (deg), and the run."""
+    res = simulate(Platform.preset("model1"), LoadCase(wave_height=6.6, wave_period=9.5, heading=beta),
+                   duration=400.0, dt=0.05)
+    return res.y, res
+
+
+def test_heading_symmetry_beta_minus_beta_and_90_minus_beta():
+    base, _ = _response(20.0)
+    for other in (-20.0, 70.0):
+        y, _ = _response(other)
+        assert np.max(np.abs(y - base)) <= 1e-9 * np.max(np.abs(base))
+
+
+def test_heading_sweep_is_symmetric_about_45_deg_so_not_monotone():
+    amp = {b: _response(b)[1].summary()["surge"]["amplitude"] for b in (0.0, 30.0, 60.0, 90.0)}
+    assert amp[30.0] == pytest.approx(amp[60.0], rel=1e-9)   # Table 9 measured 1.90 and 2.10 m here
+    assert amp[0.0] == pytest.approx(amp[90.0], rel=1e-9)
+
+
+def test_table7_check_finds_the_rows_that_do_not_scale():
+    from tlpgen.model_tests import table7
+    rows = {r[0]: r for r in table7()}
+    bad = {name for name, r in rows.items() if r[5] == "disagrees"}
+    assert {"Weight", "Stiffness of the tethers (EA)"} <= bad                 # the two the spec names
+    assert rows["Draft"][5].startswith("agrees") and rows["Displacement"][5].startswith("agrees")
+    # the paper's 3.80 kg is the total mass with the turbine (spec section 11)
+    assert 9297.46e3 / LAM ** 3 == pytest.approx(3.80, abs=0.03)

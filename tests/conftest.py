@@ -2,9 +2,11 @@
 import numpy as np
 import pytest
 
+from derivation import model as m
 from derivation.evaluate import Evaluator, parameter_vector
-from tlpgen import Platform, load_case
-from tlpgen.inputs import ModelOptions, parameter_values
+from tlpgen import Platform
+from tlpgen.inputs import PRINTED_READINGS, ModelOptions, parameter_values
+from tlpgen.params import LoadCase
 
 PLATFORMS = ("model1", "model2", "model3")
 
@@ -30,3 +32,14 @@ def random_state(rng):
     q = rng.uniform([-5, -0.5, -0.05], [5, 0.5, 0.05])
     qd = rng.uniform([-1.5, -0.3, -0.03], [1.5, 0.3, 0.03])
     return np.concatenate([q, qd])
+
+
+def random_setup(rng, i):
+    """Platform, load case (random wave, 23 m/s wind, heading), options (every stretching mode,
+    frozen or moving wetted length, random "as printed" readings) and ramp for the i-th sample."""
+    pl = Platform.preset(PLATFORMS[i % 3])
+    case = LoadCase(wave_height=rng.uniform(1, 8), wave_period=rng.uniform(6, 14), wind_speed=23.0,
+                    heading=rng.uniform(-45, 45))
+    opts = ModelOptions(stretch=list(m.STRETCH_MODES)[i % 3], freeze_wetted=bool(i % 2),
+                        printed=tuple(k for k in PRINTED_READINGS if rng.random() < 0.2))
+    return pl, case, opts, rng.uniform(0, 200)

@@ -10,12 +10,11 @@ import pytest
 import scipy.special
 
 import tlpgen
-from derivation import model as m
-from tests.conftest import PLATFORMS, random_state
+from tests.conftest import random_setup, random_state
 from tlpgen import InputError, Platform, load_case
 from tlpgen.build import ROOT, load
 from tlpgen.compiled import CompiledModel
-from tlpgen.inputs import PRINTED_READINGS, ModelOptions
+from tlpgen.inputs import ModelOptions
 from tlpgen.params import Hydro, LoadCase
 from tlpgen.waves import regular_components
 
@@ -23,14 +22,9 @@ from tlpgen.waves import regular_components
 @pytest.mark.parametrize("backend", ["sympy", "casadi"])
 def test_compiled_rhs_equals_lambdified_at_200_random_states(sympy_model, backend):
     rng = np.random.default_rng(7)
-    modes = list(m.STRETCH_MODES)
     for i in range(200):
-        pl = Platform.preset(PLATFORMS[i % 3])
-        case = LoadCase(wave_height=rng.uniform(1, 8), wave_period=rng.uniform(6, 14), wind_speed=23.0,
-                        heading=rng.uniform(-45, 45))
-        opts = ModelOptions(stretch=modes[i % 3], freeze_wetted=bool(i % 2),
-                            printed=tuple(k for k in PRINTED_READINGS if rng.random() < 0.2))
-        cm = CompiledModel(pl, case, opts, ramp=rng.uniform(0, 200), backend=backend)
+        pl, case, opts, ramp = random_setup(rng, i)
+        cm = CompiledModel(pl, case, opts, ramp=ramp, backend=backend)
         assert np.allclose(sympy_model.with_damping(cm.p), cm.p, rtol=1e-13, atol=0)
         sea = np.vstack([regular_components(case, pl.site), [[0.3, 1.1, 1.1 ** 2 / 9.80665, 0.4]]])
         y, t, u = random_state(rng), rng.uniform(0, 300), rng.uniform(-3, 3)

@@ -7,10 +7,10 @@ import scipy.special
 
 from derivation import model as m
 from derivation.evaluate import Evaluator
-from tests.conftest import PLATFORMS, pvec, random_state
+from tests.conftest import PLATFORMS, pvec, random_setup, random_state
 from tlpgen import Platform, load_case
-from tlpgen.inputs import PRINTED_READINGS, ModelOptions
-from tlpgen.params import Hydro, LoadCase
+from tlpgen.inputs import ModelOptions
+from tlpgen.params import Hydro
 from tlpgen.waves import regular_components, wave_number
 
 
@@ -21,14 +21,9 @@ def _close(a, b, rel):
 
 def test_sympy_and_casadi_agree_at_200_random_states(sympy_model, casadi_model):
     rng = np.random.default_rng(2014)
-    modes = list(m.STRETCH_MODES)
     for i in range(200):
-        pl = Platform.preset(PLATFORMS[i % 3])
-        case = LoadCase(wave_height=rng.uniform(1, 8), wave_period=rng.uniform(6, 14), wind_speed=23.0,
-                        heading=rng.uniform(-45, 45))
-        printed = tuple(k for k in PRINTED_READINGS if rng.random() < 0.2)
-        opts = ModelOptions(stretch=modes[i % 3], freeze_wetted=bool(i % 2), printed=printed)
-        p = pvec(pl, case, opts, ramp=rng.uniform(0, 200), model=casadi_model)
+        pl, case, opts, ramp = random_setup(rng, i)
+        p = pvec(pl, case, opts, ramp=ramp, model=casadi_model)
         assert _close(sympy_model.with_damping(p), p, 1e-13)
         comps = regular_components(case, pl.site)
         comps[0, 3] = rng.uniform(0, 2 * np.pi)

@@ -10,7 +10,7 @@ from derivation import model as m
 from derivation.mathns import CasadiMath
 from tlpgen import InputError, Platform, load_case, simulate
 from tlpgen.compiled import CompiledModel
-from tlpgen.inputs import ModelOptions, parameter_values
+from tlpgen.inputs import parameter_values
 from tlpgen.linear import damped_modes, equilibrium, linearize
 from tlpgen.params import LoadCase
 from tlpgen.wind import from_csv, kaimal_spectrum, turbulence

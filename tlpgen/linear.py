@@ -7,7 +7,6 @@ domain RAOs are in :mod:`tlpgen.rao`.
 """
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass
 

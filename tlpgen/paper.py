@@ -199,11 +199,11 @@ def report(results, out_dir: Path, duration: float) -> str:
              f"differs from that over the whole window by at most {100 * steady:.1f} % across the nine cases. "
              "The paper's procedure (sudden start, the first 100 s discarded) is the column 'B sudden start'; "
              "there the free surge oscillation the start excites is still in the statistics.", "",
-             f"**Which of our statistics is compared.** The paper does not say. Its pitch values are negative "
-             f"and its surge positive, so they are signed extremes, not amplitudes: the ratio uses our signed "
-             f"peak (the value of largest magnitude after the cut). Amplitude (max - min)/2, the first-harmonic "
-             f"amplitude at the wave frequency and the mean are shown beside it. Acceleration: the largest "
-             f"|x1''| at G.", ""]
+             "**Which of our statistics is compared.** The paper does not say. Its pitch values are negative "
+             "and its surge positive, so they are signed extremes, not amplitudes: the ratio uses our signed "
+             "peak (the value of largest magnitude after the cut). Amplitude (max - min)/2, the first-harmonic "
+             "amplitude at the wave frequency and the mean are shown beside it. Acceleration: the largest "
+             "|x1''| at G.", ""]
     lines += ["## How close, and why not closer", ""]
     for i, (q, _) in enumerate(QUANTITIES):
         r = {(mdl, c): ours(results, "default", mdl, c, q) / PAPER[c][mdl][i] for mdl in (1, 2, 3) for c in (1, 2, 3)}

@@ -30,9 +30,16 @@ xdd, thdd, xd, u, ud, U_N, z, z_G, zeta = (S(n) for n in ("xdd", "thetadd", "xd"
                                                           "z_G", "zeta"))
 K11, V_r, z_r, z0, C_aero, rho_air, A_sec, V_sec = (S(n) for n in ("K11", "V_r", "z_r", "z0", "C_aero",
                                                                  "rho_air", "A_sec", "V_sec"))
+# waves, damping, wind statistics and the equation of motion
+A_w, k_w, om, t_, x_, h_, th_x, th_z, w_, wd = (S(n) for n in ("A", "K", "omega", "t", "x", "h", "theta_x",
+                                                              "theta_z", "w", "wd"))
+alpha, beta_r, M_, K_, sigma, V_w, F_, C_ = (S(n) for n in ("alpha", "beta", "M_s", "K_s", "sigma", "V_w", "F",
+                                                            "C_s"))
+_SIGNED.update({"t", "x", "w", "wd", "theta_x", "theta_z"})
 cos_th = L / sp.sqrt(x1 ** 2 + L ** 2)
 
 ONE = Dimension(1)  # dimensionless symbols (a plain 1 would make c_m - 1 vanish)
+_EXTRA = {}
 DIMENSIONS = {
     x1: length, x3: length, th5: ONE, L: length, T0: force, dT1: force, dT5: force, EA: force,
     E: force / length ** 2, A_c: length ** 2, A_t: length ** 2, rho: mass / length ** 3,
@@ -41,6 +48,9 @@ DIMENSIONS = {
     u: velocity, ud: acceleration, U_N: velocity, z: length, z_G: length, zeta: length,
     K11: force / length, V_r: velocity, z_r: length, z0: length, C_aero: ONE, rho_air: mass / length ** 3,
     A_sec: length ** 2, V_sec: velocity,
+    A_w: length, k_w: 1 / length, om: 1 / time, t_: time, x_: length, h_: length, th_x: ONE, th_z: ONE,
+    w_: velocity, wd: acceleration, alpha: 1 / time, beta_r: time, M_: mass, K_: force / length, sigma: velocity,
+    V_w: velocity, F_: force, C_: force * time / length,
 }
 STIFFNESS = force / length
 PITCH_STIFFNESS = force * length
@@ -67,7 +77,7 @@ def units_verdict(expr, expected):
     """'consistent' when every additive term has the expected dimension, else a description
     of each term's dimension (the test and the report use the same words)."""
     want = _dims(expected)
-    terms = sp.Add.make_args(sp.expand(expr))
+    terms = sp.Add.make_args(sp.expand(expr, log=False))
     found = []
     for term in terms:
         try:
@@ -80,11 +90,20 @@ def units_verdict(expr, expected):
     return f"inconsistent: terms in {', '.join(names)}, expected {_dim_text(want)}"
 
 
+_NAMED = {"m kg s^-2": "N", "kg s^-2": "N/m", "m^2 kg s^-2": "N m", "m^-1 kg s^-2": "Pa",
+          "kg s^-1": "N s/m", "kg s^-3": "N/(m s)"}
+
+
 def _dim_text(deps):
     if deps is None:
         return "mixed units"
     if not deps:
         return "1"
+    text = _base_text(deps)
+    return f"{_NAMED[text]} ({text})" if text in _NAMED else text
+
+
+def _base_text(deps):
     sym = {"mass": "kg", "length": "m", "time": "s"}
     parts = []
     for k, v in sorted(deps.items(), key=lambda kv: str(kv[0])):
@@ -97,17 +116,41 @@ ma = rho * (c_m - 1) * sp.pi * D ** 2 / 4  # added mass per unit length of the c
 
 
 def equations():
-    """The paper's equations of the spec's repair table, printed vs adopted."""
+    """The paper's equations (those with a formula), printed vs adopted, in the paper's order."""
+    phase = k_w * x_ - om * t_
+    prof_c = sp.cosh(k_w * (h_ + z)) / sp.sinh(k_w * h_)
+    prof_s = sp.sinh(k_w * (h_ + z)) / sp.sinh(k_w * h_)
+    kinematic = [
+        Equation("22", "water particle / surface", A_w * sp.cosh(k_w * (d + z)) / sp.sinh(k_w * h_) * sp.cos(phase),
+                 A_w * sp.cos(phase), length,
+                 "printed is the horizontal particle excursion with d for the water depth; adopted is the "
+                 "free surface eta = A cos(kx - wt) that Eqs. 23-26 go with (the kinematics use h)"),
+        Equation("23", "horizontal water velocity u", A_w * om * sp.cos(phase) * sp.cosh(k_w * (d + z)) / sp.sinh(k_w * h_),
+                 A_w * om * sp.cos(phase) * prof_c, velocity, "d read as the water depth h; z at the strip's "
+                 "instantaneous (Wheeler-stretched) position"),
+        Equation("24", "horizontal water acceleration", A_w * om ** 2 * sp.sin(phase) * sp.cosh(k_w * (d + z)) / sp.sinh(k_w * h_),
+                 A_w * om ** 2 * sp.sin(phase) * prof_c, acceleration, "as Eq. 23"),
+        Equation("25", "vertical water velocity w", A_w * om * sp.sin(phase) * sp.sinh(k_w * (d + z)) / sp.sinh(k_w * h_),
+                 A_w * om * sp.sin(phase) * prof_s, velocity, "as Eq. 23"),
+        Equation("26", "vertical water acceleration", -A_w * om ** 2 * sp.cos(phase) * sp.sinh(k_w * (d + z)) / sp.sinh(k_w * h_),
+                 -A_w * om ** 2 * sp.cos(phase) * prof_s, acceleration, "as Eq. 23"),
+    ]
     return [
+        Equation("2", "surge restoring force K11 x1", 8 * (T0 + dT1) * x1 / sp.sqrt(x1 ** 2 + L ** 2),
+                 n_t * (T0 + dT1) * x1 / sp.sqrt(x1 ** 2 + L ** 2), force, "as printed with Eq. 3 (8 = n_t)"),
+        Equation("3", "sin theta_x", x1 / sp.sqrt(x1 ** 2 + L ** 2), x1 / sp.sqrt(x1 ** 2 + L ** 2), ONE, "as printed"),
         Equation("4", "surge stiffness K11", 8 * (T0 + dT1) / sp.sqrt(x1 ** 2 + L ** 2),
                  n_t * (T0 + dT1) / sp.sqrt(x1 ** 2 + L ** 2), STIFFNESS,
                  "as printed (8 = n_t)"),
         Equation("5", "set-down force K31 x1", 8 * T0 * cos_th + 8 * dT1 * cos_th - 3 * T0,
                  n_t * (T0 * (cos_th - 1) + dT1 * cos_th), force,
                  "printed -3 T0 leaves 5 T0 at x1 = 0 (no equilibrium); Eq. 7 has -8 T0"),
+        Equation("6", "cos theta_x", cos_th, cos_th, ONE, "as printed"),
         Equation("7", "K31", (8 * T0 * (cos_th - 1) + 8 * dT1 * cos_th) / x1,
                  n_t * (T0 * (cos_th - 1) + dT1 * cos_th) / x1, STIFFNESS,
                  "as printed; 0/0 at x1 = 0, so the code generates K31 x1"),
+        Equation("8", "pitch moment from surge K51 x1", -K11 * x1 * dh, -K11 * x1 * dh, force * length,
+                 "as printed: the tethers' horizontal pull at the keel, dh below G"),
         Equation("9", "K51", -K11 * dh, -K11 * dh, force, "as printed"),
         Equation("10", "heave stiffness K33", 8 * A_c * E / L + rho * g * A_c * d,
                  n_t * EA / L + rho * g * A_c, STIFFNESS,
@@ -119,6 +162,7 @@ def equations():
                  F_b * GM * th5 + (2 * (T0 + dT5) - 2 * (T0 - dT5)) * P_a, PITCH_STIFFNESS,
                  "printed is the forward leg's moment alone; the aft leg's 2 (T0 - dT5) P_a "
                  "cancels its T0 part, so K55 = F_b GM + 4 (EA/L) P_a^2 cos x5"),
+        Equation("14", "fairlead radius P_a", D / 2 + L_s, D / 2 + L_s, length, "as printed"),
         Equation("16", "surge added mass Ma11", A_c * (c_m - 1) * rho * d * xdd, A_c * (c_m - 1) * rho * d,
                  MASS, "the printed x-double-dot belongs to the force, not the mass"),
         Equation("17", "heave added mass Ma33", A_c * (c_m - 1) * rho * d * xdd, A_c * (c_m - 1) * rho * d,
@@ -134,17 +178,36 @@ def equations():
         Equation("20", "pitch added inertia Ma55", sp.Rational(1, 12) * sp.pi * rho * D ** 2 * thdd * d ** 3,
                  sp.integrate(ma * zeta ** 2, (zeta, -d, 0)), INERTIA,
                  "equals the G-referenced integral with z_G -> 0, C_m = 2 (times thetadd, as Eq. 16)"),
+        Equation("21", "Rayleigh damping", alpha * M_ + beta_r * K_, alpha * M_ + beta_r * K_, force * time / length,
+                 "as printed, with the diagonals at rest; alpha, beta from 2 % at the surge and heave frequencies "
+                 "(the paper gives none)"),
+        *kinematic,
+        Equation("28-29", "direction factors C_x, C_z", sp.sin(th_z) * sp.cos(th_x) + sp.cos(th_z),
+                 sp.sin(th_z) * sp.cos(th_x) + sp.cos(th_z), ONE,
+                 "as printed; the code projects on each member's 3-D axis, the same in the x-z plane"),
+        Equation("30", "normal water velocity u_x", u - sp.sin(th_z) * (sp.sin(th_z) * u + sp.cos(th_z) * w_),
+                 u - sp.sin(th_z) * (sp.sin(th_z) * u + sp.cos(th_z) * w_), velocity,
+                 "as printed (theta_x = 0), applied to the relative velocity for the drag"),
+        Equation("34", "normal speed |U_N|", sp.sqrt(u ** 2 + w_ ** 2), sp.sqrt(u ** 2 + w_ ** 2), velocity,
+                 "as printed, of the relative velocity for the drag"),
         Equation("35", "Morison force per length f_x",
                  c_m * rho * sp.pi * D ** 2 / 4 * ud + c_d * rho / 2 * D * U_N * (ud - xd)
                  - sp.pi * D ** 2 / 4 * (c_m - 1) * rho * xdd,
                  c_m * rho * sp.pi * D ** 2 / 4 * ud + c_d * rho / 2 * D * V_r * V_r, FORCE_PER_LENGTH,
                  "drag printed on du/dt - dx/dt (acceleration minus velocity): read as the relative "
                  "velocity; the last term is the added mass, moved to the mass matrix"),
+        Equation("36", "Morison force per length f_z",
+                 c_m * rho * sp.pi * D ** 2 / 4 * wd + c_d * rho / 2 * D * U_N * (wd - xd)
+                 - sp.pi * D ** 2 / 4 * (c_m - 1) * rho * xdd,
+                 c_m * rho * sp.pi * D ** 2 / 4 * wd + c_d * rho / 2 * D * V_r * V_r, FORCE_PER_LENGTH, "as Eq. 35"),
         Equation("41", "log wind profile V(z)", V_r * sp.log(z / z0) / sp.log(z_r / z0),
                  V_r * sp.log(z / z0) / sp.log(z_r / z0), velocity, "as printed (zero below z0 added)"),
+        Equation("42", "turbulence intensity", sigma / V_w, sigma / V_w, ONE, "as printed (12 %, GL)"),
         Equation("43", "wind load on a tower section", C_aero * rho_air * A_sec * V_sec ** 2 / 2,
                  C_aero * rho_air * A_sec * V_sec ** 2 / 2, force,
                  "as printed, with the velocity relative to the moving tower"),
+        Equation("44", "equation of motion", M_ * xdd + C_ * xd + K_ * x1 - F_, M_ * xdd + C_ * xd + K_ * x1 - F_,
+                 force, "as printed, with M(q), the nonlinear restoring R(q) = K(q) q and loads at the moving body"),
     ]
 
 

@@ -90,7 +90,10 @@ def render(stamp: str) -> str:
         lines.append(f"| {eq.number} | {eq.quantity} | {_expr(eq.printed)} | {ua} | "
                      f"{'same' if same else _expr(eq.adopted)} | {units_verdict(eq.adopted, eq.dimension)} | "
                      f"{eq.why} |")
-    lines += ["", "Symbols: x1 surge, theta5 pitch, T0 pretension, dT1/dT5 tension changes, A_c column area, "
+    lines += ["", "Not listed: Eq. 1 and 15 (the matrices' layout, in `derivation/model.py`), 27 (the direction "
+              "vector), 31-33 (as Eq. 30 for the other components and the accelerations), 37-40 (the sums over "
+              "strips, done by Gauss quadrature), 45-52 (the Froude scaling laws, in `tlpgen/scaling.py` and its "
+              "tests).", "", "Symbols: x1 surge, theta5 pitch, T0 pretension, dT1/dT5 tension changes, A_c column area, "
               "E elasticity, A_t tether area, EA tether axial stiffness, xdd/thetadd accelerations, u/ud water "
               "velocity/acceleration, U_N normal water speed, V_r relative speed, zeta height about G.", "",
               "## Matrices at rest: layer B against layer C", ""]

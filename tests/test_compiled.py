@@ -173,3 +173,30 @@ def test_hand_vectorised_numpy_rhs_equals_the_generated_c(case_number):
         y, t = random_state(rng), rng.uniform(0, 60)
         f = cm.rhs(t, y)[0]
         assert np.max(np.abs(f - ref(t, y))) <= 1e-12 * np.max(np.abs(f))
+
+
+def test_compiler_errors_reach_the_user_with_their_stderr(tmp_path, monkeypatch):
+    import tlpgen.build as build
+    from tlpgen import BuildError
+    bad = tmp_path / "driver.c"
+    bad.write_text('#include "tlp_b.h"\n#include TLP_BACKEND_SOURCE\nint broken( {\n')
+    monkeypatch.setenv("TLPGEN_CACHE", str(tmp_path / "cache"))
+    monkeypatch.setattr(build, "DRIVER", bad)
+    with pytest.raises(BuildError, match="compiling the sympy library failed.*error"):
+        build.library_path("sympy")
+    assert not any((tmp_path / "cache").iterdir())   # no half-built library left behind
+    monkeypatch.setenv("CC", "no-such-compiler-xyz")
+    with pytest.raises(BuildError, match="not an executable compiler"):
+        build.library_path("sympy")
+
+
+def test_generation_refuses_a_free_symbol_that_is_no_argument():
+    import casadi as ca
+    import sympy as sp
+    from derivation.codegen import GenerationError, _casadi_source, _sympy_function
+    x, stray = sp.symbols("x stray")
+    with pytest.raises(GenerationError, match="stray"):
+        _sympy_function("f", [("a", [x])], [x + stray])
+    cx, cstray = ca.SX.sym("x"), ca.SX.sym("stray")
+    with pytest.raises(GenerationError, match="stray"):
+        _casadi_source({"f": ([("a", [cx])], [cx + cstray])}, "/* test */")

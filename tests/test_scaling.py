@@ -63,13 +63,14 @@ def _compare_back(proto, model, case, ratio):
     rp = simulate(proto, case, duration=300.0, dt=0.05, rtol=1e-10, atol=1e-12)
     rm = simulate(model, case.scaled(1 / LAM), duration=300.0 / math.sqrt(LAM), dt=0.05 / math.sqrt(LAM),
                   rtol=1e-10, atol=1e-12)
-    back = scale_result_back(rm, LAM, ratio)
-    assert len(back["t"]) == len(rp.t) and np.allclose(back["t"], rp.t, rtol=1e-12)
+    back = scale_result_back(rm, LAM, ratio, platform=proto)
+    assert len(back.t) == len(rp.t) and np.allclose(back.t, rp.t, rtol=1e-12)
     for key in ("y", "eta", "tension"):
-        a, b = getattr(rp, key), back[key]
+        a, b = getattr(rp, key), getattr(back, key)
         assert np.all(np.abs(a - b) <= 1e-7 * np.max(np.abs(a), axis=0) + 1e-300), key
+    assert back.summary()["surge"]["amplitude"] == pytest.approx(rp.summary()["surge"]["amplitude"], rel=1e-7)
     # loads: in-plane against their own size, the out-of-plane resultants (zero at heading 0) against those
-    a, b = rp.acc, back["acc"]
+    a, b = rp.acc, back.acc
     scale = np.max(np.abs(a), axis=0)
     scale[9:] = np.maximum(scale[9:], np.max(scale[3:6]))
     assert np.all(np.abs(a - b) <= 1e-7 * scale)

@@ -46,7 +46,13 @@ def cache_dir() -> Path:
 
 
 def compiler() -> str:
-    cc = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc") or shutil.which("clang")
+    """The C compiler: $CC if set, else cc, gcc or clang on the PATH."""
+    if os.environ.get("CC"):
+        cc = shutil.which(os.environ["CC"])
+        if not cc:
+            raise BuildError(f"CC = {os.environ['CC']!r} is not an executable compiler: fix CC or unset it")
+        return cc
+    cc = shutil.which("cc") or shutil.which("gcc") or shutil.which("clang")
     if not cc:
         raise BuildError("no C compiler found: install gcc (e.g. `apt-get install gcc`) or set CC")
     return cc

@@ -104,14 +104,9 @@ def wind_sweep(speeds=(0.0, 3.0, 6.0, 9.0, 12.0), lam=LAMBDA, workers=2):
         res = simulate(model, case, duration=DURATION / math.sqrt(lam), dt=0.05 / math.sqrt(lam), y0=y0)
         if not res.ok:
             raise RuntimeError(f"model-scale run at {V} m/s, H = {H} m: {res.message}")
-        back = scale_result_back(res, lam, ratio)
-        sel = back["t"] >= res.ramp * math.sqrt(lam)   # the ramp, scaled back (the 100 s rule is prototype time)
-        x = back["y"][sel, 0]
-        t = back["t"][sel]
-        w = 2 * math.pi / 9.5
-        from .result import harmonic_amplitude
-        return (V, H), {"surge_amplitude": float((x.max() - x.min()) / 2), "surge_mean": float(x.mean()),
-                        "surge_harmonic": harmonic_amplitude(t, x, w), "surge_peak": float(x[np.argmax(np.abs(x))])}
+        s = scale_result_back(res, lam, ratio, platform=proto).summary(t_cut=res.ramp * math.sqrt(lam))["surge"]
+        return (V, H), {"surge_amplitude": s["amplitude"], "surge_mean": s["mean"], "surge_harmonic": s["harmonic"],
+                        "surge_peak": s["peak"]}
     with ThreadPoolExecutor(max_workers=workers) as ex:
         return dict(ex.map(one, [(V, H) for H in HEIGHTS for V in speeds]))
 

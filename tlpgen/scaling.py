@@ -93,13 +93,15 @@ def scale_case(case: LoadCase, lam: float) -> LoadCase:
     return dataclasses.replace(case, **_scaled_values(case, lam, 1.0, skip=("heading", "turbulence_intensity")))
 
 
-def scale_result_back(res, lam: float, density_ratio: float = 1.0):
-    """Arrays of a model-scale Result at prototype scale (t, y, acc, eta, tension, wind_speed)."""
+def scale_result_back(res, lam: float, density_ratio: float = 1.0, platform=None, case=None):
+    """A model-scale Result at prototype scale (a new Result; ``platform`` and ``case`` name the
+    prototype's, default the model's). density_ratio = rho_prototype / rho_model."""
     L, T = lam, lam ** 0.5
     ys = np.array([L, L, 1.0, L / T, L / T, 1 / T])
     F = factor(KINDS["force"], lam, density_ratio)
     Mo = factor(KINDS["moment"], lam, density_ratio)
     acc = np.array([L / T ** 2, L / T ** 2, 1 / T ** 2, F, F, Mo, F, F, Mo, F, Mo, Mo])
-    return dict(t=res.t * T, y=res.y * ys, acc=res.acc * acc, eta=res.eta * L, tension=res.tension * F,
-                wind_speed=res.wind_speed * T)
+    return dataclasses.replace(res, t=res.t * T, y=res.y * ys, acc=res.acc * acc, eta=res.eta * L,
+                               tension=res.tension * F, wind_speed=res.wind_speed * T, ramp=res.ramp * T,
+                               omega=res.omega / T, platform=platform or res.platform, case=case or res.case)
 

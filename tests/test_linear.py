@@ -124,3 +124,17 @@ def test_time_domain_rao_equals_linear_away_from_resonance():
     for i in (0, 2):   # surge and pitch (heave is tiny here, below the nonlinear remainder)
         assert np.allclose(np.abs(Htd[:, i]), np.abs(H[:, i]), rtol=0.02)
     assert np.allclose(np.abs(HTtd), np.abs(HT), rtol=0.02)
+
+
+def test_drag_linearised_rao_tends_to_the_linear_one_and_damps_resonance():
+    from tlpgen.rao import drag_linearised_rao
+    pl = Platform.preset("model1")
+    lin = linearize(pl)
+    w_res = undamped_modes(lin.K, lin.M)[0]["omega"]          # surge resonance
+    H, _ = linear_rao(lin, pl, [0.66, w_res])
+    small, _ = drag_linearised_rao(lin, pl, [0.66, w_res], 1e-4)
+    mid, _ = drag_linearised_rao(lin, pl, [0.66, w_res], 1e-3)
+    assert np.allclose(np.abs(small[0]), np.abs(H[0]), rtol=1e-4)          # off resonance: drag negligible
+    deficit = [1 - abs(x[1, 0]) / abs(H[1, 0]) for x in (small, mid)]
+    # equivalent drag damping grows with the velocity amplitude, so with the wave amplitude
+    assert 0 < deficit[0] < deficit[1] and 5 < deficit[1] / deficit[0] < 15

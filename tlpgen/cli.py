@@ -99,7 +99,7 @@ def cmd_rao(args):
         done.append(w)
         print(f"\rtime-domain RAOs: {len(done)} runs done", end="", file=sys.stderr, flush=True)
     table = rao.rao_table(platform, n=args.n, amplitude=args.amplitude, time_domain=not args.linear_only,
-                          progress=progress)
+                          progress=progress, drag_amplitude=args.drag_amplitude)
     if done:
         print(file=sys.stderr)
     out = Path(args.out)
@@ -195,6 +195,8 @@ def main(argv=None):
     ra.add_argument("--n", type=int, default=30, help="wave frequencies (plus the natural ones; default 30)")
     ra.add_argument("--amplitude", type=float, default=0.05, help="wave amplitude of the time-domain runs, m")
     ra.add_argument("--linear-only", action="store_true", help="skip the time-domain runs")
+    ra.add_argument("--drag-amplitude", type=float, default=None,
+                    help="also RAOs with the drag linearised about this wave amplitude, m (harmonic balance)")
     ra.add_argument("--out", default="out/rao", help="folder for the CSV and PNG (default out/rao)")
     ra.set_defaults(func=cmd_rao)
     args = ap.parse_args(argv)

@@ -55,6 +55,36 @@ def linear_rao(lin: Linearization, platform: Platform, omegas):
     return H, H @ tension_gradient(platform, lin.y[:3])
 
 
+def drag_linearised_rao(lin: Linearization, platform: Platform, omegas, amplitude: float, n_samples: int = 32,
+                        tol: float = 1e-8, max_iter: int = 200):
+    """RAOs with the Morison drag linearised about a wave amplitude (m), by harmonic balance:
+    the body moves as q(t) = Re(Q e^(-i omega t)); the compiled wave loads (relative-velocity
+    drag, inertia, keel pressure at the moving body) are sampled over one period; their first
+    harmonic F_1 gives Q = [-omega^2 M + K - i omega C]^-1 F_1, iterated to a fixed point.
+    Returns (n x 3 complex per m of amplitude, forward-leg tension n complex)."""
+    model = CompiledModel(platform, LoadCase(wave_height=0.0))
+    H = []
+    for w in omegas:
+        sea = np.array([[amplitude, w, wave_number(w, platform.site.water_depth, platform.site.g), 0.0]])
+        Z = -w ** 2 * lin.M + lin.K - 1j * w * lin.C
+        t = np.arange(n_samples) / n_samples * 2 * math.pi / w
+        phase = np.exp(-1j * w * t)
+        Q = np.linalg.solve(Z, excitation(platform, w)) * amplitude
+        for _ in range(max_iter):
+            q, qd = np.real(np.outer(phase, Q)), np.real(np.outer(-1j * w * phase, Q))
+            F = np.array([model.rhs(ti, np.concatenate([qi, qdi]), sea)[1][3:6] for ti, qi, qdi in zip(t, q, qd)])
+            Q_new = np.linalg.solve(Z, 2 / n_samples * (np.conj(phase) @ F))
+            done = np.max(np.abs(Q_new - Q)) <= tol * np.max(np.abs(Q_new))
+            Q = 0.5 * (Q + Q_new)
+            if done:
+                break
+        else:
+            raise InputError(f"drag linearisation at omega = {w:.4f} rad/s did not converge in {max_iter} iterations")
+        H.append(Q / amplitude)
+    H = np.array(H)
+    return H, H @ tension_gradient(platform, lin.y[:3])
+
+
 def time_domain_rao(platform: Platform, omegas, amplitude: float = 0.05, workers: int | None = None, progress=None):
     """RAOs from regular-wave runs of the nonlinear model at small amplitude, in parallel threads.
 
@@ -94,9 +124,11 @@ def time_domain_rao(platform: Platform, omegas, amplitude: float = 0.05, workers
     return out[:, :3], out[:, 3]
 
 
-def rao_table(platform: Platform, n: int = 30, amplitude: float = 0.05, time_domain: bool = True, progress=None):
+def rao_table(platform: Platform, n: int = 30, amplitude: float = 0.05, time_domain: bool = True, progress=None,
+              drag_amplitude: float | None = None):
     """Linear and time-domain RAOs at n frequencies over Figure 8's wave lengths plus the
-    undamped natural frequencies. Returns a dict of arrays."""
+    undamped natural frequencies (and, with ``drag_amplitude``, RAOs with the drag linearised
+    about that wave amplitude). Returns a dict of arrays."""
     if n < 2:
         raise InputError(f"n = {n}: must be >= 2 frequencies")
     lin = linearize(platform)
@@ -106,6 +138,9 @@ def rao_table(platform: Platform, n: int = 30, amplitude: float = 0.05, time_dom
     omegas = np.sort(np.concatenate([wave_frequencies_from_lengths(lengths, platform.site.water_depth), nat]))
     H, HT = linear_rao(lin, platform, omegas)
     table = {"omega": omegas, "linear": H, "linear_tension": HT, "natural_omegas": np.array(nat)}
+    if drag_amplitude:
+        table["drag_linearised"], table["drag_linearised_tension"] = drag_linearised_rao(lin, platform, omegas,
+                                                                                       drag_amplitude)
     if time_domain:
         table["time_domain"], table["time_domain_tension"] = time_domain_rao(platform, omegas, amplitude,
                                                                              progress=progress)
@@ -116,7 +151,7 @@ def write_csv(table, path):
     """One row per frequency: magnitudes (m/m, deg/m, kN/m) and phases (deg), linear and time-domain."""
     names = ["omega_rad_s", "period_s"]
     cols = [table["omega"], 2 * np.pi / table["omega"]]
-    for src in ("linear", "time_domain"):
+    for src in ("linear", "drag_linearised", "time_domain"):
         if src not in table:
             continue
         H, HT = table[src], table[f"{src}_tension"]
@@ -143,6 +178,9 @@ def plot(table, path, title):
     for ax, (label, i, scale) in zip(axes.ravel(), specs):
         lin = table["linear"][:, i] if i is not None else table["linear_tension"]
         ax.semilogy(w, np.abs(lin) * scale, "-", label="linear")
+        if "drag_linearised" in table:
+            dl = table["drag_linearised"][:, i] if i is not None else table["drag_linearised_tension"]
+            ax.semilogy(w, np.abs(dl) * scale, "--", label="drag linearised")
         if "time_domain" in table:
             td = table["time_domain"][:, i] if i is not None else table["time_domain_tension"]
             ax.semilogy(w, np.abs(td) * scale, "o", ms=3, label="time domain")

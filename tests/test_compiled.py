@@ -112,6 +112,9 @@ def test_runaway_run_stops_with_time_and_state():
                           y0=[0, 0, 0, 0, 0, 1e3])
     assert not res.ok and "t = " in res.message and "state" in res.message
     assert 0 < len(res.t) < 401 and np.all(np.isfinite(res.y))
+    with pytest.raises(tlpgen.SimulationError) as err:
+        res.check()
+    assert err.value.result is res and err.value.t == res.t[-1]
 
 
 def test_parallel_threads_give_the_sequential_results():

@@ -68,13 +68,12 @@ def rhs_costs(pl, case, rows, n=20000):
     comp = sea[0]
     rows["rhs_ns_casadi_function_from_python"] = _per_call(
         lambda: cas("composed", [1.0], y[0], comp, [0.0], cm.p), 2000) * 1e9
-    return ref, cas
+    return ref
 
 
-def whole_runs(pl, case, duration, dt, rows, ref, cas):
+def whole_runs(pl, case, duration, dt, rows, ref):
     """Wall time of a whole run by each method, and the surge accuracy against a tight reference."""
     from scipy.integrate import solve_ivp
-    ramp = None
     res = {b: simulate(pl, case, duration=duration, dt=dt, backend=b) for b in ("sympy", "casadi")}
     ramp = res["sympy"].ramp
     rows["run_s_ours_sympy"] = res["sympy"].wall_time
@@ -163,9 +162,9 @@ def main(argv=None):
     pl, case = Platform.preset("model1"), load_case(2)
     rows = {"machine": _machine(), "grid": manifest()["grid"], "duration_s": args.duration}
     print(f"tlpgen bench on {rows['machine']}: model 1, load case 2, {args.duration:g} s", flush=True)
-    ref, cas = rhs_costs(pl, case, rows)
+    ref = rhs_costs(pl, case, rows)
     print("  right-hand sides timed", flush=True)
-    whole_runs(pl, case, args.duration, args.dt, rows, ref, cas)
+    whole_runs(pl, case, args.duration, args.dt, rows, ref)
     print("  whole runs timed", flush=True)
     thread_scaling(pl, args.runs, args.sweep_duration, args.dt, rows)
     quadrature_error(pl, case, rows)

@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -31,11 +31,19 @@ class Result:
     method: str = "dopri5"
     backend: str = "sympy"
     omega: float = 0.0
-    extra: dict = field(default_factory=dict)
 
     @property
     def ok(self):
         return self.status == 0
+
+    def check(self) -> "Result":
+        """This result, or SimulationError (with the time, the last state and this partial result)
+        when the run stopped early."""
+        if not self.ok:
+            from .errors import SimulationError
+            raise SimulationError(self.message, t=float(self.t[-1]) if len(self.t) else 0.0,
+                                  y=self.y[-1] if len(self.y) else None, result=self)
+        return self
 
     @property
     def q(self):

@@ -73,8 +73,6 @@ PARAMETERS = [
     ("layer_c", "-", "1: layer C restoring (exact tethers, hydrostatics about G) and keel heave added mass"),
 ]
 PARAMETER_NAMES = [p[0] for p in PARAMETERS]
-STRETCH_MODES = {"wheeler": 0, "none": 1, "extrapolation": 2}
-SWITCHES = ["eq5_printed", "eq10_printed", "eq13_printed", "eq17_keel", "eq18_printed", "eq35_printed"]
 # Drag regularisation: |v| ~ sqrt(v.v + eps^2) so that derivatives exist at v = 0
 # (assumption: changes a drag force by at most 0.5 rho Cd D eps |v|, eps = 1e-6 m/s).
 DRAG_EPS = 1e-6

@@ -2,10 +2,9 @@
 import numpy as np
 import pytest
 
-from derivation import model as m
 from derivation.evaluate import Evaluator, parameter_vector
 from tlpgen import Platform
-from tlpgen.inputs import PRINTED_READINGS, ModelOptions, parameter_values
+from tlpgen.inputs import PRINTED_READINGS, STRETCH_MODES, ModelOptions, parameter_values
 from tlpgen.params import LoadCase
 
 PLATFORMS = ("model1", "model2", "model3")
@@ -40,6 +39,6 @@ def random_setup(rng, i):
     pl = Platform.preset(PLATFORMS[i % 3])
     case = LoadCase(wave_height=rng.uniform(1, 8), wave_period=rng.uniform(6, 14), wind_speed=23.0,
                     heading=rng.uniform(-45, 45))
-    opts = ModelOptions(stretch=list(m.STRETCH_MODES)[i % 3], freeze_wetted=bool(i % 2),
+    opts = ModelOptions(stretch=list(STRETCH_MODES)[i % 3], freeze_wetted=bool(i % 2),
                         printed=tuple(k for k in PRINTED_READINGS if rng.random() < 0.2))
     return pl, case, opts, rng.uniform(0, 200)

@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 from .errors import InputError
 from .params import LoadCase, Platform
 
+# the "stretch" parameter's values, as derivation.model.stretched_z reads them
 STRETCH_MODES = {"wheeler": 0, "none": 1, "extrapolation": 2}
 # The spec's evaluable "as printed" readings (spec, layers A/B): name -> parameter switch
 PRINTED_READINGS = {

@@ -60,6 +60,8 @@ def cmd_sim(args):
         s["files"] = [str(f) for f in files]
     if args.json:
         print(json.dumps(s, indent=1))
+    elif "warning" in s:
+        print(f"tlpgen: no statistics: {s['warning']}; run longer than the cut (or use --ramp 0)", file=sys.stderr)
     else:
         _print_summary(s, res)
         if args.out:

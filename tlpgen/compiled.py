@@ -80,19 +80,13 @@ class CompiledModel:
         return f, loads
 
 
-def _sea_of(platform, sea):
-    """A load case's regular wave, or a component array (n x 4) as given."""
-    if isinstance(sea, LoadCase):
-        return regular_components(sea, platform.site) if sea.wave_height else np.zeros((0, 4))
-    return np.ascontiguousarray(sea, float).reshape(-1, 4)
-
-
 def wave_loads(platform: Platform, sea, t: float, q, qd, backend: str = "sympy", options=None):
     """Compiled wave loads (F_x N, F_z N, M_y N m) at time t (s) and state (q, qd), Eqs. 37-39.
 
     sea: a LoadCase (its regular wave, no ramp) or components (n x 4: A m, omega rad/s, k 1/m, phase)."""
-    model = CompiledModel(platform, sea if isinstance(sea, LoadCase) else None, options, 0.0, backend)
-    _, loads = model.rhs(t, np.concatenate([np.ravel(q), np.ravel(qd)]), _sea_of(platform, sea))
+    is_case = isinstance(sea, LoadCase)
+    model = CompiledModel(platform, sea if is_case else None, options, 0.0, backend)
+    _, loads = model.rhs(t, np.concatenate([np.ravel(q), np.ravel(qd)]), None if is_case else sea)
     return loads[3:6]
 
 

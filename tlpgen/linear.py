@@ -35,7 +35,7 @@ def fd_jacobian(model: CompiledModel, y) -> np.ndarray:
     f = _still(model)
     J = np.empty((6, 6))
     for j in range(6):
-        h = FD_STEP[j] * max(1.0, abs(y[j]) / (FD_STEP[j] * 1e5))
+        h = max(FD_STEP[j], 1e-5 * abs(y[j]))
         e = np.zeros(6)
         e[j] = h
         J[:, j] = (f(y + e) - f(y - e)) / (2 * h)

@@ -56,7 +56,7 @@ def stats(res, t_cut=None):
     out["acceleration"] = {"peak": s["max_horizontal_acceleration"], "nacelle": s["max_horizontal_acceleration_nacelle"]}
     sel = res.t >= s["t_cut_s"]
     mid = res.t[sel][len(res.t[sel]) // 2]
-    halves = [res.summary(s["t_cut_s"])["surge"]["amplitude"], res.summary(mid)["surge"]["amplitude"]]
+    halves = [s["surge"]["amplitude"], res.summary(mid)["surge"]["amplitude"]]
     out["steadiness"] = abs(halves[1] - halves[0]) / halves[0]
     pitch, tension = res.q[sel, 2], res.tension[sel, 0]
     out["tension"] = {"max_kN": s["tension"]["max"] / 1e3, "min_kN": s["tension"]["min"] / 1e3,

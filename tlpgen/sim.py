@@ -92,7 +92,7 @@ def simulate(platform: Platform, case: LoadCase, duration: float = 1000.0, dt: f
         message = (f"{STATUS[status]} at t = {info[1]:.4f} s, state (surge m, heave m, pitch rad, rates) = "
                    + ", ".join(f"{v:.6g}" for v in info[2:8]) + f"; {written} of {n} output rows written")
     t = np.arange(written) * dt
-    k = written
+    k = written  # rows the driver wrote (all, unless the run stopped early)
     return Result(t=t, y=out_y[:k], acc=out_acc[:k], eta=out_eta[:k],
                   tension=np.repeat(out_ten[:k], platform.n_tethers // 4, axis=1),
                   wind_speed=out_wind[:k] + case.wind_speed, status=status, message=message,

@@ -2,9 +2,11 @@
 (``CodeGenerator``), plus the header and the manifest that the runtime reads.
 
 Both backends export the same flat functions ``tlp_b_<name>(const double *arg..., double *out)``
-declared in ``generated/tlp_b.h``; a library is built from one backend's sources and the
-hand-written driver (``tlpgen/csrc/driver.c``). Argument groups, their symbol order and sizes
-are in ``generated/manifest.json``.
+and the point loops ``tlp_b_<name>(const double *arg..., long n, const double *x..., double *out)``
+(the wave field of one component at n points, added to out[j n + i]), declared in
+``generated/tlp_b.h``; a library is built from one backend's sources and the hand-written
+driver (``tlpgen/csrc/driver.c``). Argument groups, their symbol order and sizes are in
+``generated/manifest.json``.
 """
 from __future__ import annotations
 
@@ -17,7 +19,7 @@ import sympy as sp
 from sympy.printing.c import C99CodePrinter
 
 from . import model as m
-from .evaluate import model_functions
+from .evaluate import model_functions, point_functions
 from .mathns import CasadiMath, SymPyMath
 from .stamp import GENERATED, stamp, write_if_changed
 
@@ -42,45 +44,88 @@ class _Printer(C99CodePrinter):
         return super()._print_Pow(expr)
 
 
-def _signature(name, args):
+def _signature(name, args, points=None):
     params = ", ".join(f"const double *{a}" for a, _ in args)
+    if points is not None:
+        params += ", long n, " + ", ".join(f"const double *{a}" for a, _ in points)
     return f"void {PREFIX}_{name}({params}, double *out)"
 
 
-def _sympy_function(name, args, outs):
-    """One C function from SymPy expressions: locals for the used inputs, CSE temporaries, outputs."""
-    arg_symbols = {s for _, syms in args for s in syms}
-    free = set().union(*(sp.sympify(e).free_symbols for e in outs)) - arg_symbols
-    if free:
-        raise GenerationError(f"{name}: free symbols that are no argument: {sorted(map(str, free))}")
-    rename, lines = {}, []
+def _sympy_body(name, args, outs, points=(), kind="each"):
+    """Locals for the used inputs, CSE temporaries and the output statements of SymPy
+    expressions; per-point arguments are read at [i] and outputs added to out[j n + i]
+    (kind "each") or summed over the points into out[j] (kind "sum")."""
+    arg_symbols = {s for _, syms in args for s in syms} | {s for _, s in points}
     used = set().union(*(sp.sympify(e).free_symbols for e in outs))
+    if used - arg_symbols:
+        raise GenerationError(f"{name}: free symbols that are no argument: {sorted(map(str, used - arg_symbols))}")
+    rename, lines = {}, []
     for a, syms in args:
         for i, s in enumerate(syms):
             if s in used:
                 rename[s] = sp.Symbol(f"{a}_{i}")
                 lines.append(f"    const double {a}_{i} = {a}[{i}];  /* {s} */")
+    invariant = {rename[s] for s in rename}
+    for a, s in points:
+        rename[s] = sp.Symbol(f"{a}_i")
     exprs = [sp.sympify(e).xreplace(rename) for e in outs]
+    if points:
+        loads = [f"const double {a}_i = {a}[i];" for a, _ in points]
+        return "\n".join(lines + _unswitched_loop(exprs, invariant, loads, kind))
     temps, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("c_"), order="none")
     pr = _Printer()
-    for sym, val in temps:
-        lines.append(f"    const double {sym} = {pr.doprint(val)};")
-    for i, e in enumerate(reduced):
-        lines.append(f"    out[{i}] = {pr.doprint(e)};")
-    return _signature(name, args) + "\n{\n" + "\n".join(lines) + "\n}\n"
+    lines += [f"    const double {sym} = {pr.doprint(val)};" for sym, val in temps]
+    lines += [f"    out[{i}] = {pr.doprint(e)};" for i, e in enumerate(reduced)]
+    return "\n".join(lines)
 
 
-def _sympy_source(tables, head):
+def _unswitched_loop(exprs, invariant, loads, kind, indent="    "):
+    """The point loop, once per branch of each Piecewise whose conditions are loop-invariant
+    (a parameter switch): gcc vectorises a loop without such selects, not one with them."""
+    pr = _Printer()
+    switches = [node for e in exprs for node in sp.preorder_traversal(e)
+                if isinstance(node, sp.Piecewise) and all(c.free_symbols <= invariant for _, c in node.args)]
+    if switches:
+        conds = [c for _, c in switches[0].args]
+        same = [node for node in switches if [c for _, c in node.args] == conds]   # one switch, many selects
+        lines = []
+        for k, cond in enumerate(conds):
+            head = "} else {" if cond == sp.true else (f"if ({pr.doprint(cond)}) {{" if k == 0
+                                                       else f"}} else if ({pr.doprint(cond)}) {{")
+            branch = {node: node.args[k][0] for node in same}
+            lines.append(indent + head)
+            lines += _unswitched_loop([x.xreplace(branch) for x in exprs], invariant, loads, kind, indent + "    ")
+        return lines + [indent + "}"]
+    temps, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("c_"), order="none")
+    body = loads + [f"const double {sym} = {pr.doprint(val)};" for sym, val in temps]
+    if kind == "each":
+        body += [f"out[{j} * n + i] += {pr.doprint(e)};" for j, e in enumerate(reduced)]
+        return ([indent + "#pragma omp simd", indent + "for (long i = 0; i < n; i++) {"]
+                + [indent + "    " + b for b in body] + [indent + "}"])
+    sums = [f"sum_{j}" for j in range(len(reduced))]
+    body += [f"{s} += {pr.doprint(e)};" for s, e in zip(sums, reduced)]
+    return ([indent + "{", indent + "    double " + ", ".join(f"{s} = 0.0" for s in sums) + ";",
+             indent + f"    #pragma omp simd reduction(+:{','.join(sums)})",
+             indent + "    for (long i = 0; i < n; i++) {"] + [indent + "        " + b for b in body]
+            + [indent + "    }"] + [indent + f"    out[{j}] += {s};" for j, s in enumerate(sums)] + [indent + "}"])
+
+
+def _sympy_source(tables, loops, head):
     body = [head, f'#include <math.h>\n#include "{HEADER}"\n']
     for name, (args, outs) in tables.items():
-        body.append(_sympy_function(name, args, outs))
+        body.append(_signature(name, args) + "\n{\n" + _sympy_body(name, args, outs) + "\n}\n")
+    for name, (args, points, outs, kind) in loops.items():
+        body.append(_signature(name, args, points) + "\n{\n" + _sympy_body(name, args, outs, points, kind) + "\n}\n")
     return "\n".join(body)
 
 
-def _casadi_source(tables, head):
+def _casadi_source(tables, loops, head):
     """CasADi's generated code for every function, with a flat wrapper each (work on the stack,
-    so the functions stay reentrant for parallel runs)."""
+    so the functions stay reentrant for parallel runs); a point loop calls its one-point
+    function at each point."""
     funcs = []
+    for name, (args, points, outs, _) in loops.items():
+        tables = {**tables, name: (list(args) + [(a, [s]) for a, s in points], outs)}
     for name, (args, outs) in tables.items():
         try:
             # densified: the flat wrapper's out[] is the dense vector, structural zeros included
@@ -99,20 +144,36 @@ def _casadi_source(tables, head):
         raw = (Path(tmp) / f"{PREFIX}_casadi_raw.c").read_text()
     wrappers = [f'#include "{HEADER}"']
     for name, args, f in funcs:
+        work = (f"    casadi_int iw[{max(f.sz_iw(), 1)}];\n"
+                f"    casadi_real w[{max(f.sz_w(), 1)}];\n")
+        if name not in loops:
+            wrappers.append(
+                _signature(name, args) + "\n{\n"
+                f"    const casadi_real *arg[{max(f.sz_arg(), 1)}] = {{{', '.join(a for a, _ in args)}}};\n"
+                f"    casadi_real *res[{max(f.sz_res(), 1)}] = {{out}};\n" + work +
+                f"    {PREFIX}_casadi_{name}(arg, res, iw, w, 0);\n}}\n")
+            continue
+        scalars, points, outs, kind = loops[name]
+        n_out, target = len(outs), "out[j * n + i]" if kind == "each" else "out[j]"
         wrappers.append(
-            _signature(name, args) + "\n{\n"
-            f"    const casadi_real *arg[{max(f.sz_arg(), 1)}] = {{{', '.join(a for a, _ in args)}}};\n"
-            f"    casadi_real *res[{max(f.sz_res(), 1)}] = {{out}};\n"
-            f"    casadi_int iw[{max(f.sz_iw(), 1)}];\n"
-            f"    casadi_real w[{max(f.sz_w(), 1)}];\n"
-            f"    {PREFIX}_casadi_{name}(arg, res, iw, w, 0);\n}}\n")
+            _signature(name, scalars, points) + "\n{\n" + work +
+            f"    casadi_real one[{n_out}];\n"
+            f"    casadi_real *res[{max(f.sz_res(), 1)}] = {{one}};\n"
+            "    for (long i = 0; i < n; i++) {\n"
+            f"        const casadi_real *arg[{max(f.sz_arg(), 1)}] = "
+            f"{{{', '.join([a for a, _ in scalars] + [f'{a} + i' for a, _ in points])}}};\n"
+            f"        {PREFIX}_casadi_{name}(arg, res, iw, w, 0);\n"
+            f"        for (int j = 0; j < {n_out}; j++) {target} += one[j];\n"
+            "    }\n}\n")
     return head + "\n" + raw + "\n" + "\n".join(wrappers)
 
 
-def _header(tables, head):
+def _header(tables, loops, head):
     lines = [head, f"#ifndef {PREFIX.upper()}_H", f"#define {PREFIX.upper()}_H", "",
              f"#define TLP_NP {len(m.PARAMETER_NAMES)}      /* parameters */",
-             f"#define TLP_NWET {GRID.n_wet}     /* wet points (column, spokes, keel) */",
+             f"#define TLP_NWET {GRID.n_wet}     /* wet points: line strips (column, spokes), then keel disk */",
+             f"#define TLP_NLINE {GRID.n_line}    /* line strips */",
+             f"#define TLP_NFIELD {len(m.STRIP_FIELDS)}   /* fields of a wet point: {', '.join(m.STRIP_FIELDS)} */",
              f"#define TLP_NKIN {m.N_KIN}       /* kinematics per wet point */",
              f"#define TLP_NWAVE {m.N_WAVE}      /* numbers per wave component */",
              "#define TLP_NACC 12     /* q''(3), wave force(3), wind force(3), out-of-plane(3) */",
@@ -121,6 +182,11 @@ def _header(tables, head):
         sizes = ", ".join(f"{a}[{len(s)}]" for a, s in args)
         lines.append(f"/* {name}: ({sizes}) -> out[{len(outs)}] */")
         lines.append(_signature(name, args) + ";")
+    for name, (args, points, outs, kind) in loops.items():
+        sizes = ", ".join(f"{a}[{len(s)}]" for a, s in args)
+        target = f"out[{len(outs)} x n] +=" if kind == "each" else f"out[{len(outs)}] += the sum over the points of"
+        lines.append(f"/* {name}: ({sizes}; n points: {', '.join(a for a, _ in points)}) -> {target} */")
+        lines.append(_signature(name, args, points) + ";")
     lines += ["", "#endif", ""]
     return "\n".join(lines)
 
@@ -133,10 +199,10 @@ def _manifest_entry(args, outs):
 def generate(digest, written):
     """Write the header and both backends' C into generated/; return the manifest."""
     head = f"/* {stamp(digest)} */"
-    sym = model_functions(SymPyMath(), GRID)
-    cas = model_functions(CasadiMath(), GRID)
-    texts = {HEADER: _header(sym, head), FILES["sympy"]: _sympy_source(sym, head),
-             FILES["casadi"]: _casadi_source(cas, head)}
+    sym, sym_loops = model_functions(SymPyMath(), GRID), point_functions(SymPyMath())
+    cas, cas_loops = model_functions(CasadiMath(), GRID), point_functions(CasadiMath())
+    texts = {HEADER: _header(sym, sym_loops, head), FILES["sympy"]: _sympy_source(sym, sym_loops, head),
+             FILES["casadi"]: _casadi_source(cas, cas_loops, head)}
     for fname, text in texts.items():
         if write_if_changed(GENERATED / fname, text):
             written.append(fname)
@@ -149,7 +215,10 @@ def generate(digest, written):
         "backends": FILES,
         "grid": {"n_column": GRID.n_column, "n_spoke": GRID.n_spoke, "n_keel": GRID.n_keel,
                  "n_tower": GRID.n_tower, "n_wet": GRID.n_wet},
+        "strip_fields": list(m.STRIP_FIELDS),
         "sizes": {"n_kin": m.N_KIN, "n_wave": m.N_WAVE, "n_acc": 12},
         "parameters": [{"name": n, "unit": u, "meaning": d} for n, u, d in m.PARAMETERS],
         "functions": {name: _manifest_entry(args, outs) for name, (args, outs) in sym.items()},
+        "point_functions": {name: {**_manifest_entry(args, outs), "points": [a for a, _ in points], "kind": kind}
+                            for name, (args, points, outs, kind) in sym_loops.items()},
     }

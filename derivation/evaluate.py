@@ -24,26 +24,21 @@ def model_functions(ns, grid: m.Grid, linear: bool = True):
     ``linear``, also the symbolic Jacobians of spec section 10 (slow to build in SymPy)."""
     P = m.Params.symbols(ns)
     p = [getattr(P, k) for k in m.PARAMETER_NAMES]
-    t, x, z, eta_l, eta_c, u_turb, r = (ns.symbol(s) for s in ("t", "x", "z", "eta_l", "eta_c", "u_turb", "r"))
+    t, eta_c, u_turb = (ns.symbol(s) for s in ("t", "eta_c", "u_turb"))
     y = [ns.symbol(f"y{i}") for i in range(6)]
     q, qd = y[:3], y[3:]
     comp = [ns.symbol(f"wave_{j}") for j in range(m.N_WAVE)]
-    aux = [ns.symbol(f"aux_{j}") for j in range(3)]
-    cs = [ns.symbol("cos_theta"), ns.symbol("sin_theta")]
-    kin = [ns.symbol(f"kin{i}") for i in range(m.N_KIN * grid.n_wet)]
-    qdd, Fw, Fa, oop = m.accelerations(ns, q, qd, eta_c, kin, u_turb, P, grid)
+    wave = [ns.symbol(f"wave_load_{i}") for i in range(6)]
+    qdd, Fa = m.accelerations(ns, q, qd, eta_c, wave, u_turb, P, grid)
     Mq = m.mass_matrix(ns, q, eta_c, P)
     table = {
         "probe": ([("q", q), ("p", p)], [m.surface_probe_x(ns, q, P)]),
         "ramp": ([("t", [t]), ("p", p)], [m.ramp(ns, t, P)]),
         "constants": ([("comp", comp), ("p", p)], m.component_constants(ns, comp, P)),
-        "phase": ([("comp", comp), ("xt", [x, t])], list(m.wave_phase(ns, comp, x, t))),
-        "elevation": ([("comp", comp), ("cs", cs), ("r", [r])], [m.wave_elevation(ns, comp, cs, r)]),
-        "kinematics": ([("comp", comp), ("aux", aux), ("cs", cs), ("zer", [z, eta_l, r]), ("p", p)],
-                       list(m.wave_kinematics(ns, comp, aux, cs, z, eta_l, r, P))),
         "points": ([("q", q), ("qd", qd), ("eta_c", [eta_c]), ("p", p)], m.wet_points(ns, q, qd, eta_c, P, grid)),
-        "accelerations": ([("q", q), ("qd", qd), ("eta_c", [eta_c]), ("kin", kin), ("u_turb", [u_turb]), ("p", p)],
-                          qdd + Fw + Fa + oop),
+        # q''(3), then the loads: wave (3), wind (3), wave out of plane (3): TLP_NACC in tlp_b.h
+        "accelerations": ([("q", q), ("qd", qd), ("eta_c", [eta_c]), ("wave", wave), ("u_turb", [u_turb]), ("p", p)],
+                          qdd + wave[:3] + Fa + wave[3:]),
         "restoring": ([("q", q), ("p", p)], m.restoring_b(ns, q, P)),
         "restoring_c": ([("q", q), ("p", p)], m.restoring_c(ns, q, P)),
         "tensions": ([("q", q), ("p", p)], [leg[0] for leg in m.leg_tethers(ns, q, P)]),
@@ -53,7 +48,8 @@ def model_functions(ns, grid: m.Grid, linear: bool = True):
         "rest_diagonals": ([("p", p)], [v for part in m.rest_diagonals(ns, P) for v in part]),
     }
     if linear:
-        f_still = y[3:] + m.accelerations(ns, q, qd, 0, [0] * (m.N_KIN * grid.n_wet), u_turb, P, grid)[0]
+        still = m.wave_loads(ns, q, qd, 0, [0] * (m.N_KIN * grid.n_wet), P, grid)  # body motion in still water
+        f_still = y[3:] + m.accelerations(ns, q, qd, 0, still, u_turb, P, grid)[0]
         table.update({
             # df/dy of the still-water (and steady-wind) right-hand side, row-major 6 x 6
             "jacobian_still": ([("y", y), ("u_turb", [u_turb]), ("p", p)], ns.jacobian(f_still, y)),
@@ -64,10 +60,43 @@ def model_functions(ns, grid: m.Grid, linear: bool = True):
     return table
 
 
+def point_functions(ns):
+    """The model's per-point pieces, each a loop over n wet points in C (so that the sea is any
+    number of components without regenerating, and the loops vectorise): name -> (scalar
+    arguments, per-point arguments, outputs per point, "each" | "sum"). "each" adds point i's
+    output j to out[j n + i], "sum" adds the sum over the points to out[j]:
+    ``elevations`` eta of one component (m, Eq. 22); ``field`` u, w, du/dt, dw/dt, p of one
+    component (Eqs. 23-26) at the point's depth stretched with the local total elevation eta;
+    ``line_loads`` and ``keel_loads`` the wave loads of the points (Eqs. 37-39)."""
+    P = m.Params.symbols(ns)
+    p = [getattr(P, k) for k in m.PARAMETER_NAMES]
+    t, r, x, z, eta = (ns.symbol(s) for s in ("t", "r", "x", "z", "eta"))
+    comp = [ns.symbol(f"wave_{j}") for j in range(m.N_WAVE)]
+    aux = [ns.symbol(f"aux_{j}") for j in range(3)]
+    cs = m.wave_phase(ns, comp, x, t)
+    q = [ns.symbol(f"y{i}") for i in range(3)]
+    strip = [(f, ns.symbol(f)) for f in m.STRIP_FIELDS]
+    kin = [(f, ns.symbol(f)) for f in KIN_NAMES]
+
+    def loads(keel):
+        s = m.strip_of([v for _, v in strip])
+        return ([("q", q), ("p", p)], strip + kin, m.strip_wave_load(ns, q, s, [v for _, v in kin], P, keel), "sum")
+    return {
+        "elevations": ([("comp", comp), ("tr", [t, r])], [("x", x)], [m.wave_elevation(ns, comp, cs, r)], "each"),
+        "field": ([("comp", comp), ("aux", aux), ("tr", [t, r]), ("p", p)], [("x", x), ("z", z), ("eta", eta)],
+                  list(m.wave_kinematics(ns, comp, aux, cs, z, eta, r, P)), "each"),
+        "line_loads": loads(keel=False),
+        "keel_loads": loads(keel=True),
+    }
+
+
+KIN_NAMES = ("ku", "kw", "kax", "kaz", "kp")  # the field's outputs as the loads' point arguments
+
+
 class Evaluator:
     """Evaluators of the model pieces for one engine and one grid, staged as the compiled
     driver is: surface probe -> free surface -> wet points -> wave field at each point (a sum
-    over components) -> accelerations. ``composed`` (CasADi only) is the whole right-hand side
+    over components) -> each point's wave load -> accelerations. ``composed`` (CasADi only) is the whole right-hand side
     as one graph, which checks the staging."""
 
     def __init__(self, name: str, grid: m.Grid = m.Grid(), linear: bool = False):
@@ -75,6 +104,8 @@ class Evaluator:
         self.grid = grid
         self.functions = {k: ([a for _, a in args], outs)
                           for k, (args, outs) in model_functions(ns, grid, linear=linear).items()}
+        self.functions.update({k: ([a for _, a in args] + [[s for _, s in pts]], outs)
+                               for k, (args, pts, outs, _) in point_functions(ns).items()})
         if ns.name == "casadi":
             P = m.Params.symbols(ns)
             t, u_turb = ns.symbol("t"), ns.symbol("u_turb")
@@ -99,6 +130,14 @@ class Evaluator:
             self._compiled[name] = self._compile(*self.functions[name])
         return self._compiled[name](*args)
 
+    def at_points(self, name, *args, points):
+        """A point function at each row of ``points`` (n x per-point arguments): n x outputs
+        (one broadcast call for SymPy's NumPy functions, a call per point for CasADi's)."""
+        points = np.atleast_2d(points)
+        if self.ns.name == "sympy":
+            return np.column_stack(np.broadcast_arrays(*self(name, *args, points.T), points[:, 0]))[:, :-1]
+        return np.array([self(name, *args, row) for row in points])
+
     def with_damping(self, pvec: np.ndarray) -> np.ndarray:
         """The parameter vector with c11, c33, c55 filled from Eq. 21."""
         out = np.array(pvec, float)
@@ -106,28 +145,30 @@ class Evaluator:
         out[idx] = self("damping", out)
         return out
 
-    # -- the staged sea state, as the compiled driver evaluates it ---------------------------
+    # -- the staged right-hand side, as the compiled driver evaluates it -------------------------
     def sea_state(self, t, y, comps, p):
-        """Free surface at the column and the kinematics (u, w, du/dt, dw/dt, p) at every wet point."""
+        """Free surface at the column, the wet points (n_wet x STRIP_FIELDS) and the kinematics
+        there (n_wet x u, w, du/dt, dw/dt, p)."""
         q, qd = y[:3], y[3:]
-        r = self("ramp", [t], p)
-        aux = [self("constants", c, p) for c in comps]
+        tr = [t, self("ramp", [t], p)[0]]
 
-        def phases(x):
-            cs = [self("phase", c, [x, t]) for c in comps]
-            return cs, sum(self("elevation", c, s, r)[0] for c, s in zip(comps, cs))
-        eta_c = phases(self("probe", q, p)[0])[1]
-        pts = self("points", q, qd, [eta_c], p).reshape(-1, 2)
-        kin = []
-        for x, z in pts:
-            cs, eta = phases(x)
-            kin.append(sum(self("kinematics", c, a, s, [z, eta, r[0]], p) for c, a, s in zip(comps, aux, cs)))
-        return eta_c, np.concatenate(kin)
+        def elevations(x):
+            return sum((self.at_points("elevations", c, tr, points=x[:, None])[:, 0] for c in comps),
+                       np.zeros(len(x)))
+        eta_c = elevations(self("probe", q, p))[0]
+        pts = self("points", q, qd, [eta_c], p).reshape(len(m.STRIP_FIELDS), -1).T
+        eta = elevations(pts[:, 0])
+        kin = sum((self.at_points("field", c, self("constants", c, p), tr, p, points=np.column_stack([pts[:, :2], eta]))
+                   for c in comps), np.zeros((len(pts), m.N_KIN)))
+        return eta_c, pts, kin
 
     def loads(self, t, y, comps, u_turb, p):
         """(q'' (3), wave force (3), wind force (3), out-of-plane wave loads (3)) at (t, y)."""
-        eta_c, kin = self.sea_state(t, y, comps, p)
-        out = self("accelerations", y[:3], y[3:], [eta_c], kin, [u_turb], p)
+        eta_c, pts, kin = self.sea_state(t, y, comps, p)
+        rows, n = np.column_stack([pts, kin]), self.grid.n_line
+        wave = (self.at_points("line_loads", y[:3], p, points=rows[:n]).sum(axis=0)
+                + self.at_points("keel_loads", y[:3], p, points=rows[n:]).sum(axis=0))
+        out = self("accelerations", y[:3], y[3:], [eta_c], wave, [u_turb], p)
         return out[0:3], out[3:6], out[6:9], out[9:12]
 
     def rhs(self, t, y, comps, u_turb, p):

@@ -49,8 +49,9 @@ def tether_stiffness(platform=None, about=(0.0, None), *, n_tethers=None, ea=Non
     q = ca.SX.sym("q", 3)
     Q = [0, 0, 0]
     for leg in range(4):
-        psi = math.radians(heading_deg) + leg * math.pi / 2
-        a, b = P_a * math.cos(psi) - x_ref, P_a * math.sin(psi)
+        cp, sp = m.leg_direction(SimpleNamespace(cos_beta=math.cos(math.radians(heading_deg)),
+                                                 sin_beta=math.sin(math.radians(heading_deg))), leg)
+        a, b = P_a * cp - x_ref, P_a * sp
         P = SimpleNamespace(z_G=z_ref, dh=z_ref - z_f, T0=T0, EA=EA, L=L)
         x, y, zz, _, _ = m.body_point(ns, [q[0], q[1], q[2]], (0, 0, 0), P, a, b, z_f - z_ref)
         dx, dy, dz = a - x, b - y, (z_f - L) - zz

@@ -17,7 +17,7 @@ class SymPyMath:
         self.sp = sp
         self.pi = sp.pi
         self.sin, self.cos, self.sqrt = sp.sin, sp.cos, sp.sqrt
-        self.exp, self.log = sp.exp, sp.log
+        self.exp, self.log, self.fabs = sp.exp, sp.log, sp.Abs
         self.cosh, self.sinh, self.tanh = sp.cosh, sp.sinh, sp.tanh
 
     def symbol(self, name):
@@ -59,7 +59,7 @@ class CasadiMath:
         self.ca = ca
         self.pi = math.pi
         self.sin, self.cos, self.sqrt = ca.sin, ca.cos, ca.sqrt
-        self.exp, self.log = ca.exp, ca.log
+        self.exp, self.log, self.fabs = ca.exp, ca.log, ca.fabs
         self.cosh, self.sinh, self.tanh = ca.cosh, ca.sinh, ca.tanh
 
     def symbol(self, name):

@@ -41,7 +41,8 @@ PARAMETERS = [
     ("Cm", "-", "Morison inertia coefficient"),
     ("Cd", "-", "Morison drag coefficient"),
     ("D_s", "m", "spoke diameter"),
-    ("beta", "rad", "wave heading relative to the forward leg"),
+    ("cos_beta", "-", "cos of the wave heading beta relative to the forward leg"),
+    ("sin_beta", "-", "sin of the wave heading beta (the legs' directions need only these)"),
     ("H_tw", "m", "tower height above SWL"),
     ("D_tb", "m", "tower base diameter"),
     ("D_tt", "m", "tower top diameter"),
@@ -109,8 +110,14 @@ class Grid:
     n_tower: int = 8
 
     @property
+    def n_line(self):
+        """Morison strips: the column's, then the spokes'."""
+        return self.n_column + 4 * self.n_spoke
+
+    @property
     def n_wet(self):
-        return self.n_column + 4 * self.n_spoke + self.n_keel
+        """All wet points: the line strips, then the keel disk's."""
+        return self.n_line + self.n_keel
 
     def legendre(self, n):
         return np.polynomial.legendre.leggauss(n)
@@ -139,6 +146,12 @@ def body_axis(ns, q, a, b, c):
     """Body-frame unit vector (a, b, c) rotated by pitch into inertial axes."""
     cs, sn = ns.cos(q[2]), ns.sin(q[2])
     return (a * cs + c * sn, b, -a * sn + c * cs)
+
+
+def leg_direction(P, leg):
+    """cos and sin of leg k's azimuth beta + k 90 deg, by exact quarter turns of (cos beta, sin beta)."""
+    c, s = P.cos_beta, P.sin_beta
+    return [(c, s), (-s, c), (-c, -s), (s, -c)][leg]
 
 
 def generalised(q, P, x, z, fx, fz):
@@ -174,10 +187,12 @@ def wave_elevation(ns, comp, cs, r):
 
 def stretched_z(ns, z, eta, P):
     """Depth at which the Airy profile is evaluated: Wheeler z' = h (z - eta)/(h + eta),
-    none z' = z, vertical extrapolation z' = min(z, 0) (spec section 6), m."""
+    none z' = z, vertical extrapolation z' = min(z, 0) (spec section 6), m. min(z, 0) is
+    written (z - |z|)/2, exact in floating point, because the C loop over wet points
+    vectorises with it and not with a select on z."""
     wheeler = P.h * (z - eta) / (P.h + eta)
     return ns.if_else(P.stretch < 0.5, wheeler,
-                      ns.if_else(P.stretch < 1.5, z, ns.fmin(z, 0)))
+                      ns.if_else(P.stretch < 1.5, z, (z - ns.fabs(z)) / 2))
 
 
 def wave_kinematics(ns, comp, aux, cs, z, eta_local, r, P):
@@ -255,8 +270,7 @@ def wet_strips(ns, q, qd, eta_c, P, grid):
         strips.append(Strip(0, 0, zeta, x, z, vx, vz, e_col, lw * ns.const(wi / 2), P.D))
     u, w = grid.legendre(grid.n_spoke)
     for leg in range(4):
-        psi = P.beta + leg * ns.pi / 2
-        cp, sp = ns.cos(psi), ns.sin(psi)
+        cp, sp = leg_direction(P, leg)
         e = body_axis(ns, q, cp, sp, 0)
         for ui, wi in zip(u, w):
             r = P.D / 2 + P.L_s * ns.const((1 + ui) / 2)
@@ -270,12 +284,21 @@ def wet_strips(ns, q, qd, eta_c, P, grid):
     return strips
 
 
+# What the C point loops read of each wet point: inertial position (m), velocity (m/s), member
+# axis, quadrature weight (m, or m^2 on the keel disk), member diameter (m), body y (m).
+STRIP_FIELDS = ("x", "z", "vx", "vz", "ex", "ey", "ez", "weight", "diameter", "yb")
+
+
 def wet_points(ns, q, qd, eta_c, P, grid):
-    """Flat (x0, z0, x1, z1, ...) of the wet points where the wave field is needed, m."""
-    out = []
-    for s in wet_strips(ns, q, qd, eta_c, P, grid):
-        out += [s.x, s.z]
-    return out
+    """The STRIP_FIELDS of every wet point, field by field: (x0, x1, ..., z0, z1, ..., yb_n)."""
+    rows = [[s.x, s.z, s.vx, s.vz, *s.axis, s.weight, s.diameter, s.eta] for s in wet_strips(ns, q, qd, eta_c, P, grid)]
+    return [row[k] for k in range(len(STRIP_FIELDS)) for row in rows]
+
+
+def strip_of(fields):
+    """A Strip from its STRIP_FIELDS values (the loads need no body xi, zeta)."""
+    x, z, vx, vz, ex, ey, ez, weight, diameter, yb = fields
+    return Strip(None, yb, None, x, z, vx, vz, (ex, ey, ez), weight, diameter)
 
 
 # -- Morison (Eqs. 27-39) and keel pressure ---------------------------------------------------
@@ -313,25 +336,25 @@ def morison_per_length(ns, s, kin, P):
     return [P.Cm * P.rho_w * area * a_n[i] + drag * speed * times[i] for i in range(3)]
 
 
+def strip_wave_load(ns, q, s, kin, P, keel):
+    """One wet point's share of Eqs. 37-39: the Morison force on a line strip (or the dynamic
+    pressure on a keel-disk point, along the axis) times its weight, as (F_x N, F_z N, M_y N m)
+    generalised and the out-of-plane (F_y N, M_x N m, M_z N m) that the 3-DOF model drops."""
+    if keel:
+        f = [kin[4] * s.weight * ei for ei in s.axis]
+    else:
+        f = [fi * s.weight for fi in morison_per_length(ns, s, kin, P)]
+    rx, ry, rz = s.x - q[0], s.eta, s.z - P.z_G - q[1]
+    return list(generalised(q, P, s.x, s.z, f[0], f[2])) + [f[1], ry * f[2] - rz * f[1], rx * f[1] - ry * f[0]]
+
+
 def wave_loads(ns, q, qd, eta_c, kin, P, grid):
-    """Eqs. 37-39: generalised wave force (F_x N, F_z N, M_y N m) by quadrature over the
-    wet column and spokes (Morison) and the keel disk (dynamic pressure along the axis),
-    plus the out-of-plane resultants the 3-DOF model drops (F_y N, M_x N m, M_z N m)."""
-    strips = wet_strips(ns, q, qd, eta_c, P, grid)
-    n_line = grid.n_column + 4 * grid.n_spoke
-    Q = [0, 0, 0]
-    oop = [0, 0, 0]
-    for i, s in enumerate(strips):
-        k = kin[N_KIN * i: N_KIN * (i + 1)]
-        if i < n_line:
-            f = [fi * s.weight for fi in morison_per_length(ns, s, k, P)]
-        else:
-            f = [k[4] * s.weight * ei for ei in s.axis]
-        g = generalised(q, P, s.x, s.z, f[0], f[2])
-        Q = [Q[j] + g[j] for j in range(3)]
-        rx, ry, rz = s.x - q[0], s.eta, s.z - P.z_G - q[1]
-        oop = [oop[0] + f[1], oop[1] + ry * f[2] - rz * f[1], oop[2] + rx * f[1] - ry * f[0]]
-    return Q, oop
+    """Eqs. 37-39: the wave loads (F_x, F_z, M_y, then F_y, M_x, M_z out of plane) summed over
+    the wet column and spokes (Morison) and the keel disk (dynamic pressure). kin holds u at
+    every wet point, then w, du/dt, dw/dt, p (as the C point loops write it)."""
+    parts = [strip_wave_load(ns, q, s, kin[i::grid.n_wet], P, keel=i >= grid.n_line)
+             for i, s in enumerate(wet_strips(ns, q, qd, eta_c, P, grid))]
+    return [sum(part[j] for part in parts) for j in range(6)]
 
 
 # -- wind (Eqs. 41-43) -------------------------------------------------------------------------
@@ -392,8 +415,8 @@ def leg_tethers(ns, q, P):
     tether on the body along it (N), and the fairlead's (x, z) (m)."""
     out = []
     for leg in range(4):
-        psi = P.beta + leg * ns.pi / 2
-        a, b = P.P_a * ns.cos(psi), P.P_a * ns.sin(psi)
+        cp, sp = leg_direction(P, leg)
+        a, b = P.P_a * cp, P.P_a * sp
         x, y, z, _, _ = body_point(ns, q, (0, 0, 0), P, a, b, -P.dh)
         dx, dy, dz = a - x, b - y, (P.z_G - P.dh - P.L) - z
         length = ns.sqrt(dx ** 2 + dy ** 2 + dz ** 2)
@@ -469,16 +492,15 @@ def rayleigh_damping(ns, P):
 
 
 # -- equation of motion (Eq. 44) ---------------------------------------------------------------
-def accelerations(ns, q, qd, eta_c, kin, u_turb, P, grid):
-    """Eq. 44 solved for q'': M(q) q'' = F_wave + F_wind - C q' - R(q), with the Rayleigh
-    damping C = diag(c11, c33, c55) of Eq. 21 and R of model B (or layer C with the layer_c
-    switch). Returns (q'', F_wave, F_wind, out-of-plane)."""
-    Fw, oop = wave_loads(ns, q, qd, eta_c, kin, P, grid)
+def accelerations(ns, q, qd, eta_c, wave, u_turb, P, grid):
+    """Eq. 44 solved for q'': M(q) q'' = F_wave + F_wind - C q' - R(q), with the wave loads of
+    :func:`wave_loads`, the Rayleigh damping C = diag(c11, c33, c55) of Eq. 21 and R of model B
+    (or layer C with the layer_c switch). Returns (q'' (m/s^2, rad/s^2), F_wind (N, N, N m))."""
     Fa = wind_loads(ns, q, qd, u_turb, P, grid)
     R = restoring(ns, q, P)
     C = (P.c11, P.c33, P.c55)
-    rhs = [Fw[i] + Fa[i] - C[i] * qd[i] - R[i] for i in range(3)]
-    return solve_mass(mass_matrix(ns, q, eta_c, P), rhs), Fw, Fa, oop
+    rhs = [wave[i] + Fa[i] - C[i] * qd[i] - R[i] for i in range(3)]
+    return solve_mass(mass_matrix(ns, q, eta_c, P), rhs), Fa
 
 
 def regular_rhs(ns, t, y, P, comps, u_turb, grid):
@@ -488,8 +510,9 @@ def regular_rhs(ns, t, y, P, comps, u_turb, grid):
     q, qd = list(y[:3]), list(y[3:])
     eta_c = sea_elevation(ns, comps, surface_probe_x(ns, q, P), t, P)
     pts = wet_points(ns, q, qd, eta_c, P, grid)
-    kin = []
-    for i in range(0, len(pts), 2):
-        kin += sea_kinematics(ns, comps, pts[i], pts[i + 1], t, P)
-    qdd, Fw, Fa, oop = accelerations(ns, q, qd, eta_c, kin, u_turb, P, grid)
-    return qd + qdd, eta_c, Fw, Fa
+    n = grid.n_wet
+    at_points = [sea_kinematics(ns, comps, pts[i], pts[n + i], t, P) for i in range(n)]
+    kin = [k[j] for j in range(N_KIN) for k in at_points]
+    wave = wave_loads(ns, q, qd, eta_c, kin, P, grid)
+    qdd, Fa = accelerations(ns, q, qd, eta_c, wave, u_turb, P, grid)
+    return qd + qdd, eta_c, wave[:3], Fa

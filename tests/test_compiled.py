@@ -196,10 +196,14 @@ def test_compiler_errors_reach_the_user_with_their_stderr(tmp_path, monkeypatch)
 def test_generation_refuses_a_free_symbol_that_is_no_argument():
     import casadi as ca
     import sympy as sp
-    from derivation.codegen import GenerationError, _casadi_source, _sympy_function
-    x, stray = sp.symbols("x stray")
+    from derivation.codegen import GenerationError, _casadi_source, _sympy_body
+    x, y, stray = sp.symbols("x y stray")
     with pytest.raises(GenerationError, match="stray"):
-        _sympy_function("f", [("a", [x])], [x + stray])
-    cx, cstray = ca.SX.sym("x"), ca.SX.sym("stray")
+        _sympy_body("f", [("a", [x])], [x + stray])
     with pytest.raises(GenerationError, match="stray"):
-        _casadi_source({"f": ([("a", [cx])], [cx + cstray])}, "/* test */")
+        _sympy_body("f", [("a", [x])], [x * y + stray], points=[("y", y)])
+    cx, cy, cstray = ca.SX.sym("x"), ca.SX.sym("y"), ca.SX.sym("stray")
+    with pytest.raises(GenerationError, match="stray"):
+        _casadi_source({"f": ([("a", [cx])], [cx + cstray])}, {}, "/* test */")
+    with pytest.raises(GenerationError, match="stray"):
+        _casadi_source({}, {"f": ([("a", [cx])], [("y", cy)], [cx * cy + cstray], "each")}, "/* test */")

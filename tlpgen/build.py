@@ -11,6 +11,7 @@ import ctypes
 import hashlib
 import json
 import os
+import platform
 import shutil
 import subprocess
 import sys
@@ -26,7 +27,9 @@ from .errors import BuildError
 ROOT = Path(__file__).resolve().parent.parent
 GENERATED = ROOT / "generated"
 DRIVER = Path(__file__).resolve().parent / "csrc" / "driver.c"
-CFLAGS = ["-O3", "-fPIC", "-shared", "-std=c99", "-fno-semantic-interposition"]
+# -fopenmp-simd: the generated point loops carry `#pragma omp simd` (no OpenMP runtime);
+# -fno-math-errno: sqrt and friends inline and vectorise (nothing reads errno).
+CFLAGS = ["-O3", "-fPIC", "-shared", "-std=c99", "-fno-semantic-interposition", "-fopenmp-simd", "-fno-math-errno"]
 BACKENDS = ("sympy", "casadi")
 _lock = threading.Lock()
 _loaded: dict = {}
@@ -58,6 +61,22 @@ def compiler() -> str:
     return cc
 
 
+def vector_math_flags() -> tuple[list[str], list[str]]:
+    """Compile and link flags for glibc's vector math library (libmvec) on x86-64 Linux, so that
+    the point loops evaluate exp, cos and sin 4 (AVX2) or 2 (SSE2) points at a time; none
+    elsewhere. AVX2 only where this CPU has it (the flags are part of the cache key)."""
+    if not (sys.platform.startswith("linux") and platform.machine() == "x86_64" and platform.libc_ver()[0] == "glibc"):
+        return [], []
+    flags = ["-DTLP_VECTOR_MATH", "-fno-builtin-sin", "-fno-builtin-cos"]  # keep sin, cos apart (no sincos)
+    try:
+        cpu = {f for line in open("/proc/cpuinfo") if line.startswith("flags") for f in line.split(":", 1)[1].split()}
+    except OSError:
+        cpu = set()
+    if {"avx2", "fma"} <= cpu:
+        flags += ["-mavx2", "-mfma"]
+    return flags, ["-lmvec"]
+
+
 def _sources(backend: str, man: dict):
     """The backend's generated source (included by the driver) and the driver."""
     if backend not in BACKENDS:
@@ -74,15 +93,16 @@ def library_path(backend: str = "sympy") -> Path:
     h = hashlib.sha256()
     for part in [GENERATED / man["header"], *sources]:
         h.update(part.read_bytes())
-    h.update(" ".join([cc, *CFLAGS, sys.platform]).encode())
+    vec_flags, vec_libs = vector_math_flags()
+    h.update(" ".join([cc, *CFLAGS, *vec_flags, *vec_libs, sys.platform]).encode())
     target = cache_dir() / f"libtlp_{backend}_{h.hexdigest()[:16]}.so"
     if target.exists():
         return target
     target.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=target.stem + ".", suffix=".tmp.so", dir=target.parent)
     os.close(fd)
-    cmd = [cc, *CFLAGS, "-I", str(GENERATED), f'-DTLP_BACKEND_SOURCE="{sources[0].name}"', "-o", tmp,
-           str(DRIVER), "-lm"]
+    cmd = [cc, *CFLAGS, *vec_flags, "-I", str(GENERATED), f'-DTLP_BACKEND_SOURCE="{sources[0].name}"', "-o", tmp,
+           str(DRIVER), *vec_libs, "-lm"]
     try:
         proc = subprocess.run(cmd, capture_output=True, text=True, cwd=str(ROOT))
         if proc.returncode != 0:

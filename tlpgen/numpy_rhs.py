@@ -22,7 +22,7 @@ class NumpyRHS:
         self.col_u, self.col_w = (1 + u) / 2, w / 2
         u, w = np.polynomial.legendre.leggauss(grid["n_spoke"])
         r = v["D"] / 2 + v["L_s"] * (1 + u) / 2
-        psi = v["beta"] + np.arange(4) * np.pi / 2
+        psi = np.arctan2(v["sin_beta"], v["cos_beta"]) + np.arange(4) * np.pi / 2
         self.sp_xi = (r[None, :] * np.cos(psi)[:, None]).ravel()
         self.sp_eta = (r[None, :] * np.sin(psi)[:, None]).ravel()
         self.sp_w = np.tile(v["L_s"] * w / 2, 4)

@@ -2,13 +2,21 @@
  * simulation in one call (Dormand-Prince 5(4) with dense output, or classical RK4).
  *
  * Hand-written; the physics is all in the generated functions of tlp_b.h (one backend per
- * library). The wave field at the wet points is a C loop over the sea's components, so a
- * regular wave (1 component) and an irregular sea (hundreds) use the same compiled code.
- * Everything is on the stack or in the caller's buffers: calls are reentrant, and since ctypes
- * releases the GIL, several runs can go in parallel threads.
+ * library). The wave field at the wet points is a loop over the sea's components, each a
+ * generated loop over all wet points, so a regular wave (1 component) and an irregular sea
+ * (hundreds) use the same compiled code. Everything is on the stack or in the caller's
+ * buffers: calls are reentrant, and since ctypes releases the GIL, several runs can go in
+ * parallel threads.
  */
 #include <math.h>
 #include <string.h>
+#if defined(TLP_VECTOR_MATH) && defined(__GNUC__) && !defined(__clang__)
+/* glibc's libmvec has vector variants of these (declared so only under -ffast-math, which
+ * we do not use): gcc then runs the generated point loops 2 or 4 points per instruction. */
+__attribute__((simd("notinbranch"))) double exp(double);
+__attribute__((simd("notinbranch"))) double cos(double);
+__attribute__((simd("notinbranch"))) double sin(double);
+#endif
 #include "tlp_b.h"
 /* The generated backend is compiled in this translation unit so that its small kernels inline. */
 #include TLP_BACKEND_SOURCE
@@ -29,12 +37,11 @@ typedef struct {
     const double *wind;    /* u'(t) m/s at t = i wind_dt */
     long n_rhs;            /* evaluations, counted */
     double *aux;           /* n_comp x 3 depth constants, set once per run */
-    double *cs;            /* n_comp x 2 work: cos, sin of each component's phase at a point */
 } tlp_sea;
 
 #define TLP_SEA(name, p, n_comp, comps, n_wind, wind_dt, wind)                                   \
-    double name##_aux[3 * ((n_comp) > 0 ? (n_comp) : 1)], name##_cs[2 * ((n_comp) > 0 ? (n_comp) : 1)]; \
-    tlp_sea name = {p, n_comp, comps, n_wind, wind_dt, wind, 0, name##_aux, name##_cs};          \
+    double name##_aux[3 * ((n_comp) > 0 ? (n_comp) : 1)];                                        \
+    tlp_sea name = {p, n_comp, comps, n_wind, wind_dt, wind, 0, name##_aux};                     \
     for (long c_ = 0; c_ < (n_comp); c_++) tlp_b_constants((comps) + TLP_NWAVE * c_, p, name##_aux + 3 * c_)
 
 static double turbulence_at(const tlp_sea *s, double t)
@@ -48,38 +55,36 @@ static double turbulence_at(const tlp_sea *s, double t)
     return (1 - f) * s->wind[i] + f * s->wind[i + 1];
 }
 
-/* Phases of every component at x (into s->cs) and the total elevation there, m. */
-static double elevation_at(tlp_sea *s, double x, double t, double r)
-{
-    double xt[2] = {x, t}, sum = 0.0, e;
-    for (long c = 0; c < s->n_comp; c++) {
-        tlp_b_phase(s->comps + TLP_NWAVE * c, xt, s->cs + 2 * c);
-        tlp_b_elevation(s->comps + TLP_NWAVE * c, s->cs + 2 * c, &r, &e);
-        sum += e;
-    }
-    return sum;
-}
+/* The arguments of a generated point-loads loop for the wet points from i0 on: their fields
+ * (pts, TLP_NFIELD x TLP_NWET) and kinematics (kin, TLP_NKIN x TLP_NWET). */
+#define TLP_POINT_ARGS(pts, kin, i0)                                                              \
+    (pts) + 0 * TLP_NWET + (i0), (pts) + 1 * TLP_NWET + (i0), (pts) + 2 * TLP_NWET + (i0),        \
+    (pts) + 3 * TLP_NWET + (i0), (pts) + 4 * TLP_NWET + (i0), (pts) + 5 * TLP_NWET + (i0),        \
+    (pts) + 6 * TLP_NWET + (i0), (pts) + 7 * TLP_NWET + (i0), (pts) + 8 * TLP_NWET + (i0),        \
+    (pts) + 9 * TLP_NWET + (i0), (kin) + 0 * TLP_NWET + (i0), (kin) + 1 * TLP_NWET + (i0),        \
+    (kin) + 2 * TLP_NWET + (i0), (kin) + 3 * TLP_NWET + (i0), (kin) + 4 * TLP_NWET + (i0)
+#if TLP_NFIELD != 10 || TLP_NKIN != 5
+#error "TLP_POINT_ARGS lists 10 point fields and 5 kinematics: update it with the generated header"
+#endif
 
 /* f = (q', q'') at (t, y); acc (TLP_NACC) and eta_c receive the loads and the free surface. */
 static void rhs(tlp_sea *s, double t, const double *y, double *f, double *acc, double *eta_c_out)
 {
-    double x_c, eta_c, r, pts[2 * TLP_NWET], kin[TLP_NKIN * TLP_NWET], k1[TLP_NKIN], u;
-    tlp_b_ramp(&t, s->p, &r);
+    double tr[2] = {t, 0.0}, x_c, eta_c = 0.0, pts[TLP_NFIELD * TLP_NWET], eta[TLP_NWET] = {0.0},
+           kin[TLP_NKIN * TLP_NWET] = {0.0}, wave[6] = {0.0}, u;
+    const double *x = pts, *z = pts + TLP_NWET;
+    tlp_b_ramp(&t, s->p, tr + 1);
     tlp_b_probe(y, s->p, &x_c);
-    eta_c = elevation_at(s, x_c, t, r);
+    for (long c = 0; c < s->n_comp; c++) tlp_b_elevations(s->comps + TLP_NWAVE * c, tr, 1, &x_c, &eta_c);
     tlp_b_points(y, y + 3, &eta_c, s->p, pts);
-    for (int i = 0; i < TLP_NWET; i++) {
-        double zer[3] = {pts[2 * i + 1], 0.0, r};
-        double *k = kin + TLP_NKIN * i;
-        zer[1] = elevation_at(s, pts[2 * i], t, r);
-        for (int j = 0; j < TLP_NKIN; j++) k[j] = 0.0;
-        for (long c = 0; c < s->n_comp; c++) {
-            tlp_b_kinematics(s->comps + TLP_NWAVE * c, s->aux + 3 * c, s->cs + 2 * c, zer, s->p, k1);
-            for (int j = 0; j < TLP_NKIN; j++) k[j] += k1[j];
-        }
-    }
+    /* the local elevation at every point first: the kinematics are stretched with it */
+    for (long c = 0; c < s->n_comp; c++) tlp_b_elevations(s->comps + TLP_NWAVE * c, tr, TLP_NWET, x, eta);
+    for (long c = 0; c < s->n_comp; c++)
+        tlp_b_field(s->comps + TLP_NWAVE * c, s->aux + 3 * c, tr, s->p, TLP_NWET, x, z, eta, kin);
+    tlp_b_line_loads(y, s->p, TLP_NLINE, TLP_POINT_ARGS(pts, kin, 0), wave);
+    tlp_b_keel_loads(y, s->p, TLP_NWET - TLP_NLINE, TLP_POINT_ARGS(pts, kin, TLP_NLINE), wave);
     u = turbulence_at(s, t);
-    tlp_b_accelerations(y, y + 3, &eta_c, kin, &u, s->p, acc);
+    tlp_b_accelerations(y, y + 3, &eta_c, wave, &u, s->p, acc);
     f[0] = y[3]; f[1] = y[4]; f[2] = y[5];
     f[3] = acc[0]; f[4] = acc[1]; f[5] = acc[2];
     if (eta_c_out) *eta_c_out = eta_c;

@@ -54,7 +54,7 @@ def _signature(name, args, points=None):
 def _sympy_body(name, args, outs, points=(), kind="each"):
     """Locals for the used inputs, CSE temporaries and the output statements of SymPy
     expressions; per-point arguments are read at [i] and outputs added to out[j n + i]
-    (kind "each") or summed over the points into out[j] (kind "sum")."""
+    (kind "each"), written there (kind "set") or summed over the points into out[j] (kind "sum")."""
     arg_symbols = {s for _, syms in args for s in syms} | {s for _, s in points}
     used = set().union(*(sp.sympify(e).free_symbols for e in outs))
     if used - arg_symbols:
@@ -79,6 +79,23 @@ def _sympy_body(name, args, outs, points=(), kind="each"):
     return "\n".join(lines)
 
 
+def _hoist_calls(exprs, invariant):
+    """Replace the largest loop-invariant function calls (cos of the pitch, logs of parameters)
+    by temporaries for before the loop: gcc cannot move a call to an external vector-math
+    function out of a loop itself."""
+    found = {}
+
+    def visit(node):
+        if isinstance(node, (sp.Function, sp.Max, sp.Min)) and node.free_symbols <= invariant:
+            found.setdefault(node, sp.Symbol(f"h_{len(found)}"))
+        else:
+            for arg in node.args:
+                visit(arg)
+    for e in exprs:
+        visit(e)
+    return [e.xreplace(found) for e in exprs], [(sym, node) for node, sym in found.items()]
+
+
 def _unswitched_loop(exprs, invariant, loads, kind, indent="    "):
     """The point loop, once per branch of each Piecewise whose conditions are loop-invariant
     (a parameter switch): gcc vectorises a loop without such selects, not one with them."""
@@ -96,18 +113,27 @@ def _unswitched_loop(exprs, invariant, loads, kind, indent="    "):
             lines.append(indent + head)
             lines += _unswitched_loop([x.xreplace(branch) for x in exprs], invariant, loads, kind, indent + "    ")
         return lines + [indent + "}"]
+    exprs, hoisted = _hoist_calls(exprs, invariant)
     temps, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("c_"), order="none")
-    body = loads + [f"const double {sym} = {pr.doprint(val)};" for sym, val in temps]
-    if kind == "each":
-        body += [f"out[{j} * n + i] += {pr.doprint(e)};" for j, e in enumerate(reduced)]
-        return ([indent + "#pragma omp simd", indent + "for (long i = 0; i < n; i++) {"]
-                + [indent + "    " + b for b in body] + [indent + "}"])
-    sums = [f"sum_{j}" for j in range(len(reduced))]
-    body += [f"{s} += {pr.doprint(e)};" for s, e in zip(sums, reduced)]
-    return ([indent + "{", indent + "    double " + ", ".join(f"{s} = 0.0" for s in sums) + ";",
-             indent + f"    #pragma omp simd reduction(+:{','.join(sums)})",
-             indent + "    for (long i = 0; i < n; i++) {"] + [indent + "        " + b for b in body]
-            + [indent + "    }"] + [indent + f"    out[{j}] += {s};" for j, s in enumerate(sums)] + [indent + "}"])
+    temps = hoisted + temps
+    fixed, varying, known = [], [], set(invariant)
+    for sym, val in temps:   # temporaries of the scalar arguments alone go before the loop
+        (fixed if val.free_symbols <= known else varying).append(f"const double {sym} = {pr.doprint(val)};")
+        if val.free_symbols <= known:
+            known.add(sym)
+    body = loads + varying
+    if kind in ("each", "set"):
+        op = "+=" if kind == "each" else "="
+        body += [f"out[{j} * n + i] {op} {pr.doprint(e)};" for j, e in enumerate(reduced)]
+        pragma, after = "#pragma omp simd", []
+    else:
+        sums = [f"sum_{j}" for j in range(len(reduced))]
+        fixed.append("double " + ", ".join(f"{s} = 0.0" for s in sums) + ";")
+        body += [f"{s} += {pr.doprint(e)};" for s, e in zip(sums, reduced)]
+        pragma, after = f"#pragma omp simd reduction(+:{','.join(sums)})", [f"out[{j}] += {s};" for j, s in enumerate(sums)]
+    inner = indent + "    "
+    return ([indent + "{"] + [inner + f for f in fixed] + [inner + pragma, inner + "for (long i = 0; i < n; i++) {"]
+            + [inner + "    " + b for b in body] + [inner + "}"] + [inner + a for a in after] + [indent + "}"])
 
 
 def _sympy_source(tables, loops, head):
@@ -154,7 +180,8 @@ def _casadi_source(tables, loops, head):
                 f"    {PREFIX}_casadi_{name}(arg, res, iw, w, 0);\n}}\n")
             continue
         scalars, points, outs, kind = loops[name]
-        n_out, target = len(outs), "out[j * n + i]" if kind == "each" else "out[j]"
+        n_out = len(outs)
+        target = {"each": "out[j * n + i] +=", "set": "out[j * n + i] =", "sum": "out[j] +="}[kind]
         wrappers.append(
             _signature(name, scalars, points) + "\n{\n" + work +
             f"    casadi_real one[{n_out}];\n"
@@ -163,7 +190,7 @@ def _casadi_source(tables, loops, head):
             f"        const casadi_real *arg[{max(f.sz_arg(), 1)}] = "
             f"{{{', '.join([a for a, _ in scalars] + [f'{a} + i' for a, _ in points])}}};\n"
             f"        {PREFIX}_casadi_{name}(arg, res, iw, w, 0);\n"
-            f"        for (int j = 0; j < {n_out}; j++) {target} += one[j];\n"
+            f"        for (int j = 0; j < {n_out}; j++) {target} one[j];\n"
             "    }\n}\n")
     return head + "\n" + raw + "\n" + "\n".join(wrappers)
 
@@ -174,6 +201,9 @@ def _header(tables, loops, head):
              f"#define TLP_NWET {GRID.n_wet}     /* wet points: line strips (column, spokes), then keel disk */",
              f"#define TLP_NLINE {GRID.n_line}    /* line strips */",
              f"#define TLP_NFIELD {len(m.STRIP_FIELDS)}   /* fields of a wet point: {', '.join(m.STRIP_FIELDS)} */",
+             f"#define TLP_NBODY {len(m.BODY_FIELDS)}    /* body-frame fields of a wet point: {', '.join(m.BODY_FIELDS)} */",
+             f"#define TLP_NTOWER {GRID.n_tower + 1}   /* tower drag points (strips, then the hub) */",
+             f"#define TLP_NTFIELD {len(m.TOWER_FIELDS)}  /* fields of a tower point: {', '.join(m.TOWER_FIELDS)} */",
              f"#define TLP_NKIN {m.N_KIN}       /* kinematics per wet point */",
              f"#define TLP_NWAVE {m.N_WAVE}      /* numbers per wave component */",
              "#define TLP_NACC 12     /* q''(3), wave force(3), wind force(3), out-of-plane(3) */",
@@ -184,7 +214,8 @@ def _header(tables, loops, head):
         lines.append(_signature(name, args) + ";")
     for name, (args, points, outs, kind) in loops.items():
         sizes = ", ".join(f"{a}[{len(s)}]" for a, s in args)
-        target = f"out[{len(outs)} x n] +=" if kind == "each" else f"out[{len(outs)}] += the sum over the points of"
+        target = {"each": f"out[{len(outs)} x n] +=", "set": f"out[{len(outs)} x n] =",
+                  "sum": f"out[{len(outs)}] += the sum over the points of"}[kind]
         lines.append(f"/* {name}: ({sizes}; n points: {', '.join(a for a, _ in points)}) -> {target} */")
         lines.append(_signature(name, args, points) + ";")
     lines += ["", "#endif", ""]
@@ -215,7 +246,7 @@ def generate(digest, written):
         "backends": FILES,
         "grid": {"n_column": GRID.n_column, "n_spoke": GRID.n_spoke, "n_keel": GRID.n_keel,
                  "n_tower": GRID.n_tower, "n_wet": GRID.n_wet},
-        "strip_fields": list(m.STRIP_FIELDS),
+        "strip_fields": list(m.STRIP_FIELDS), "body_fields": list(m.BODY_FIELDS), "tower_fields": list(m.TOWER_FIELDS),
         "sizes": {"n_kin": m.N_KIN, "n_wave": m.N_WAVE, "n_acc": 12},
         "parameters": [{"name": n, "unit": u, "meaning": d} for n, u, d in m.PARAMETERS],
         "functions": {name: _manifest_entry(args, outs) for name, (args, outs) in sym.items()},

@@ -29,27 +29,31 @@ def model_functions(ns, grid: m.Grid, linear: bool = True):
     q, qd = y[:3], y[3:]
     comp = [ns.symbol(f"wave_{j}") for j in range(m.N_WAVE)]
     wave = [ns.symbol(f"wave_load_{i}") for i in range(6)]
-    qdd, Fa = m.accelerations(ns, q, qd, eta_c, wave, u_turb, P, grid)
+    wind = [ns.symbol(f"wind_load_{i}") for i in range(3)]
     Mq = m.mass_matrix(ns, q, eta_c, P)
     table = {
         "probe": ([("q", q), ("p", p)], [m.surface_probe_x(ns, q, P)]),
         "ramp": ([("t", [t]), ("p", p)], [m.ramp(ns, t, P)]),
         "constants": ([("comp", comp), ("p", p)], m.component_constants(ns, comp, P)),
-        "points": ([("q", q), ("qd", qd), ("eta_c", [eta_c]), ("p", p)], m.wet_points(ns, q, qd, eta_c, P, grid)),
+        # fixed for a run: the wet points in the body frame and the tower's drag points, field by field
+        "body_points": ([("p", p)], [v for k in range(len(m.BODY_FIELDS)) for v in
+                                     [row[k] for row in m.body_points(ns, P, grid)]]),
+        "tower_points": ([("p", p)], [v for k in range(len(m.TOWER_FIELDS)) for v in
+                                      [row[k] for row in m.tower_points(ns, P, grid)]]),
+        "wetted_length": ([("q", q), ("eta_c", [eta_c]), ("p", p)], [m.wetted_length(ns, q, eta_c, P)]),
         # q''(3), then the loads: wave (3), wind (3), wave out of plane (3): TLP_NACC in tlp_b.h
-        "accelerations": ([("q", q), ("qd", qd), ("eta_c", [eta_c]), ("wave", wave), ("u_turb", [u_turb]), ("p", p)],
-                          qdd + wave[:3] + Fa + wave[3:]),
+        "accelerations": ([("q", q), ("qd", qd), ("eta_c", [eta_c]), ("wave", wave), ("wind", wind), ("p", p)],
+                          m.accelerations(ns, q, qd, eta_c, wave, wind, P) + wave[:3] + wind + wave[3:]),
         "restoring": ([("q", q), ("p", p)], m.restoring_b(ns, q, P)),
         "restoring_c": ([("q", q), ("p", p)], m.restoring_c(ns, q, P)),
         "tensions": ([("q", q), ("p", p)], [leg[0] for leg in m.leg_tethers(ns, q, P)]),
         "mass": ([("q", q), ("eta_c", [eta_c]), ("p", p)], [Mq[i][j] for i in range(3) for j in range(3)]),
-        "wind_loads": ([("y", y), ("u_turb", [u_turb]), ("p", p)], m.wind_loads(ns, q, qd, u_turb, P, grid)),
         "damping": ([("p", p)], m.rayleigh_damping(ns, P)),
         "rest_diagonals": ([("p", p)], [v for part in m.rest_diagonals(ns, P) for v in part]),
     }
     if linear:
         still = m.wave_loads(ns, q, qd, 0, [0] * (m.N_KIN * grid.n_wet), P, grid)  # body motion in still water
-        f_still = y[3:] + m.accelerations(ns, q, qd, 0, still, u_turb, P, grid)[0]
+        f_still = y[3:] + m.accelerations(ns, q, qd, 0, still, m.wind_loads(ns, q, qd, u_turb, P, grid), P)
         table.update({
             # df/dy of the still-water (and steady-wind) right-hand side, row-major 6 x 6
             "jacobian_still": ([("y", y), ("u_turb", [u_turb]), ("p", p)], ns.jacobian(f_still, y)),
@@ -63,18 +67,23 @@ def model_functions(ns, grid: m.Grid, linear: bool = True):
 def point_functions(ns):
     """The model's per-point pieces, each a loop over n wet points in C (so that the sea is any
     number of components without regenerating, and the loops vectorise): name -> (scalar
-    arguments, per-point arguments, outputs per point, "each" | "sum"). "each" adds point i's
+    arguments, per-point arguments, outputs per point, "each" | "sum" | "set"). "each" adds point i's
     output j to out[j n + i], "sum" adds the sum over the points to out[j]:
     ``elevations`` eta of one component (m, Eq. 22); ``field`` u, w, du/dt, dw/dt, p of one
     component (Eqs. 23-26) at the point's depth stretched with the local total elevation eta;
-    ``line_loads`` and ``keel_loads`` the wave loads of the points (Eqs. 37-39)."""
+    ``line_loads`` and ``keel_loads`` the wave loads of the points (Eqs. 37-39); ``pose`` the
+    points' STRIP_FIELDS at the pose q, q' ("set": out[j n + i] = ...); ``wind_loads`` the tower
+    points' drag (Eq. 43)."""
     P = m.Params.symbols(ns)
     p = [getattr(P, k) for k in m.PARAMETER_NAMES]
     t, r, x, z, eta = (ns.symbol(s) for s in ("t", "r", "x", "z", "eta"))
     comp = [ns.symbol(f"wave_{j}") for j in range(m.N_WAVE)]
     aux = [ns.symbol(f"aux_{j}") for j in range(3)]
     cs = m.wave_phase(ns, comp, x, t)
-    q = [ns.symbol(f"y{i}") for i in range(3)]
+    y = [ns.symbol(f"y{i}") for i in range(6)]
+    q, qd, lw, u_turb = y[:3], y[3:], ns.symbol("l_w"), ns.symbol("u_turb")
+    body = [(f, ns.symbol(f)) for f in m.BODY_FIELDS]
+    tower = [(f, ns.symbol(f)) for f in m.TOWER_FIELDS]
     strip = [(f, ns.symbol(f)) for f in m.STRIP_FIELDS]
     kin = [(f, ns.symbol(f)) for f in KIN_NAMES]
 
@@ -87,6 +96,10 @@ def point_functions(ns):
                   list(m.wave_kinematics(ns, comp, aux, cs, z, eta, r, P)), "each"),
         "line_loads": loads(keel=False),
         "keel_loads": loads(keel=True),
+        "pose": ([("q", q), ("qd", qd), ("lw", [lw]), ("p", p)], body,
+                 m.strip_fields(m.strip_at(ns, q, qd, lw, [v for _, v in body], P)), "set"),
+        "wind_loads": ([("q", q), ("qd", qd), ("u_turb", [u_turb]), ("p", p)], tower,
+                       m.tower_point_load(ns, q, qd, u_turb, [v for _, v in tower], P), "sum"),
     }
 
 
@@ -120,7 +133,7 @@ class Evaluator:
         if self.ns.name == "sympy":
             import sympy as sp
             fn = sp.lambdify(args, outs, modules="numpy", cse=True)
-            return lambda *a: np.array(fn(*[np.asarray(x, float) for x in a]), dtype=float)
+            return lambda *a: np.array(np.broadcast_arrays(*fn(*[np.asarray(x, float) for x in a])), dtype=float)
         ca = self.ns.ca
         fn = ca.Function("f", [ca.vertcat(*a) for a in args], [ca.vertcat(*outs)])
         return lambda *a: np.array(fn(*[np.asarray(x, float) for x in a])).ravel()
@@ -135,7 +148,7 @@ class Evaluator:
         (one broadcast call for SymPy's NumPy functions, a call per point for CasADi's)."""
         points = np.atleast_2d(points)
         if self.ns.name == "sympy":
-            return np.column_stack(np.broadcast_arrays(*self(name, *args, points.T), points[:, 0]))[:, :-1]
+            return self(name, *args, points.T).T
         return np.array([self(name, *args, row) for row in points])
 
     def with_damping(self, pvec: np.ndarray) -> np.ndarray:
@@ -156,7 +169,8 @@ class Evaluator:
             return sum((self.at_points("elevations", c, tr, points=x[:, None])[:, 0] for c in comps),
                        np.zeros(len(x)))
         eta_c = elevations(self("probe", q, p))[0]
-        pts = self("points", q, qd, [eta_c], p).reshape(len(m.STRIP_FIELDS), -1).T
+        body = self("body_points", p).reshape(len(m.BODY_FIELDS), -1).T
+        pts = self.at_points("pose", q, qd, self("wetted_length", q, [eta_c], p), p, points=body)
         eta = elevations(pts[:, 0])
         kin = sum((self.at_points("field", c, self("constants", c, p), tr, p, points=np.column_stack([pts[:, :2], eta]))
                    for c in comps), np.zeros((len(pts), m.N_KIN)))
@@ -168,7 +182,9 @@ class Evaluator:
         rows, n = np.column_stack([pts, kin]), self.grid.n_line
         wave = (self.at_points("line_loads", y[:3], p, points=rows[:n]).sum(axis=0)
                 + self.at_points("keel_loads", y[:3], p, points=rows[n:]).sum(axis=0))
-        out = self("accelerations", y[:3], y[3:], [eta_c], wave, [u_turb], p)
+        tower = self("tower_points", p).reshape(len(m.TOWER_FIELDS), -1).T
+        wind = self.at_points("wind_loads", y[:3], y[3:], [u_turb], p, points=tower).sum(axis=0)
+        out = self("accelerations", y[:3], y[3:], [eta_c], wave, wind, p)
         return out[0:3], out[3:6], out[6:9], out[9:12]
 
     def rhs(self, t, y, comps, u_turb, p):

@@ -257,31 +257,50 @@ class Strip:
     diameter: object
 
 
-def wet_strips(ns, q, qd, eta_c, P, grid):
-    """The wet quadrature points in order: column, 4 spokes, keel disk (spec section 7)."""
-    strips = []
-    top = wetted_top(ns, q, eta_c, P)
-    lw = top + P.dh
-    e_col = body_axis(ns, q, 0, 0, 1)
+# A wet point in the body frame, fixed for a run except through the column's wetted length l_w:
+# body coordinates (xi, eta_b, zeta0 + zeta_lw l_w) (m), member axis (ax_a, ax_b, ax_c) in the
+# body frame, quadrature weight w0 + w_lw l_w (m, or m^2 on the keel disk), member diameter (m).
+BODY_FIELDS = ("xi", "eta_b", "zeta0", "zeta_lw", "ax_a", "ax_b", "ax_c", "w0", "w_lw", "diameter")
+
+
+def body_points(ns, P, grid):
+    """The wet quadrature points as BODY_FIELDS rows, in order: column (Gauss-Legendre over the
+    wetted length), 4 spokes at the keel (Gauss-Legendre), keel disk (Gauss-Chebyshev), spec
+    section 7."""
+    rows = []
     u, w = grid.legendre(grid.n_column)
     for ui, wi in zip(u, w):
-        zeta = -P.dh + lw * ns.const((1 + ui) / 2)
-        x, _, z, vx, vz = body_point(ns, q, qd, P, 0, 0, zeta)
-        strips.append(Strip(0, 0, zeta, x, z, vx, vz, e_col, lw * ns.const(wi / 2), P.D))
+        rows.append([0, 0, -P.dh, ns.const((1 + ui) / 2), 0, 0, 1, 0, ns.const(wi / 2), P.D])
     u, w = grid.legendre(grid.n_spoke)
     for leg in range(4):
         cp, sp = leg_direction(P, leg)
-        e = body_axis(ns, q, cp, sp, 0)
         for ui, wi in zip(u, w):
             r = P.D / 2 + P.L_s * ns.const((1 + ui) / 2)
-            x, _, z, vx, vz = body_point(ns, q, qd, P, r * cp, r * sp, -P.dh)
-            strips.append(Strip(r * cp, r * sp, -P.dh, x, z, vx, vz, e, P.L_s * ns.const(wi / 2), P.D_s))
+            rows.append([r * cp, r * sp, -P.dh, 0, cp, sp, 0, P.L_s * ns.const(wi / 2), 0, P.D_s])
     u, w = grid.chebyshev_u()
+    R = P.D / 2
     for ui, wi in zip(u, w):
-        R = P.D / 2
-        x, _, z, vx, vz = body_point(ns, q, qd, P, R * ns.const(ui), 0, -P.dh)
-        strips.append(Strip(R * ns.const(ui), 0, -P.dh, x, z, vx, vz, e_col, 2 * R ** 2 * ns.const(wi), P.D))
-    return strips
+        rows.append([R * ns.const(ui), 0, -P.dh, 0, 0, 0, 1, 2 * R ** 2 * ns.const(wi), 0, P.D])
+    return rows
+
+
+def wetted_length(ns, q, eta_c, P):
+    """l_w: the wet column from the keel up to :func:`wetted_top`, m."""
+    return wetted_top(ns, q, eta_c, P) + P.dh
+
+
+def strip_at(ns, q, qd, lw, row, P):
+    """The Strip of a body point (a BODY_FIELDS row) at the pose q, q' with the column wet over l_w."""
+    xi, eta, zeta0, zeta_lw, a, b, c, w0, w_lw, diameter = row
+    zeta = zeta0 + zeta_lw * lw
+    x, _, z, vx, vz = body_point(ns, q, qd, P, xi, eta, zeta)
+    return Strip(xi, eta, zeta, x, z, vx, vz, body_axis(ns, q, a, b, c), w0 + w_lw * lw, diameter)
+
+
+def wet_strips(ns, q, qd, eta_c, P, grid):
+    """The wet quadrature points at the pose q, q' (free surface eta_c at the column)."""
+    lw = wetted_length(ns, q, eta_c, P)
+    return [strip_at(ns, q, qd, lw, row, P) for row in body_points(ns, P, grid)]
 
 
 # What the C point loops read of each wet point: inertial position (m), velocity (m/s), member
@@ -289,10 +308,9 @@ def wet_strips(ns, q, qd, eta_c, P, grid):
 STRIP_FIELDS = ("x", "z", "vx", "vz", "ex", "ey", "ez", "weight", "diameter", "yb")
 
 
-def wet_points(ns, q, qd, eta_c, P, grid):
-    """The STRIP_FIELDS of every wet point, field by field: (x0, x1, ..., z0, z1, ..., yb_n)."""
-    rows = [[s.x, s.z, s.vx, s.vz, *s.axis, s.weight, s.diameter, s.eta] for s in wet_strips(ns, q, qd, eta_c, P, grid)]
-    return [row[k] for k in range(len(STRIP_FIELDS)) for row in rows]
+def strip_fields(s):
+    """A Strip's STRIP_FIELDS values."""
+    return [s.x, s.z, s.vx, s.vz, *s.axis, s.weight, s.diameter, s.eta]
 
 
 def strip_of(fields):
@@ -361,28 +379,41 @@ def wave_loads(ns, q, qd, eta_c, kin, P, grid):
 def wind_speed(ns, z, u_turb, P):
     """Eq. 41 log profile V_hub ln(z/z0)/ln(z_hub/z0), zero below z0, plus the turbulence u'(t)
     added uniformly over height (spec section 8), m/s."""
-    return P.V_hub * ns.log(ns.fmax(z, P.z0) / P.z0) / ns.log(P.z_hub / P.z0) + u_turb
+    return P.V_hub * ns.log(ns.if_else(z > P.z0, z, P.z0) / P.z0) / ns.log(P.z_hub / P.z0) + u_turb
 
 
-def wind_loads(ns, q, qd, u_turb, P, grid):
-    """Eq. 43 tower drag on Gauss strips with the relative velocity (so the wind damps the
-    motion), plus optional rotor-nacelle drag at the hub; generalised (N, N, N m)."""
+# A tower drag point: body coordinate zeta about G (m) and drag area C D dz (m^2).
+TOWER_FIELDS = ("zeta", "cda")
+
+
+def tower_points(ns, P, grid):
+    """Eq. 43's drag points as TOWER_FIELDS rows: Gauss strips of the tower from SWL at rest
+    to H_tw, diameter D_tb to D_tt linearly, then the rotor-nacelle drag at the hub."""
     u, w = grid.legendre(grid.n_tower)
-    Q = [0, 0, 0]
     base = -P.z_G  # body coordinate of the tower base (SWL at rest)
-    points = []
+    rows = []
     for ui, wi in zip(u, w):
         frac = ns.const((1 + ui) / 2)
         dia = P.D_tb + (P.D_tt - P.D_tb) * frac
-        points.append((base + P.H_tw * frac, P.C_tw * dia * P.H_tw * ns.const(wi / 2)))
-    points.append((P.z_hub - P.z_G, P.C_rn * P.A_rn))
-    for zeta, cda in points:
-        x, _, z, vx, vz = body_point(ns, q, qd, P, 0, 0, zeta)
-        vrel = wind_speed(ns, z, u_turb, P) - vx
-        fx = P.rho_air * cda / 2 * ns.sqrt(vrel ** 2 + DRAG_EPS ** 2) * vrel
-        g = generalised(q, P, x, z, fx, 0)
-        Q = [Q[j] + g[j] for j in range(3)]
-    return Q
+        rows.append([base + P.H_tw * frac, P.C_tw * dia * P.H_tw * ns.const(wi / 2)])
+    rows.append([P.z_hub - P.z_G, P.C_rn * P.A_rn])
+    return rows
+
+
+def tower_point_load(ns, q, qd, u_turb, row, P):
+    """Eq. 43 drag (1/2) rho_air C D dz |V - v| (V - v) at one tower point, with the relative
+    velocity so that the wind damps the motion; generalised (N, N, N m)."""
+    zeta, cda = row
+    x, _, z, vx, vz = body_point(ns, q, qd, P, 0, 0, zeta)
+    vrel = wind_speed(ns, z, u_turb, P) - vx
+    fx = P.rho_air * cda / 2 * ns.sqrt(vrel ** 2 + DRAG_EPS ** 2) * vrel
+    return list(generalised(q, P, x, z, fx, 0))
+
+
+def wind_loads(ns, q, qd, u_turb, P, grid):
+    """Eq. 43 summed over the tower points (N, N, N m)."""
+    parts = [tower_point_load(ns, q, qd, u_turb, row, P) for row in tower_points(ns, P, grid)]
+    return [sum(part[j] for part in parts) for j in range(3)]
 
 
 # -- stiffness, model B (Eqs. 1-14) ------------------------------------------------------------
@@ -492,15 +523,15 @@ def rayleigh_damping(ns, P):
 
 
 # -- equation of motion (Eq. 44) ---------------------------------------------------------------
-def accelerations(ns, q, qd, eta_c, wave, u_turb, P, grid):
+def accelerations(ns, q, qd, eta_c, wave, wind, P):
     """Eq. 44 solved for q'': M(q) q'' = F_wave + F_wind - C q' - R(q), with the wave loads of
-    :func:`wave_loads`, the Rayleigh damping C = diag(c11, c33, c55) of Eq. 21 and R of model B
-    (or layer C with the layer_c switch). Returns (q'' (m/s^2, rad/s^2), F_wind (N, N, N m))."""
-    Fa = wind_loads(ns, q, qd, u_turb, P, grid)
+    :func:`wave_loads`, the wind loads of :func:`wind_loads`, the Rayleigh damping
+    C = diag(c11, c33, c55) of Eq. 21 and R of model B (or layer C with the layer_c switch);
+    m/s^2, m/s^2, rad/s^2."""
     R = restoring(ns, q, P)
     C = (P.c11, P.c33, P.c55)
-    rhs = [wave[i] + Fa[i] - C[i] * qd[i] - R[i] for i in range(3)]
-    return solve_mass(mass_matrix(ns, q, eta_c, P), rhs), Fa
+    rhs = [wave[i] + wind[i] - C[i] * qd[i] - R[i] for i in range(3)]
+    return solve_mass(mass_matrix(ns, q, eta_c, P), rhs)
 
 
 def regular_rhs(ns, t, y, P, comps, u_turb, grid):
@@ -509,10 +540,8 @@ def regular_rhs(ns, t, y, P, comps, u_turb, grid):
     the symbolic Jacobian; the compiled driver evaluates the same pieces with a C loop)."""
     q, qd = list(y[:3]), list(y[3:])
     eta_c = sea_elevation(ns, comps, surface_probe_x(ns, q, P), t, P)
-    pts = wet_points(ns, q, qd, eta_c, P, grid)
-    n = grid.n_wet
-    at_points = [sea_kinematics(ns, comps, pts[i], pts[n + i], t, P) for i in range(n)]
+    at_points = [sea_kinematics(ns, comps, s.x, s.z, t, P) for s in wet_strips(ns, q, qd, eta_c, P, grid)]
     kin = [k[j] for j in range(N_KIN) for k in at_points]
     wave = wave_loads(ns, q, qd, eta_c, kin, P, grid)
-    qdd, Fa = accelerations(ns, q, qd, eta_c, wave, u_turb, P, grid)
-    return qd + qdd, eta_c, wave[:3], Fa
+    wind = wind_loads(ns, q, qd, u_turb, P, grid)
+    return qd + accelerations(ns, q, qd, eta_c, wave, wind, P), eta_c, wave[:3], wind

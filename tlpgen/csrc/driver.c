@@ -16,6 +16,7 @@
 __attribute__((simd("notinbranch"))) double exp(double);
 __attribute__((simd("notinbranch"))) double cos(double);
 __attribute__((simd("notinbranch"))) double sin(double);
+__attribute__((simd("notinbranch"))) double log(double);
 #endif
 #include "tlp_b.h"
 /* The generated backend is compiled in this translation unit so that its small kernels inline. */
@@ -37,11 +38,15 @@ typedef struct {
     const double *wind;    /* u'(t) m/s at t = i wind_dt */
     long n_rhs;            /* evaluations, counted */
     double *aux;           /* n_comp x 3 depth constants, set once per run */
+    double body[TLP_NBODY * TLP_NWET];      /* the wet points in the body frame, set once per run */
+    double tower[TLP_NTFIELD * TLP_NTOWER];  /* the tower's drag points, set once per run */
 } tlp_sea;
 
 #define TLP_SEA(name, p, n_comp, comps, n_wind, wind_dt, wind)                                   \
     double name##_aux[3 * ((n_comp) > 0 ? (n_comp) : 1)];                                        \
-    tlp_sea name = {p, n_comp, comps, n_wind, wind_dt, wind, 0, name##_aux};                     \
+    tlp_sea name = {p, n_comp, comps, n_wind, wind_dt, wind, 0, name##_aux, {0.0}, {0.0}};       \
+    tlp_b_body_points(p, name.body);                                                              \
+    tlp_b_tower_points(p, name.tower);                                                            \
     for (long c_ = 0; c_ < (n_comp); c_++) tlp_b_constants((comps) + TLP_NWAVE * c_, p, name##_aux + 3 * c_)
 
 static double turbulence_at(const tlp_sea *s, double t)
@@ -55,36 +60,44 @@ static double turbulence_at(const tlp_sea *s, double t)
     return (1 - f) * s->wind[i] + f * s->wind[i + 1];
 }
 
-/* The arguments of a generated point-loads loop for the wet points from i0 on: their fields
- * (pts, TLP_NFIELD x TLP_NWET) and kinematics (kin, TLP_NKIN x TLP_NWET). */
+/* The per-point arguments of the generated point loops: the wet points' body-frame fields
+ * (body, TLP_NBODY x TLP_NWET); the tower points' (tower, TLP_NTFIELD x TLP_NTOWER); and, for
+ * the wet points from i0 on, their fields (pts, TLP_NFIELD x TLP_NWET) and kinematics (kin,
+ * TLP_NKIN x TLP_NWET). */
+#define TLP_BODY_ARGS(body)                                                                       \
+    (body) + 0 * TLP_NWET, (body) + 1 * TLP_NWET, (body) + 2 * TLP_NWET, (body) + 3 * TLP_NWET,   \
+    (body) + 4 * TLP_NWET, (body) + 5 * TLP_NWET, (body) + 6 * TLP_NWET, (body) + 7 * TLP_NWET,   \
+    (body) + 8 * TLP_NWET, (body) + 9 * TLP_NWET
+#define TLP_TOWER_ARGS(tower) (tower), (tower) + TLP_NTOWER
 #define TLP_POINT_ARGS(pts, kin, i0)                                                              \
     (pts) + 0 * TLP_NWET + (i0), (pts) + 1 * TLP_NWET + (i0), (pts) + 2 * TLP_NWET + (i0),        \
     (pts) + 3 * TLP_NWET + (i0), (pts) + 4 * TLP_NWET + (i0), (pts) + 5 * TLP_NWET + (i0),        \
     (pts) + 6 * TLP_NWET + (i0), (pts) + 7 * TLP_NWET + (i0), (pts) + 8 * TLP_NWET + (i0),        \
     (pts) + 9 * TLP_NWET + (i0), (kin) + 0 * TLP_NWET + (i0), (kin) + 1 * TLP_NWET + (i0),        \
     (kin) + 2 * TLP_NWET + (i0), (kin) + 3 * TLP_NWET + (i0), (kin) + 4 * TLP_NWET + (i0)
-#if TLP_NFIELD != 10 || TLP_NKIN != 5
-#error "TLP_POINT_ARGS lists 10 point fields and 5 kinematics: update it with the generated header"
+#if TLP_NFIELD != 10 || TLP_NKIN != 5 || TLP_NBODY != 10 || TLP_NTFIELD != 2
+#error "the TLP_*_ARGS lists do not match the generated header's field counts: update them"
 #endif
 
 /* f = (q', q'') at (t, y); acc (TLP_NACC) and eta_c receive the loads and the free surface. */
 static void rhs(tlp_sea *s, double t, const double *y, double *f, double *acc, double *eta_c_out)
 {
-    double tr[2] = {t, 0.0}, x_c, eta_c = 0.0, pts[TLP_NFIELD * TLP_NWET], eta[TLP_NWET] = {0.0},
-           kin[TLP_NKIN * TLP_NWET] = {0.0}, wave[6] = {0.0}, u;
+    double tr[2] = {t, 0.0}, x_c, eta_c = 0.0, l_w, pts[TLP_NFIELD * TLP_NWET], eta[TLP_NWET] = {0.0},
+           kin[TLP_NKIN * TLP_NWET] = {0.0}, wave[6] = {0.0}, wind[3] = {0.0}, u = turbulence_at(s, t);
     const double *x = pts, *z = pts + TLP_NWET;
     tlp_b_ramp(&t, s->p, tr + 1);
     tlp_b_probe(y, s->p, &x_c);
     for (long c = 0; c < s->n_comp; c++) tlp_b_elevations(s->comps + TLP_NWAVE * c, tr, 1, &x_c, &eta_c);
-    tlp_b_points(y, y + 3, &eta_c, s->p, pts);
+    tlp_b_wetted_length(y, &eta_c, s->p, &l_w);
+    tlp_b_pose(y, y + 3, &l_w, s->p, TLP_NWET, TLP_BODY_ARGS(s->body), pts);
     /* the local elevation at every point first: the kinematics are stretched with it */
     for (long c = 0; c < s->n_comp; c++) tlp_b_elevations(s->comps + TLP_NWAVE * c, tr, TLP_NWET, x, eta);
     for (long c = 0; c < s->n_comp; c++)
         tlp_b_field(s->comps + TLP_NWAVE * c, s->aux + 3 * c, tr, s->p, TLP_NWET, x, z, eta, kin);
     tlp_b_line_loads(y, s->p, TLP_NLINE, TLP_POINT_ARGS(pts, kin, 0), wave);
     tlp_b_keel_loads(y, s->p, TLP_NWET - TLP_NLINE, TLP_POINT_ARGS(pts, kin, TLP_NLINE), wave);
-    u = turbulence_at(s, t);
-    tlp_b_accelerations(y, y + 3, &eta_c, wave, &u, s->p, acc);
+    tlp_b_wind_loads(y, y + 3, &u, s->p, TLP_NTOWER, TLP_TOWER_ARGS(s->tower), wind);
+    tlp_b_accelerations(y, y + 3, &eta_c, wave, wind, s->p, acc);
     f[0] = y[3]; f[1] = y[4]; f[2] = y[5];
     f[3] = acc[0]; f[4] = acc[1]; f[5] = acc[2];
     if (eta_c_out) *eta_c_out = eta_c;

@@ -17,6 +17,28 @@ def parameter_vector(values: dict) -> np.ndarray:
     return np.array([float(values[n]) for n in m.PARAMETER_NAMES])
 
 
+class _PitchTrig:
+    """The math namespace with cos and sin of the pitch symbol replaced by the given symbols: the
+    pieces of a right-hand side take (cos x5, sin x5), computed once per evaluation."""
+
+    def __init__(self, ns, x5, trig):
+        self._ns, self._x5, self._trig = ns, x5, trig
+
+    def cos(self, a):
+        return self._trig[0] if a is self._x5 else self._ns.cos(a)
+
+    def sin(self, a):
+        return self._trig[1] if a is self._x5 else self._ns.sin(a)
+
+    def __getattr__(self, name):
+        return getattr(self._ns, name)
+
+
+def _with_trig(ns, q):
+    trig = [ns.symbol("cos_x5"), ns.symbol("sin_x5")]
+    return _PitchTrig(ns, q[2], trig), trig
+
+
 def model_functions(ns, grid: m.Grid, linear: bool = True):
     """The model's pieces as named functions: name -> ([(argument name, [symbols])], [outputs]).
 
@@ -31,8 +53,10 @@ def model_functions(ns, grid: m.Grid, linear: bool = True):
     wave = [ns.symbol(f"wave_load_{i}") for i in range(6)]
     wind = [ns.symbol(f"wind_load_{i}") for i in range(3)]
     Mq = m.mass_matrix(ns, q, eta_c, P)
+    nt, trig = _with_trig(ns, q)   # the right-hand side's pieces take cos x5, sin x5
     table = {
-        "probe": ([("q", q), ("p", p)], [m.surface_probe_x(ns, q, P)]),
+        "pitch_trig": ([("q", q)], [ns.cos(q[2]), ns.sin(q[2])]),
+        "probe": ([("q", q), ("trig", trig), ("p", p)], [m.surface_probe_x(nt, q, P)]),
         "ramp": ([("t", [t]), ("p", p)], [m.ramp(ns, t, P)]),
         "constants": ([("comp", comp), ("p", p)], m.component_constants(ns, comp, P)),
         # fixed for a run: the wet points in the body frame and the tower's drag points, field by field
@@ -40,10 +64,10 @@ def model_functions(ns, grid: m.Grid, linear: bool = True):
                                      [row[k] for row in m.body_points(ns, P, grid)]]),
         "tower_points": ([("p", p)], [v for k in range(len(m.TOWER_FIELDS)) for v in
                                       [row[k] for row in m.tower_points(ns, P, grid)]]),
-        "wetted_length": ([("q", q), ("eta_c", [eta_c]), ("p", p)], [m.wetted_length(ns, q, eta_c, P)]),
+        "wetted_length": ([("q", q), ("trig", trig), ("eta_c", [eta_c]), ("p", p)], [m.wetted_length(nt, q, eta_c, P)]),
         # q''(3), then the loads: wave (3), wind (3), wave out of plane (3): TLP_NACC in tlp_b.h
-        "accelerations": ([("q", q), ("qd", qd), ("eta_c", [eta_c]), ("wave", wave), ("wind", wind), ("p", p)],
-                          m.accelerations(ns, q, qd, eta_c, wave, wind, P) + wave[:3] + wind + wave[3:]),
+        "accelerations": ([("q", q), ("trig", trig), ("qd", qd), ("eta_c", [eta_c]), ("wave", wave), ("wind", wind),
+                           ("p", p)], m.accelerations(nt, q, qd, eta_c, wave, wind, P) + wave[:3] + wind + wave[3:]),
         "restoring": ([("q", q), ("p", p)], m.restoring_b(ns, q, P)),
         "restoring_c": ([("q", q), ("p", p)], m.restoring_c(ns, q, P)),
         "tensions": ([("q", q), ("p", p)], [leg[0] for leg in m.leg_tethers(ns, q, P)]),
@@ -82,6 +106,7 @@ def point_functions(ns):
     cs = m.wave_phase(ns, comp, x, t)
     y = [ns.symbol(f"y{i}") for i in range(6)]
     q, qd, lw, u_turb = y[:3], y[3:], ns.symbol("l_w"), ns.symbol("u_turb")
+    nt, trig = _with_trig(ns, q)
     body = [(f, ns.symbol(f)) for f in m.BODY_FIELDS]
     tower = [(f, ns.symbol(f)) for f in m.TOWER_FIELDS]
     strip = [(f, ns.symbol(f)) for f in m.STRIP_FIELDS]
@@ -96,10 +121,10 @@ def point_functions(ns):
                   list(m.wave_kinematics(ns, comp, aux, cs, z, eta, r, P)), "each"),
         "line_loads": loads(keel=False),
         "keel_loads": loads(keel=True),
-        "pose": ([("q", q), ("qd", qd), ("lw", [lw]), ("p", p)], body,
-                 m.strip_fields(m.strip_at(ns, q, qd, lw, [v for _, v in body], P)), "set"),
-        "wind_loads": ([("q", q), ("qd", qd), ("u_turb", [u_turb]), ("p", p)], tower,
-                       m.tower_point_load(ns, q, qd, u_turb, [v for _, v in tower], P), "sum"),
+        "pose": ([("q", q), ("trig", trig), ("qd", qd), ("lw", [lw]), ("p", p)], body,
+                 m.strip_fields(m.strip_at(nt, q, qd, lw, [v for _, v in body], P)), "set"),
+        "wind_loads": ([("q", q), ("trig", trig), ("qd", qd), ("u_turb", [u_turb]), ("p", p)], tower,
+                       m.tower_point_load(nt, q, qd, u_turb, [v for _, v in tower], P), "sum"),
     }
 
 
@@ -163,14 +188,14 @@ class Evaluator:
         """Free surface at the column, the wet points (n_wet x STRIP_FIELDS) and the kinematics
         there (n_wet x u, w, du/dt, dw/dt, p)."""
         q, qd = y[:3], y[3:]
-        tr = [t, self("ramp", [t], p)[0]]
+        tr, trig = [t, self("ramp", [t], p)[0]], self("pitch_trig", q)
 
         def elevations(x):
             return sum((self.at_points("elevations", c, tr, points=x[:, None])[:, 0] for c in comps),
                        np.zeros(len(x)))
-        eta_c = elevations(self("probe", q, p))[0]
+        eta_c = elevations(self("probe", q, trig, p))[0]
         body = self("body_points", p).reshape(len(m.BODY_FIELDS), -1).T
-        pts = self.at_points("pose", q, qd, self("wetted_length", q, [eta_c], p), p, points=body)
+        pts = self.at_points("pose", q, trig, qd, self("wetted_length", q, trig, [eta_c], p), p, points=body)
         eta = elevations(pts[:, 0])
         kin = sum((self.at_points("field", c, self("constants", c, p), tr, p, points=np.column_stack([pts[:, :2], eta]))
                    for c in comps), np.zeros((len(pts), m.N_KIN)))
@@ -182,9 +207,9 @@ class Evaluator:
         rows, n = np.column_stack([pts, kin]), self.grid.n_line
         wave = (self.at_points("line_loads", y[:3], p, points=rows[:n]).sum(axis=0)
                 + self.at_points("keel_loads", y[:3], p, points=rows[n:]).sum(axis=0))
-        tower = self("tower_points", p).reshape(len(m.TOWER_FIELDS), -1).T
-        wind = self.at_points("wind_loads", y[:3], y[3:], [u_turb], p, points=tower).sum(axis=0)
-        out = self("accelerations", y[:3], y[3:], [eta_c], wave, wind, p)
+        tower, trig = self("tower_points", p).reshape(len(m.TOWER_FIELDS), -1).T, self("pitch_trig", y[:3])
+        wind = self.at_points("wind_loads", y[:3], trig, y[3:], [u_turb], p, points=tower).sum(axis=0)
+        out = self("accelerations", y[:3], trig, y[3:], [eta_c], wave, wind, p)
         return out[0:3], out[3:6], out[6:9], out[9:12]
 
     def rhs(self, t, y, comps, u_turb, p):

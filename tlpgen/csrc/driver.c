@@ -82,22 +82,23 @@ static double turbulence_at(const tlp_sea *s, double t)
 /* f = (q', q'') at (t, y); acc (TLP_NACC) and eta_c receive the loads and the free surface. */
 static void rhs(tlp_sea *s, double t, const double *y, double *f, double *acc, double *eta_c_out)
 {
-    double tr[2] = {t, 0.0}, x_c, eta_c = 0.0, l_w, pts[TLP_NFIELD * TLP_NWET], eta[TLP_NWET] = {0.0},
+    double tr[2] = {t, 0.0}, trig[2], x_c, eta_c = 0.0, l_w, pts[TLP_NFIELD * TLP_NWET], eta[TLP_NWET] = {0.0},
            kin[TLP_NKIN * TLP_NWET] = {0.0}, wave[6] = {0.0}, wind[3] = {0.0}, u = turbulence_at(s, t);
     const double *x = pts, *z = pts + TLP_NWET;
     tlp_b_ramp(&t, s->p, tr + 1);
-    tlp_b_probe(y, s->p, &x_c);
+    tlp_b_pitch_trig(y, trig);   /* cos x5, sin x5 for all the pieces below */
+    tlp_b_probe(y, trig, s->p, &x_c);
     for (long c = 0; c < s->n_comp; c++) tlp_b_elevations(s->comps + TLP_NWAVE * c, tr, 1, &x_c, &eta_c);
-    tlp_b_wetted_length(y, &eta_c, s->p, &l_w);
-    tlp_b_pose(y, y + 3, &l_w, s->p, TLP_NWET, TLP_BODY_ARGS(s->body), pts);
+    tlp_b_wetted_length(y, trig, &eta_c, s->p, &l_w);
+    tlp_b_pose(y, trig, y + 3, &l_w, s->p, TLP_NWET, TLP_BODY_ARGS(s->body), pts);
     /* the local elevation at every point first: the kinematics are stretched with it */
     for (long c = 0; c < s->n_comp; c++) tlp_b_elevations(s->comps + TLP_NWAVE * c, tr, TLP_NWET, x, eta);
     for (long c = 0; c < s->n_comp; c++)
         tlp_b_field(s->comps + TLP_NWAVE * c, s->aux + 3 * c, tr, s->p, TLP_NWET, x, z, eta, kin);
     tlp_b_line_loads(y, s->p, TLP_NLINE, TLP_POINT_ARGS(pts, kin, 0), wave);
     tlp_b_keel_loads(y, s->p, TLP_NWET - TLP_NLINE, TLP_POINT_ARGS(pts, kin, TLP_NLINE), wave);
-    tlp_b_wind_loads(y, y + 3, &u, s->p, TLP_NTOWER, TLP_TOWER_ARGS(s->tower), wind);
-    tlp_b_accelerations(y, y + 3, &eta_c, wave, wind, s->p, acc);
+    tlp_b_wind_loads(y, trig, y + 3, &u, s->p, TLP_NTOWER, TLP_TOWER_ARGS(s->tower), wind);
+    tlp_b_accelerations(y, trig, y + 3, &eta_c, wave, wind, s->p, acc);
     f[0] = y[3]; f[1] = y[4]; f[2] = y[5];
     f[3] = acc[0]; f[4] = acc[1]; f[5] = acc[2];
     if (eta_c_out) *eta_c_out = eta_c;

@@ -70,6 +70,39 @@ def test_dopri5_equals_solve_ivp_dop853_over_600_s():
     assert np.max(np.abs(loose.q[:, 0] - ref.y[0])) < 1e-3
 
 
+def test_states_only_run_keeps_the_same_states_without_the_channels(tmp_path):
+    pl, case = Platform.preset("model1"), load_case(2)
+    full = tlpgen.simulate(pl, case, duration=200.0, ramp=50.0)
+    states = tlpgen.simulate(pl, case, duration=200.0, ramp=50.0, channels=False)
+    assert np.array_equal(full.y, states.y)                  # the same steps: the channels are outputs only
+    assert full.stats["n_rhs"] - states.stats["n_rhs"] == len(full.t)
+    assert "max_horizontal_acceleration" not in states.summary() and "channels" in states.summary()
+    assert states.summary()["surge"] == full.summary()["surge"]
+    with pytest.raises(InputError, match="states only"):
+        states.qdd
+    header = states.write_csv(tmp_path / "s.csv").read_text().splitlines()[0]
+    assert header.split(",") == ["Time", "PtfmSurge", "PtfmHeave", "PtfmPitch", "PtfmTVxi", "PtfmTVzi", "PtfmRVyi"]
+
+
+def test_vector_math_build_equals_the_scalar_build(monkeypatch):
+    from tlpgen import build
+    if not build.vector_math_flags()[0]:
+        pytest.skip("no vector math library on this platform: the scalar build is the only one")
+    pl, case = Platform.preset("model2"), load_case(3)
+    cm = CompiledModel(pl, case, ramp=30.0)
+    monkeypatch.setenv("TLPGEN_VECTOR_MATH", "0")
+    scalar = build.Library("sympy")
+    assert scalar.path != cm.lib.path
+    rng = np.random.default_rng(11)
+    y, t = np.array([random_state(rng) for _ in range(300)]), rng.uniform(0, 100, 300)
+    sea = np.vstack([cm.sea(), [[0.4, 0.9, 0.9 ** 2 / 9.80665, 1.0]]]).ravel()
+    f = {}
+    for name, lib in (("vector", cm.lib), ("scalar", scalar)):
+        f[name] = np.empty_like(y)
+        lib.driver["tlp_rhs_many"](cm.p, 2, sea, 1, 1.0, np.zeros(1), len(t), t, y, f[name])
+    assert np.max(np.abs(f["vector"] - f["scalar"]) / np.abs(f["scalar"]).max(axis=0)) < 1e-13
+
+
 def test_rk4_is_fourth_order():
     pl, case = Platform.preset("model1"), load_case(2)
     kw = dict(duration=60.0, dt=0.2, ramp=20.0)

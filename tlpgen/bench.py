@@ -75,10 +75,13 @@ def whole_runs(pl, case, duration, dt, rows, ref):
     """Wall time of a whole run by each method, and the surge accuracy against a tight reference."""
     from scipy.integrate import solve_ivp
     res = {b: simulate(pl, case, duration=duration, dt=dt, backend=b) for b in ("sympy", "casadi")}
+    states = simulate(pl, case, duration=duration, dt=dt, channels=False)
     ramp = res["sympy"].ramp
     rows["run_s_ours_sympy"] = res["sympy"].wall_time
     rows["run_s_ours_casadi"] = res["casadi"].wall_time
     rows["run_n_rhs_ours"] = res["sympy"].stats["n_rhs"]
+    rows["run_s_ours_states_only"] = states.wall_time
+    rows["run_n_rhs_ours_states_only"] = states.stats["n_rhs"]
     t_eval = res["sympy"].t
     atol = 1e-8 * STATE_SCALE
     ref_ramped = type(ref)(pl, case, ref.comps, ref.c, manifest()["grid"], ramp=ramp)
@@ -169,6 +172,10 @@ def main(argv=None):
     thread_scaling(pl, args.runs, args.sweep_duration, args.dt, rows)
     quadrature_error(pl, case, rows)
     r = rows
+
+    def vs(key):
+        """A baseline's time over ours: with all output channels / states only (the baselines' output)."""
+        return f"{r[key] / r['run_s_ours_sympy']:.1f} / {r[key] / r['run_s_ours_states_only']:.1f}"
     lines = [
         ("right-hand side, SymPy-generated C", f"{r['rhs_ns_sympy_c']:.0f} ns", ""),
         ("right-hand side, CasADi-generated C", f"{r['rhs_ns_casadi_c']:.0f} ns", ""),
@@ -178,15 +185,17 @@ def main(argv=None):
         ("right-hand side, lambdified SymPy (staged NumPy)", f"{r['rhs_ns_lambdified_numpy']:.0f} ns",
          f"{r['rhs_ns_lambdified_numpy'] / r['rhs_ns_hand_vectorised_numpy']:.1f}x the hand-vectorised"),
         ("right-hand side, CasADi Function from Python", f"{r['rhs_ns_casadi_function_from_python']:.0f} ns", ""),
-        (f"whole run, tlpgen C dopri5 (SymPy C), {r['run_n_rhs_ours']} rhs", f"{r['run_s_ours_sympy']:.3f} s", "1"),
-        ("whole run, tlpgen C dopri5 (CasADi C)", f"{r['run_s_ours_casadi']:.3f} s",
+        (f"whole run, tlpgen C dopri5 (SymPy C), all output channels, {r['run_n_rhs_ours']} rhs",
+         f"{r['run_s_ours_sympy']:.3f} s", "1"),
+        (f"whole run, tlpgen C dopri5 (SymPy C), states only, {r['run_n_rhs_ours_states_only']} rhs",
+         f"{r['run_s_ours_states_only']:.3f} s", f"{r['run_s_ours_states_only'] / r['run_s_ours_sympy']:.2f}"),
+        ("whole run, tlpgen C dopri5 (CasADi C), all output channels", f"{r['run_s_ours_casadi']:.3f} s",
          f"{r['run_s_ours_casadi'] / r['run_s_ours_sympy']:.2f}"),
         (f"whole run, solve_ivp RK45 + hand-vectorised NumPy, {r['run_n_rhs_solve_ivp_numpy']} rhs",
-         f"{r['run_s_solve_ivp_numpy']:.2f} s", f"{r['run_s_solve_ivp_numpy'] / r['run_s_ours_sympy']:.0f}"),
+         f"{r['run_s_solve_ivp_numpy']:.2f} s", vs("run_s_solve_ivp_numpy")),
         ("whole run, solve_ivp RK45 + compiled rhs per step", f"{r['run_s_solve_ivp_compiled_rhs']:.2f} s",
-         f"{r['run_s_solve_ivp_compiled_rhs'] / r['run_s_ours_sympy']:.0f}"),
-        ("whole run, CasADi integrator (cvodes) on the SX model", f"{r['run_s_cvodes']:.2f} s",
-         f"{r['run_s_cvodes'] / r['run_s_ours_sympy']:.1f}"),
+         vs("run_s_solve_ivp_compiled_rhs")),
+        ("whole run, CasADi integrator (cvodes) on the SX model", f"{r['run_s_cvodes']:.2f} s", vs("run_s_cvodes")),
         (f"{args.runs} runs x {args.sweep_duration:g} s, 1 thread", f"{r['sweep_s_1_thread']:.2f} s", ""),
         (f"{args.runs} runs x {args.sweep_duration:g} s, 2 threads", f"{r['sweep_s_2_threads']:.2f} s",
          f"speed-up {r['sweep_s_1_thread'] / r['sweep_s_2_threads']:.2f}"),
@@ -197,6 +206,8 @@ def main(argv=None):
          f"vs 64/32/32)", f"{r['wave_load_quadrature_rel_err']:.1e}", "relative"),
     ]
     w = max(len(a) for a, _, _ in lines)
+    print("\nratio: time over ours (all output channels); for the baselines, time over ours with all\n"
+          "output channels / over ours with the states only, which is what the baselines return")
     print(f"\n| {'what':{w}} | {'measured':>12} | ratio |\n|{'-' * (w + 2)}|{'-' * 14}|-------|")
     for a, b, c in lines:
         print(f"| {a:{w}} | {b:>12} | {c} |")

@@ -64,8 +64,10 @@ def compiler() -> str:
 def vector_math_flags() -> tuple[list[str], list[str]]:
     """Compile and link flags for glibc's vector math library (libmvec) on x86-64 Linux, so that
     the point loops evaluate exp, cos and sin 4 (AVX2) or 2 (SSE2) points at a time; none
-    elsewhere. AVX2 only where this CPU has it (the flags are part of the cache key)."""
-    if not (sys.platform.startswith("linux") and platform.machine() == "x86_64" and platform.libc_ver()[0] == "glibc"):
+    elsewhere, or with TLPGEN_VECTOR_MATH=0. AVX2 only where this CPU has it (the flags are
+    part of the cache key)."""
+    if os.environ.get("TLPGEN_VECTOR_MATH") == "0" or not (
+            sys.platform.startswith("linux") and platform.machine() == "x86_64" and platform.libc_ver()[0] == "glibc"):
         return [], []
     flags = ["-DTLP_VECTOR_MATH", "-fno-builtin-sin", "-fno-builtin-cos"]  # keep sin, cos apart (no sincos)
     try:
@@ -121,7 +123,7 @@ DRIVER_SIGNATURES = {
     "tlp_rhs": [_DOUBLES, _LONG, _DOUBLES, _LONG, _DOUBLE, _DOUBLES, _DOUBLE, _DOUBLES, _DOUBLES, _DOUBLES],
     "tlp_rhs_many": [_DOUBLES, _LONG, _DOUBLES, _LONG, _DOUBLE, _DOUBLES, _LONG, _DOUBLES, _DOUBLES, _DOUBLES],
     "tlp_simulate": [_DOUBLES, _LONG, _DOUBLES, _LONG, _DOUBLE, _DOUBLES, _DOUBLES, _LONG, _DOUBLE, _INT,
-                     _DOUBLE, _DOUBLES, _DOUBLE, _LONG, _LONG, _DOUBLES, _DOUBLES, _DOUBLES, _DOUBLES,
+                     _DOUBLE, _DOUBLES, _DOUBLE, _LONG, _LONG, _INT, _DOUBLES, _DOUBLES, _DOUBLES, _DOUBLES,
                      _DOUBLES, _DOUBLES],
 }
 

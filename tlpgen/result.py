@@ -14,17 +14,18 @@ DOF = ("surge", "heave", "pitch")
 class Result:
     """Time histories at the output times t (s). y: (n, 6) surge m, heave m, pitch rad and
     rates; acc: (n, 12) q'' (3), wave force (3), wind force (3), out-of-plane wave loads (3);
-    eta: free surface at the column, m; tension: (n, n_t) N; wind_speed: hub speed, m/s."""
+    eta: free surface at the column, m; tension: (n, n_t) N; wind_speed: hub speed, m/s.
+    A run with ``channels=False`` has the states only: acc, eta, tension, wind_speed are None."""
     t: np.ndarray
     y: np.ndarray
-    acc: np.ndarray
-    eta: np.ndarray
-    tension: np.ndarray
-    wind_speed: np.ndarray
     status: int
     message: str
     stats: dict
     wall_time: float
+    acc: np.ndarray | None = None
+    eta: np.ndarray | None = None
+    tension: np.ndarray | None = None
+    wind_speed: np.ndarray | None = None
     platform: object = None
     case: object = None
     ramp: float = 0.0
@@ -54,13 +55,25 @@ class Result:
         return self.y[:, 3:]
 
     @property
+    def has_channels(self):
+        """False for a run that kept the states only (simulate(..., channels=False))."""
+        return self.acc is not None
+
+    def _channel(self, what):
+        if not self.has_channels:
+            from .errors import InputError
+            raise InputError(f"{what}: this run kept the states only; simulate with channels=True")
+        return self.acc
+
+    @property
     def qdd(self):
-        return self.acc[:, :3]
+        return self._channel("q''")[:, :3]
 
     @property
     def loads(self):
         """Generalised loads: wave and wind (F_x N, F_z N, M_y N m), out-of-plane (F_y, M_x, M_z)."""
-        return {"wave": self.acc[:, 3:6], "wind": self.acc[:, 6:9], "out_of_plane": self.acc[:, 9:12]}
+        acc = self._channel("loads")
+        return {"wave": acc[:, 3:6], "wind": acc[:, 6:9], "out_of_plane": acc[:, 9:12]}
 
     def nacelle_acceleration(self):
         """Horizontal acceleration at the hub, m/s^2: x1'' + r (x5'' cos x5 - x5'^2 sin x5), r = z_hub - z_G."""
@@ -88,6 +101,9 @@ class Result:
             out[name] = dict(max=float(x.max()), min=float(x.min()), mean=float(x.mean()), std=float(x.std()),
                              amplitude=float((x.max() - x.min()) / 2), peak=float(x[np.argmax(np.abs(x))]),
                              harmonic=harmonic_amplitude(t, x, self.omega))
+        if not self.has_channels:
+            out["channels"] = "states only: no accelerations or tensions"
+            return out
         out["max_horizontal_acceleration"] = float(np.max(np.abs(self.qdd[sel, 0])))
         out["max_horizontal_acceleration_nacelle"] = float(np.max(np.abs(self.nacelle_acceleration()[sel])))
         ten = self.tension[sel]
@@ -101,8 +117,10 @@ class Result:
         """(name, unit, values) of every output channel, OpenFAST names where they exist."""
         ch = [("Time", "(s)", self.t), ("PtfmSurge", "(m)", self.q[:, 0]), ("PtfmHeave", "(m)", self.q[:, 1]),
               ("PtfmPitch", "(deg)", np.degrees(self.q[:, 2])), ("PtfmTVxi", "(m/s)", self.qd[:, 0]),
-              ("PtfmTVzi", "(m/s)", self.qd[:, 1]), ("PtfmRVyi", "(deg/s)", np.degrees(self.qd[:, 2])),
-              ("PtfmTAxi", "(m/s^2)", self.qdd[:, 0]), ("PtfmTAzi", "(m/s^2)", self.qdd[:, 1]),
+              ("PtfmTVzi", "(m/s)", self.qd[:, 1]), ("PtfmRVyi", "(deg/s)", np.degrees(self.qd[:, 2]))]
+        if not self.has_channels:
+            return ch
+        ch += [("PtfmTAxi", "(m/s^2)", self.qdd[:, 0]), ("PtfmTAzi", "(m/s^2)", self.qdd[:, 1]),
               ("PtfmRAyi", "(deg/s^2)", np.degrees(self.qdd[:, 2])), ("Wave1Elev", "(m)", self.eta),
               ("HydroFxi", "(N)", self.acc[:, 3]), ("HydroFzi", "(N)", self.acc[:, 4]),
               ("HydroMyi", "(N-m)", self.acc[:, 5]), ("WindFxi", "(N)", self.acc[:, 6]),
@@ -138,8 +156,9 @@ class Result:
         import matplotlib
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
-        rows = [("surge (m)", self.q[:, 0]), ("heave (m)", self.q[:, 1]), ("pitch (deg)", np.degrees(self.q[:, 2])),
-                ("wave elevation (m)", self.eta), ("forward-leg tension (MN)", self.tension[:, 0] / 1e6)]
+        rows = [("surge (m)", self.q[:, 0]), ("heave (m)", self.q[:, 1]), ("pitch (deg)", np.degrees(self.q[:, 2]))]
+        if self.has_channels:
+            rows += [("wave elevation (m)", self.eta), ("forward-leg tension (MN)", self.tension[:, 0] / 1e6)]
         fig, axes = plt.subplots(len(rows), 1, figsize=(10, 9), sharex=True)
         for ax, (label, v) in zip(axes, rows):
             ax.plot(self.t, v, lw=0.7)

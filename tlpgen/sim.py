@@ -34,14 +34,15 @@ def _check(name, value, allowed, ok):
 def simulate(platform: Platform, case: LoadCase, duration: float = 1000.0, dt: float = 0.05,
              method: str = "dopri5", rtol: float = 1e-6, atol: float = 1e-8, ramp: float | None = None,
              backend: str = "sympy", options: ModelOptions | None = None, wind=None, y0=None,
-             rk4_substeps: int = 1, sea=None) -> Result:
+             rk4_substeps: int = 1, sea=None, channels: bool = True) -> Result:
     """Integrate a run of ``duration`` s with outputs every ``dt`` s.
 
     ramp: wave start-up time, s (None: twice the longest natural period; 0: the paper's sudden
     start). wind: None (the load case's Kaimal turbulence if it has wind) or (dt_s, u'(t) m/s).
     sea: wave components (n x 4: amplitude m, omega rad/s, k 1/m, phase rad) instead of the
-    load case's regular wave. A run that fails returns what it has, with ``status`` and
-    ``message`` naming the time and the state."""
+    load case's regular wave. channels: False keeps the states only (what an ODE solver returns;
+    a third fewer right-hand sides), without q'', loads, free surface, tensions and wind. A run
+    that fails returns what it has, with ``status`` and ``message`` naming the time and the state."""
     _check("duration", duration, "> 0 s", lambda v: v > 0)
     _check("dt", dt, "> 0 s and <= duration", lambda v: 0 < v <= duration)
     if method not in METHODS:
@@ -76,15 +77,16 @@ def simulate(platform: Platform, case: LoadCase, duration: float = 1000.0, dt: f
     _check("rk4_substeps", rk4_substeps, "an integer >= 1", lambda v: v >= 1 and int(v) == v)
 
     n = int(math.floor(duration / dt + 1e-9)) + 1
-    out_y, out_acc = np.zeros((n, 6)), np.zeros((n, 12))
-    out_eta, out_ten, out_wind, info = np.zeros(n), np.zeros((n, 4)), np.zeros(n), np.zeros(12)
+    rows = n if channels else 1   # the driver leaves the channel buffers alone without channels
+    out_y, out_acc = np.zeros((n, 6)), np.zeros((rows, 12))
+    out_eta, out_ten, out_wind, info = np.zeros(rows), np.zeros((rows, 4)), np.zeros(rows), np.zeros(12)
     h_max = 2 * math.pi / components[:, 1].max() / 8 if len(components) else periods.min() / 4
     max_steps = int(duration / 1e-4) + 10000
     t0 = time.perf_counter()
     model.lib.driver["tlp_simulate"](
         model.p, len(components), components.ravel() if len(components) else np.zeros(4), wind_u.size,
         wind_dt, wind_u, y0, n, float(dt), METHODS[method], float(rtol), atol * STATE_SCALE, float(h_max),
-        int(rk4_substeps), max_steps, out_y, out_acc, out_eta, out_ten, out_wind, info)
+        int(rk4_substeps), max_steps, int(bool(channels)), out_y, out_acc, out_eta, out_ten, out_wind, info)
     wall = time.perf_counter() - t0
     status, written = int(info[0]), int(info[11])
     message = STATUS[status]
@@ -93,9 +95,9 @@ def simulate(platform: Platform, case: LoadCase, duration: float = 1000.0, dt: f
                    + ", ".join(f"{v:.6g}" for v in info[2:8]) + f"; {written} of {n} output rows written")
     t = np.arange(written) * dt
     k = written  # rows the driver wrote (all, unless the run stopped early)
-    return Result(t=t, y=out_y[:k], acc=out_acc[:k], eta=out_eta[:k],
-                  tension=np.repeat(out_ten[:k], platform.n_tethers // 4, axis=1),
-                  wind_speed=out_wind[:k] + case.wind_speed, status=status, message=message,
+    kept = {"acc": out_acc[:k], "eta": out_eta[:k], "tension": np.repeat(out_ten[:k], platform.n_tethers // 4, axis=1),
+            "wind_speed": out_wind[:k] + case.wind_speed} if channels else {}
+    return Result(t=t, y=out_y[:k], **kept, status=status, message=message,
                   stats=dict(n_rhs=int(info[8]), n_steps=int(info[9]), n_rejected=int(info[10])),
                   wall_time=wall, platform=platform, case=case, ramp=float(ramp), method=method,
                   backend=backend, omega=float(components[0, 1]) if len(components) else 0.0)

@@ -135,15 +135,22 @@ static int runaway(const double *y)
     return fabs(y[2]) > 1.0;
 }
 
-/* Write output row k at (t, y): state, q'', loads, eta_c, leg tensions, turbulence. */
-static void write_row(tlp_sea *s, long k, double t, const double *y, double *out_y, double *out_acc,
-                      double *out_eta, double *out_tension, double *out_wind)
+/* A run's output buffers (n_out rows each). channels 0: the states only (the others untouched). */
+typedef struct {
+    double *y, *acc, *eta, *tension, *wind;   /* 6, TLP_NACC, 1, 4 legs, 1 per row */
+    int channels;
+} tlp_out;
+
+/* Write output row k at (t, y): state, and with the channels q'', loads, eta_c, leg tensions,
+ * turbulence. */
+static void write_row(tlp_sea *s, const tlp_out *o, long k, double t, const double *y)
 {
     double f[6];
-    memcpy(out_y + 6 * k, y, 6 * sizeof(double));
-    rhs(s, t, y, f, out_acc + TLP_NACC * k, out_eta + k);
-    tlp_b_tensions(y, s->p, out_tension + 4 * k);
-    out_wind[k] = turbulence_at(s, t);
+    memcpy(o->y + 6 * k, y, 6 * sizeof(double));
+    if (!o->channels) return;
+    rhs(s, t, y, f, o->acc + TLP_NACC * k, o->eta + k);
+    tlp_b_tensions(y, s->p, o->tension + 4 * k);
+    o->wind[k] = turbulence_at(s, t);
 }
 
 static double err_norm(const double *e, const double *y0, const double *y1, double rtol, const double *atol)
@@ -183,22 +190,25 @@ static const double D1 = -12715105075.0 / 11282082432.0, D3 = 87487479700.0 / 32
 /* A whole run, t = 0 .. (n_out - 1) dt_out. method 0: Dormand-Prince 5(4) with error control
  * (rtol, atol[6]) and 4th-order dense output at the output times (MATLAB ode45's method);
  * method 1: classical RK4 with n_sub steps per output step. Outputs are n_out rows of
- * out_y (6), out_acc (TLP_NACC), out_eta (1), out_tension (4 legs), out_wind (1).
- * info: status, t and last finite state at a failure, n_rhs, n_steps, n_rejected, n_written. */
+ * out_y (6) and, when channels is 1, out_acc (TLP_NACC), out_eta (1), out_tension (4 legs),
+ * out_wind (1); channels 0 keeps the states only (what an ODE solver returns) and leaves the
+ * other buffers untouched. info: status, t and last finite state at a failure, n_rhs, n_steps,
+ * n_rejected, n_written. */
 int tlp_simulate(const double *p, long n_comp, const double *comps, long n_wind, double wind_dt,
                  const double *wind, const double *y0, long n_out, double dt_out, int method,
-                 double rtol, const double *atol, double h_max, long n_sub, long max_steps,
+                 double rtol, const double *atol, double h_max, long n_sub, long max_steps, int channels,
                  double *out_y, double *out_acc, double *out_eta, double *out_tension, double *out_wind,
                  double *info)
 {
     TLP_SEA(s, p, n_comp, comps, n_wind, wind_dt, wind);
+    const tlp_out o = {out_y, out_acc, out_eta, out_tension, out_wind, channels};
     double y[6], y1[6], yt[6], k1[6], k2[6], k3[6], k4[6], k5[6], k6[6], k7[6], acc[TLP_NACC];
     long steps = 0, rejected = 0, k = 0;
     double t = 0.0, t_end = (n_out - 1) * dt_out;
     memcpy(y, y0, sizeof y);
     for (int i = 0; i < TLP_NINFO; i++) info[i] = 0.0;
     if (!finite6(y)) { fail(info, TLP_NONFINITE, t, y); return TLP_NONFINITE; }
-    write_row(&s, k++, t, y, out_y, out_acc, out_eta, out_tension, out_wind);
+    write_row(&s, &o, k++, t, y);
 
     if (method == 1) {
         double h = dt_out / (double)n_sub;
@@ -224,7 +234,7 @@ int tlp_simulate(const double *p, long n_comp, const double *comps, long n_wind,
                 }
                 memcpy(y, y1, sizeof y);
             }
-            write_row(&s, k, k * dt_out, y, out_y, out_acc, out_eta, out_tension, out_wind);
+            write_row(&s, &o, k, k * dt_out, y);
         }
         goto done;
     }
@@ -300,7 +310,7 @@ int tlp_simulate(const double *p, long n_comp, const double *comps, long n_wind,
                 double r5 = h * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
                 yk[i] = y[i] + th * (ydiff + th1 * (bspl + th * (r4 + th1 * r5)));
             }
-            write_row(&s, k, k * dt_out, yk, out_y, out_acc, out_eta, out_tension, out_wind);
+            write_row(&s, &o, k, k * dt_out, yk);
             k++;
         }
         t = t1;

@@ -101,12 +101,14 @@ def _on(ns, flag):
 class Grid:
     """Strip counts: Gauss-Legendre on the column, each spoke and the tower; Gauss-Chebyshev
     (second kind, exact for chord-weighted polynomials) across the keel disk. The defaults keep
-    the wave-load quadrature error near 1e-6 relative (make bench measures it): the drag's
-    |v_r| v_r has a kink where v_r changes sign along a member, so the column converges
-    algebraically (about n^-4), the keel disk spectrally."""
-    n_column: int = 24
-    n_spoke: int = 4
-    n_keel: int = 4
+    the wave-load quadrature error below 1e-6 relative on all three platforms and load cases
+    (worst 3.4e-7, model 2, against 64/32/32; make bench and a test measure it): the drag's
+    |v_r| v_r has a kink where v_r changes sign along a member, so the column and spokes
+    converge algebraically (about n^-4); model 2's long spokes and wide keel need 6 points each
+    (with 4, its error is 2e-5)."""
+    n_column: int = 20
+    n_spoke: int = 6
+    n_keel: int = 6
     n_tower: int = 8
 
     @property

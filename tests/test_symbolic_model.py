@@ -124,6 +124,12 @@ def test_wave_loads_converge_spectrally_with_strip_count():
     assert order > 4, f"observed algebraic order {order:.1f}"
 
 
+def test_compiled_grid_keeps_the_wave_load_quadrature_error_below_1e_6():
+    from tlpgen.bench import quadrature_error
+    err, where = quadrature_error(cases=(2,), n_states=8)   # make bench: all three load cases, 20 states
+    assert err < 1e-6, f"quadrature error {err:.1e} at {where}"
+
+
 def test_added_mass_closed_forms_are_the_strip_integrals():
     import sympy as sp
     from derivation.mathns import SymPyMath

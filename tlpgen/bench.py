@@ -1,5 +1,6 @@
 """`make bench`: speed and accuracy of the compiled model, with ratios to baselines measured in
-the same run (model 1, load case 2). Not a test: it prints a table and writes JSON.
+the same run (model 1, load case 2). Not a test: it prints a table and writes JSON. Runs of a
+few seconds or less are timed as the best of REPEATS; the 30-s solve_ivp runs once.
 
     python -m tlpgen.bench [--duration 3600] [--runs 100] [--out out/bench.json]
 """
@@ -21,12 +22,22 @@ from .params import LoadCase, Platform, load_case
 from .sim import STATE_SCALE, simulate
 
 
+REPEATS = 3  # fast measurements are the best of this many (the machine's load varies)
+
+
+def _best(fn, repeats=REPEATS):
+    """Least wall time of fn() over repeats, s (the result of the last call too)."""
+    best, out = float("inf"), None
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        out = fn()
+        best = min(best, time.perf_counter() - t0)
+    return best, out
+
+
 def _per_call(fn, n):
     fn()
-    t0 = time.perf_counter()
-    for _ in range(n):
-        fn()
-    return (time.perf_counter() - t0) / n
+    return _best(lambda: [fn() for _ in range(n)])[0] / n
 
 
 def _machine():
@@ -53,9 +64,7 @@ def rhs_costs(pl, case, rows, n=20000):
         sea = cm.sea()
         fn = cm.lib.driver["tlp_rhs_many"]
         fn(cm.p, 1, sea.ravel(), 1, 1.0, w, n, t, y, f)
-        t0 = time.perf_counter()
-        fn(cm.p, 1, sea.ravel(), 1, 1.0, w, n, t, y, f)
-        rows[f"rhs_ns_{backend}_c"] = (time.perf_counter() - t0) / n * 1e9
+        rows[f"rhs_ns_{backend}_c"] = _best(lambda: fn(cm.p, 1, sea.ravel(), 1, 1.0, w, n, t, y, f), 7)[0] / n * 1e9
     cm = CompiledModel(pl, case)
     sea = cm.sea()
     rows["rhs_ns_compiled_from_python"] = _per_call(lambda: cm.rhs(1.0, y[0], sea), 2000) * 1e9
@@ -74,13 +83,16 @@ def rhs_costs(pl, case, rows, n=20000):
 def whole_runs(pl, case, duration, dt, rows, ref):
     """Wall time of a whole run by each method, and the surge accuracy against a tight reference."""
     from scipy.integrate import solve_ivp
-    res = {b: simulate(pl, case, duration=duration, dt=dt, backend=b) for b in ("sympy", "casadi")}
-    states = simulate(pl, case, duration=duration, dt=dt, channels=False)
+    def ours(**kw):
+        runs = [simulate(pl, case, duration=duration, dt=dt, **kw) for _ in range(REPEATS)]
+        return min(r.wall_time for r in runs), runs[-1]
+    (t_sympy, sympy), (t_casadi, casadi), (t_states, states) = ours(), ours(backend="casadi"), ours(channels=False)
+    res = {"sympy": sympy, "casadi": casadi}
     ramp = res["sympy"].ramp
-    rows["run_s_ours_sympy"] = res["sympy"].wall_time
-    rows["run_s_ours_casadi"] = res["casadi"].wall_time
+    rows["run_s_ours_sympy"] = t_sympy
+    rows["run_s_ours_casadi"] = t_casadi
     rows["run_n_rhs_ours"] = res["sympy"].stats["n_rhs"]
-    rows["run_s_ours_states_only"] = states.wall_time
+    rows["run_s_ours_states_only"] = t_states
     rows["run_n_rhs_ours_states_only"] = states.stats["n_rhs"]
     t_eval = res["sympy"].t
     atol = 1e-8 * STATE_SCALE
@@ -119,9 +131,7 @@ def _cvodes(cm, sea, t_eval):
     p = ca.vertcat(*[getattr(P, k) for k in m.PARAMETER_NAMES])
     dae = {"x": y, "t": t, "p": p, "ode": ca.vertcat(*f)}
     F = ca.integrator("F", "cvodes", dae, 0.0, t_eval[1:], {"reltol": 1e-6, "abstol": 1e-8})
-    t0 = time.perf_counter()
-    F(x0=np.zeros(6), p=cm.p)
-    return time.perf_counter() - t0
+    return _best(lambda: F(x0=np.zeros(6), p=cm.p))[0]
 
 
 def thread_scaling(pl, runs, duration, dt, rows):
@@ -129,29 +139,39 @@ def thread_scaling(pl, runs, duration, dt, rows):
 
     def one(c):
         return simulate(pl, c, duration=duration, dt=dt, ramp=100.0).wall_time
-    for n in (1, 2):
-        t0 = time.perf_counter()
+    def sweep(n):
         with ThreadPoolExecutor(max_workers=n) as ex:
             list(ex.map(one, cases))
-        rows[f"sweep_s_{n}_thread{'s' if n > 1 else ''}"] = time.perf_counter() - t0
+    for n in (1, 2):
+        rows[f"sweep_s_{n}_thread{'s' if n > 1 else ''}"] = _best(lambda: sweep(n))[0]
 
 
-def quadrature_error(pl, case, rows):
-    """Largest wave-load difference of the compiled grid against a 64-point grid, relative."""
+def quadrature_error(platforms=("model1", "model2", "model3"), cases=(1, 2, 3), n_states=20):
+    """Largest wave-load difference (F_x, F_z, M_y, relative to each one's largest value) of the
+    compiled strip grid against a 64/32/32-point grid, over random states of each platform and
+    load case; and the (platform, load case) where it is largest."""
     from derivation import model as m
     from derivation.evaluate import Evaluator, parameter_vector
     from .inputs import parameter_values
     from .waves import regular_components
     g = manifest()["grid"]
-    comps = regular_components(case, pl.site)
+    evs = [Evaluator("casadi", grid) for grid in (m.Grid(g["n_column"], g["n_spoke"], g["n_keel"], g["n_tower"]),
+                                                  m.Grid(64, 32, 32, g["n_tower"]))]
     rng = np.random.default_rng(3)
-    states = [(rng.normal(size=6) * [1.5, 0.1, 0.01, 0.5, 0.05, 0.005], rng.uniform(0, 60)) for _ in range(20)]
-    out = []
-    for grid in (m.Grid(g["n_column"], g["n_spoke"], g["n_keel"], g["n_tower"]), m.Grid(64, 32, 32, g["n_tower"])):
-        ev = Evaluator("casadi", grid)
-        p = ev.with_damping(parameter_vector(parameter_values(pl, case)))
-        out.append(np.array([ev.loads(t, y, comps, 0.0, p)[1] for y, t in states]))
-    rows["wave_load_quadrature_rel_err"] = float(np.max(np.abs(out[0] - out[1]) / np.abs(out[1]).max(axis=0)))
+    worst = (0.0, None)
+    for name in platforms:
+        for number in cases:
+            pl, case = Platform.preset(name), load_case(number)
+            comps = regular_components(case, pl.site)
+            states = [(rng.normal(size=6) * [1.5, 0.1, 0.01, 0.5, 0.05, 0.005], rng.uniform(0, 60))
+                      for _ in range(n_states)]
+            out = []
+            for ev in evs:
+                p = ev.with_damping(parameter_vector(parameter_values(pl, case)))
+                out.append(np.array([ev.loads(t, y, comps, 0.0, p)[1] for y, t in states]))
+            err = float(np.max(np.abs(out[0] - out[1]) / np.abs(out[1]).max(axis=0)))
+            worst = max(worst, (err, f"{name} load case {number}"), key=lambda w: w[0])
+    return worst
 
 
 def main(argv=None):
@@ -170,7 +190,7 @@ def main(argv=None):
     whole_runs(pl, case, args.duration, args.dt, rows, ref)
     print("  whole runs timed", flush=True)
     thread_scaling(pl, args.runs, args.sweep_duration, args.dt, rows)
-    quadrature_error(pl, case, rows)
+    rows["wave_load_quadrature_rel_err"], rows["wave_load_quadrature_worst_case"] = quadrature_error()
     r = rows
 
     def vs(key):
@@ -202,8 +222,9 @@ def main(argv=None):
         ("surge error vs DOP853 rtol 1e-11, tlpgen rtol 1e-6", f"{r['surge_max_abs_err_m_ours']:.2e} m", ""),
         ("surge error vs DOP853 rtol 1e-11, solve_ivp RK45 rtol 1e-6", f"{r['surge_max_abs_err_m_solve_ivp_rk45']:.2e} m", ""),
         ("surge, SymPy C vs CasADi C", f"{r['surge_max_abs_diff_m_sympy_vs_casadi']:.2e} m", ""),
-        (f"wave-load quadrature error (grid {r['grid']['n_column']}/{r['grid']['n_spoke']}/{r['grid']['n_keel']} "
-         f"vs 64/32/32)", f"{r['wave_load_quadrature_rel_err']:.1e}", "relative"),
+        (f"wave-load quadrature error, grid {r['grid']['n_column']}/{r['grid']['n_spoke']}/{r['grid']['n_keel']} "
+         f"vs 64/32/32, worst of 3 platforms x 3 load cases ({r['wave_load_quadrature_worst_case']})",
+         f"{r['wave_load_quadrature_rel_err']:.1e}", "relative"),
     ]
     w = max(len(a) for a, _, _ in lines)
     print("\nratio: time over ours (all output channels); for the baselines, time over ours with all\n"

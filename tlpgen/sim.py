@@ -49,11 +49,11 @@ def simulate(platform: Platform, case: LoadCase, duration: float = 1000.0, dt: f
         raise InputError(f"method = {method!r}: must be one of {', '.join(METHODS)}")
     _check("rtol", rtol, "> 0 and < 1", lambda v: 0 < v < 1)
     _check("atol", atol, "> 0", lambda v: v > 0)
-    probe = CompiledModel(platform, case, options, 0.0, backend)
+    model = CompiledModel(platform, case, options, 0.0, backend)
     if ramp is None:
-        ramp = default_ramp(probe)
+        ramp = default_ramp(model)
     _check("ramp", ramp, ">= 0 s", lambda v: v >= 0)
-    model = CompiledModel(platform, case, options, ramp, backend) if ramp else probe
+    model.p[model.index("T_ramp")] = ramp   # the natural periods and the damping do not depend on it
     periods = model.natural_periods()
     if dt > periods.min() / 10:
         raise InputError(f"dt = {dt:g} s: must be <= a tenth of the shortest natural period "
@@ -78,8 +78,8 @@ def simulate(platform: Platform, case: LoadCase, duration: float = 1000.0, dt: f
 
     n = int(math.floor(duration / dt + 1e-9)) + 1
     rows = n if channels else 1   # the driver leaves the channel buffers alone without channels
-    out_y, out_acc = np.zeros((n, 6)), np.zeros((rows, 12))
-    out_eta, out_ten, out_wind, info = np.zeros(rows), np.zeros((rows, 4)), np.zeros(rows), np.zeros(12)
+    out_y, out_acc = np.empty((n, 6)), np.empty((rows, 12))   # rows past n_written are dropped
+    out_eta, out_ten, out_wind, info = np.empty(rows), np.empty((rows, 4)), np.empty(rows), np.zeros(12)
     h_max = 2 * math.pi / components[:, 1].max() / 8 if len(components) else periods.min() / 4
     max_steps = int(duration / 1e-4) + 10000
     t0 = time.perf_counter()

@@ -22,7 +22,7 @@ from .params import LoadCase, Platform, load_case
 from .sim import STATE_SCALE, simulate
 
 
-REPEATS = 3  # fast measurements are the best of this many (the machine's load varies)
+REPEATS = 5  # fast measurements are the best of this many (the machine's load varies)
 
 
 def _best(fn, repeats=REPEATS):

@@ -2,8 +2,8 @@
 (``CodeGenerator``), plus the header and the manifest that the runtime reads.
 
 Both backends export the same flat functions ``tlp_b_<name>(const double *arg..., double *out)``
-and the point loops ``tlp_b_<name>(const double *arg..., long n, const double *x..., double *out)``
-(the wave field of one component at n points, added to out[j n + i]), declared in
+and point loops ``tlp_b_<name>(const double *arg..., long n, const double *x..., double *out)``
+(one point's expressions over n points, stored as ``STORE`` says), declared in
 ``generated/tlp_b.h``; a library is built from one backend's sources and the hand-written
 driver (``tlpgen/csrc/driver.c``). Argument groups, their symbol order and sizes are in
 ``generated/manifest.json``.
@@ -27,6 +27,10 @@ PREFIX = "tlp_b"
 GRID = m.Grid()  # the strip counts compiled in (recorded in the manifest)
 HEADER = f"{PREFIX}.h"
 FILES = {"sympy": f"{PREFIX}_sympy.c", "casadi": f"{PREFIX}_casadi.c"}
+
+
+# How a point loop stores output j of point i, by kind (evaluate.point_functions)
+STORE = {"each": "out[{j} * n + i] +=", "set": "out[{j} * n + i] =", "sum": "out[{j}] +="}
 
 
 class GenerationError(RuntimeError):
@@ -70,8 +74,8 @@ def _sympy_body(name, args, outs, points=(), kind="each"):
         rename[s] = sp.Symbol(f"{a}_i")
     exprs = [sp.sympify(e).xreplace(rename) for e in outs]
     if points:
-        loads = [f"const double {a}_i = {a}[i];" for a, _ in points]
-        return "\n".join(lines + _unswitched_loop(exprs, invariant, loads, kind))
+        reads = [f"const double {a}_i = {a}[i];" for a, _ in points]
+        return "\n".join(lines + _unswitched_loop(exprs, invariant, reads, kind))
     temps, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("c_"), order="none")
     pr = _Printer()
     lines += [f"    const double {sym} = {pr.doprint(val)};" for sym, val in temps]
@@ -96,7 +100,7 @@ def _hoist_calls(exprs, invariant):
     return [e.xreplace(found) for e in exprs], [(sym, node) for node, sym in found.items()]
 
 
-def _unswitched_loop(exprs, invariant, loads, kind, indent="    "):
+def _unswitched_loop(exprs, invariant, reads, kind, indent="    "):
     """The point loop, once per branch of each Piecewise whose conditions are loop-invariant
     (a parameter switch): gcc vectorises a loop without such selects, not one with them."""
     pr = _Printer()
@@ -111,26 +115,29 @@ def _unswitched_loop(exprs, invariant, loads, kind, indent="    "):
                                                        else f"}} else if ({pr.doprint(cond)}) {{")
             branch = {node: node.args[k][0] for node in same}
             lines.append(indent + head)
-            lines += _unswitched_loop([x.xreplace(branch) for x in exprs], invariant, loads, kind, indent + "    ")
+            lines += _unswitched_loop([x.xreplace(branch) for x in exprs], invariant, reads, kind, indent + "    ")
         return lines + [indent + "}"]
     exprs, hoisted = _hoist_calls(exprs, invariant)
     temps, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("c_"), order="none")
     temps = hoisted + temps
     fixed, varying, known = [], [], set(invariant)
     for sym, val in temps:   # temporaries of the scalar arguments alone go before the loop
-        (fixed if val.free_symbols <= known else varying).append(f"const double {sym} = {pr.doprint(val)};")
+        line = f"const double {sym} = {pr.doprint(val)};"
         if val.free_symbols <= known:
+            fixed.append(line)
             known.add(sym)
-    body = loads + varying
-    if kind in ("each", "set"):
-        op = "+=" if kind == "each" else "="
-        body += [f"out[{j} * n + i] {op} {pr.doprint(e)};" for j, e in enumerate(reduced)]
-        pragma, after = "#pragma omp simd", []
-    else:
+        else:
+            varying.append(line)
+    body = reads + varying
+    if kind == "sum":   # summed in registers, then stored once
         sums = [f"sum_{j}" for j in range(len(reduced))]
         fixed.append("double " + ", ".join(f"{s} = 0.0" for s in sums) + ";")
         body += [f"{s} += {pr.doprint(e)};" for s, e in zip(sums, reduced)]
-        pragma, after = f"#pragma omp simd reduction(+:{','.join(sums)})", [f"out[{j}] += {s};" for j, s in enumerate(sums)]
+        pragma = f"#pragma omp simd reduction(+:{','.join(sums)})"
+        after = [f"{STORE[kind].format(j=j)} {s};" for j, s in enumerate(sums)]
+    else:
+        body += [f"{STORE[kind].format(j=j)} {pr.doprint(e)};" for j, e in enumerate(reduced)]
+        pragma, after = "#pragma omp simd", []
     inner = indent + "    "
     return ([indent + "{"] + [inner + f for f in fixed] + [inner + pragma, inner + "for (long i = 0; i < n; i++) {"]
             + [inner + "    " + b for b in body] + [inner + "}"] + [inner + a for a in after] + [indent + "}"])
@@ -181,7 +188,6 @@ def _casadi_source(tables, loops, head):
             continue
         scalars, points, outs, kind = loops[name]
         n_out = len(outs)
-        target = {"each": "out[j * n + i] +=", "set": "out[j * n + i] =", "sum": "out[j] +="}[kind]
         wrappers.append(
             _signature(name, scalars, points) + "\n{\n" + work +
             f"    casadi_real one[{n_out}];\n"
@@ -190,7 +196,7 @@ def _casadi_source(tables, loops, head):
             f"        const casadi_real *arg[{max(f.sz_arg(), 1)}] = "
             f"{{{', '.join([a for a, _ in scalars] + [f'{a} + i' for a, _ in points])}}};\n"
             f"        {PREFIX}_casadi_{name}(arg, res, iw, w, 0);\n"
-            f"        for (int j = 0; j < {n_out}; j++) {target} one[j];\n"
+            f"        for (int j = 0; j < {n_out}; j++) {STORE[kind].format(j='j')} one[j];\n"
             "    }\n}\n")
     return head + "\n" + raw + "\n" + "\n".join(wrappers)
 
@@ -214,9 +220,8 @@ def _header(tables, loops, head):
         lines.append(_signature(name, args) + ";")
     for name, (args, points, outs, kind) in loops.items():
         sizes = ", ".join(f"{a}[{len(s)}]" for a, s in args)
-        target = {"each": f"out[{len(outs)} x n] +=", "set": f"out[{len(outs)} x n] =",
-                  "sum": f"out[{len(outs)}] += the sum over the points of"}[kind]
-        lines.append(f"/* {name}: ({sizes}; n points: {', '.join(a for a, _ in points)}) -> {target} */")
+        lines.append(f"/* {name}: ({sizes}; n points: {', '.join(a for a, _ in points)}) -> "
+                     f"{STORE[kind].format(j='j')} output j (of {len(outs)}) of point i{', summed' if kind == 'sum' else ''} */")
         lines.append(_signature(name, args, points) + ";")
     lines += ["", "#endif", ""]
     return "\n".join(lines)

@@ -89,15 +89,15 @@ def model_functions(ns, grid: m.Grid, linear: bool = True):
 
 
 def point_functions(ns):
-    """The model's per-point pieces, each a loop over n wet points in C (so that the sea is any
+    """The model's per-point pieces, each a loop over n points in C (so that the sea is any
     number of components without regenerating, and the loops vectorise): name -> (scalar
-    arguments, per-point arguments, outputs per point, "each" | "sum" | "set"). "each" adds point i's
-    output j to out[j n + i], "sum" adds the sum over the points to out[j]:
-    ``elevations`` eta of one component (m, Eq. 22); ``field`` u, w, du/dt, dw/dt, p of one
+    arguments, per-point arguments, outputs per point, kind). Kind "each" adds output j of
+    point i to out[j n + i], "set" writes it there, "sum" adds the sum over the points to out[j].
+    ``pose``: the wet points' STRIP_FIELDS at the pose q, q' from their BODY_FIELDS;
+    ``elevations``: eta of one component (m, Eq. 22); ``field``: u, w, du/dt, dw/dt, p of one
     component (Eqs. 23-26) at the point's depth stretched with the local total elevation eta;
-    ``line_loads`` and ``keel_loads`` the wave loads of the points (Eqs. 37-39); ``pose`` the
-    points' STRIP_FIELDS at the pose q, q' ("set": out[j n + i] = ...); ``wind_loads`` the tower
-    points' drag (Eq. 43)."""
+    ``line_loads``, ``keel_loads``: the wave loads of the points (Eqs. 37-39); ``wind_loads``:
+    the tower points' drag (Eq. 43)."""
     P = m.Params.symbols(ns)
     p = [getattr(P, k) for k in m.PARAMETER_NAMES]
     t, r, x, z, eta = (ns.symbol(s) for s in ("t", "r", "x", "z", "eta"))
@@ -134,8 +134,8 @@ KIN_NAMES = ("ku", "kw", "kax", "kaz", "kp")  # the field's outputs as the loads
 class Evaluator:
     """Evaluators of the model pieces for one engine and one grid, staged as the compiled
     driver is: surface probe -> free surface -> wet points -> wave field at each point (a sum
-    over components) -> each point's wave load -> accelerations. ``composed`` (CasADi only) is the whole right-hand side
-    as one graph, which checks the staging."""
+    over components) -> the points' wave loads, the tower's wind loads -> accelerations.
+    ``composed`` (CasADi only) is the whole right-hand side as one graph, which checks the staging."""
 
     def __init__(self, name: str, grid: m.Grid = m.Grid(), linear: bool = False):
         self.ns = ns = engine(name)
@@ -199,15 +199,15 @@ class Evaluator:
         eta = elevations(pts[:, 0])
         kin = sum((self.at_points("field", c, self("constants", c, p), tr, p, points=np.column_stack([pts[:, :2], eta]))
                    for c in comps), np.zeros((len(pts), m.N_KIN)))
-        return eta_c, pts, kin
+        return eta_c, trig, pts, kin
 
     def loads(self, t, y, comps, u_turb, p):
         """(q'' (3), wave force (3), wind force (3), out-of-plane wave loads (3)) at (t, y)."""
-        eta_c, pts, kin = self.sea_state(t, y, comps, p)
+        eta_c, trig, pts, kin = self.sea_state(t, y, comps, p)
         rows, n = np.column_stack([pts, kin]), self.grid.n_line
         wave = (self.at_points("line_loads", y[:3], p, points=rows[:n]).sum(axis=0)
                 + self.at_points("keel_loads", y[:3], p, points=rows[n:]).sum(axis=0))
-        tower, trig = self("tower_points", p).reshape(len(m.TOWER_FIELDS), -1).T, self("pitch_trig", y[:3])
+        tower = self("tower_points", p).reshape(len(m.TOWER_FIELDS), -1).T
         wind = self.at_points("wind_loads", y[:3], trig, y[3:], [u_turb], p, points=tower).sum(axis=0)
         out = self("accelerations", y[:3], trig, y[3:], [eta_c], wave, wind, p)
         return out[0:3], out[3:6], out[6:9], out[9:12]

@@ -64,8 +64,8 @@ def compiler() -> str:
 def vector_math_flags() -> tuple[list[str], list[str]]:
     """Compile and link flags for glibc's vector math library (libmvec) on x86-64 Linux, so that
     the point loops evaluate exp, cos, sin and log 4 (AVX2) or 2 (SSE2) points at a time, and
-    for this CPU's instruction set (-march=native: 10 % faster here than plain AVX2, from the
-    wider register file); none elsewhere, or with TLPGEN_VECTOR_MATH=0. The cache key includes
+    for this CPU's instruction set (-march=native: 10 % faster here than -mavx2 -mfma, measured);
+    none elsewhere, or with TLPGEN_VECTOR_MATH=0. The cache key includes
     this CPU's model and flags, so a shared cache never hands one CPU another's library."""
     if os.environ.get("TLPGEN_VECTOR_MATH") == "0" or not (
             sys.platform.startswith("linux") and platform.machine() == "x86_64" and platform.libc_ver()[0] == "glibc"):

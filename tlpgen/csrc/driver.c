@@ -82,8 +82,9 @@ static double turbulence_at(const tlp_sea *s, double t)
 /* f = (q', q'') at (t, y); acc (TLP_NACC) and eta_c receive the loads and the free surface. */
 static void rhs(tlp_sea *s, double t, const double *y, double *f, double *acc, double *eta_c_out)
 {
-    double tr[2] = {t, 0.0}, trig[2], x_c, eta_c = 0.0, l_w, pts[TLP_NFIELD * TLP_NWET], eta[TLP_NWET] = {0.0},
-           kin[TLP_NKIN * TLP_NWET] = {0.0}, wave[6] = {0.0}, wind[3] = {0.0}, u = turbulence_at(s, t);
+    double tr[2] = {t, 0.0}, trig[2], x_c, eta_c = 0.0, l_w, u = turbulence_at(s, t);
+    double pts[TLP_NFIELD * TLP_NWET], eta[TLP_NWET] = {0.0}, kin[TLP_NKIN * TLP_NWET] = {0.0};
+    double wave[6] = {0.0}, wind[3] = {0.0};   /* the point loops add their sums to these */
     const double *x = pts, *z = pts + TLP_NWET;
     tlp_b_ramp(&t, s->p, tr + 1);
     tlp_b_pitch_trig(y, trig);   /* cos x5, sin x5 for all the pieces below */

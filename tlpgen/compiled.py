@@ -13,6 +13,16 @@ from .params import LoadCase, Platform
 from .waves import regular_components
 
 
+def sea_argument(components):
+    """The driver's (number of components, flat components), with a dummy row for an empty sea."""
+    return len(components), components.ravel() if len(components) else np.zeros(4)
+
+
+def per_tether(legs, n_tethers: int):
+    """Tensions of the n_tethers tethers from their legs' (the last axis: 4 legs, a leg's tethers equal)."""
+    return np.repeat(legs, n_tethers // 4, axis=-1)
+
+
 class CompiledModel:
     """Model B of a platform through a compiled backend ("sympy" or "casadi")."""
 
@@ -53,8 +63,7 @@ class CompiledModel:
 
     def tensions(self, q):
         """Tension of each of the n_t tethers from the exact geometry, N (a leg's tethers are equal)."""
-        legs = self.lib.call("tensions", q, self.p)
-        return np.repeat(legs, self.platform.n_tethers // 4)
+        return per_tether(self.lib.call("tensions", q, self.p), self.platform.n_tethers)
 
     def rest_diagonals(self):
         """Diagonals of M0 and of the tangent stiffness K0 at rest (Eq. 21's)."""
@@ -75,8 +84,8 @@ class CompiledModel:
         if y.shape != (6,):
             raise ValueError(f"state y must have 6 values, got shape {y.shape}")
         f, loads = np.empty(6), np.empty(13)
-        self.lib.driver["tlp_rhs"](self.p, len(sea), sea.ravel() if len(sea) else np.zeros(4), len(wind_u),
-                                   float(wind_dt or 1.0), wind_u, float(t), y, f, loads)
+        self.lib.driver["tlp_rhs"](self.p, *sea_argument(sea), len(wind_u), float(wind_dt or 1.0), wind_u,
+                                   float(t), y, f, loads)
         return f, loads
 
 

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
+from .build import load
 from .compiled import CompiledModel
 from .errors import InputError
 from .inputs import ModelOptions
@@ -43,10 +44,9 @@ def fd_jacobian(model: CompiledModel, y) -> np.ndarray:
 
 
 def generated_jacobian(model: CompiledModel, y, backend: str) -> np.ndarray:
-    """df/dy (6 x 6) from the generated symbolic (sympy) or algorithmic (casadi) Jacobian."""
-    other = model if model.lib.backend == backend else CompiledModel(
-        model.platform, model.case, model.options, 0.0, backend)
-    return other.lib.call("jacobian_still", y, [0.0], model.p).reshape(6, 6)
+    """df/dy (6 x 6) from the generated symbolic (sympy) or algorithmic (casadi) Jacobian (the
+    backends share the parameter vector's order, the manifest's)."""
+    return load(backend).call("jacobian_still", y, [0.0], model.p).reshape(6, 6)
 
 
 def row_relative_difference(a, b):

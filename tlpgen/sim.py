@@ -6,7 +6,7 @@ import time
 
 import numpy as np
 
-from .compiled import CompiledModel
+from .compiled import CompiledModel, per_tether, sea_argument
 from .errors import InputError
 from .inputs import ModelOptions
 from .params import LoadCase, Platform
@@ -84,7 +84,7 @@ def simulate(platform: Platform, case: LoadCase, duration: float = 1000.0, dt: f
     max_steps = int(duration / 1e-4) + 10000
     t0 = time.perf_counter()
     model.lib.driver["tlp_simulate"](
-        model.p, len(components), components.ravel() if len(components) else np.zeros(4), wind_u.size,
+        model.p, *sea_argument(components), wind_u.size,
         wind_dt, wind_u, y0, n, float(dt), METHODS[method], float(rtol), atol * STATE_SCALE, float(h_max),
         int(rk4_substeps), max_steps, int(bool(channels)), out_y, out_acc, out_eta, out_ten, out_wind, info)
     wall = time.perf_counter() - t0
@@ -95,7 +95,7 @@ def simulate(platform: Platform, case: LoadCase, duration: float = 1000.0, dt: f
                    + ", ".join(f"{v:.6g}" for v in info[2:8]) + f"; {written} of {n} output rows written")
     t = np.arange(written) * dt
     k = written  # rows the driver wrote (all, unless the run stopped early)
-    kept = {"acc": out_acc[:k], "eta": out_eta[:k], "tension": np.repeat(out_ten[:k], platform.n_tethers // 4, axis=1),
+    kept = {"acc": out_acc[:k], "eta": out_eta[:k], "tension": per_tether(out_ten[:k], platform.n_tethers),
             "wind_speed": out_wind[:k] + case.wind_speed} if channels else {}
     return Result(t=t, y=out_y[:k], **kept, status=status, message=message,
                   stats=dict(n_rhs=int(info[8]), n_steps=int(info[9]), n_rejected=int(info[10])),

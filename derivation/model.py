@@ -102,10 +102,11 @@ class Grid:
     """Strip counts: Gauss-Legendre on the column, each spoke and the tower; Gauss-Chebyshev
     (second kind, exact for chord-weighted polynomials) across the keel disk. The defaults keep
     the wave-load quadrature error below 1e-6 relative on all three platforms and load cases
-    (worst 6.0e-7 over 80 random states of model 1, 5.4e-7 of model 2, against 64/32/32; make
-    bench and a test measure it): the drag's |v_r| v_r has a kink where v_r changes sign along
-    a member, so the column and spokes converge algebraically (about n^-4; 20 column points
-    reach 1.2e-6); model 2's long spokes and wide keel need 6 points each (with 4, 2e-5)."""
+    (worst 7.1e-7 over 80 random states of each, against 64/32/32: tlpgen.bench.quadrature_error;
+    make bench and a test measure it too): the drag's |v_r| v_r has a kink where v_r changes
+    sign along a member, so the column and spokes converge algebraically (about n^-4; 20 column
+    points reach 1.2e-6 on model 1); model 2's long spokes and wide keel need 6 points each
+    (with 4, 2e-5)."""
     n_column: int = 24
     n_spoke: int = 6
     n_keel: int = 6

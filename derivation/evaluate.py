@@ -39,6 +39,11 @@ def _with_trig(ns, q):
     return _PitchTrig(ns, q[2], trig), trig
 
 
+def _field_major(rows):
+    """Rows of per-point fields as one flat list, field by field (the C point loops' layout)."""
+    return [row[k] for k in range(len(rows[0])) for row in rows]
+
+
 def model_functions(ns, grid: m.Grid, linear: bool = True):
     """The model's pieces as named functions: name -> ([(argument name, [symbols])], [outputs]).
 
@@ -60,10 +65,8 @@ def model_functions(ns, grid: m.Grid, linear: bool = True):
         "ramp": ([("t", [t]), ("p", p)], [m.ramp(ns, t, P)]),
         "constants": ([("comp", comp), ("p", p)], m.component_constants(ns, comp, P)),
         # fixed for a run: the wet points in the body frame and the tower's drag points, field by field
-        "body_points": ([("p", p)], [v for k in range(len(m.BODY_FIELDS)) for v in
-                                     [row[k] for row in m.body_points(ns, P, grid)]]),
-        "tower_points": ([("p", p)], [v for k in range(len(m.TOWER_FIELDS)) for v in
-                                      [row[k] for row in m.tower_points(ns, P, grid)]]),
+        "body_points": ([("p", p)], _field_major(m.body_points(ns, P, grid))),
+        "tower_points": ([("p", p)], _field_major(m.tower_points(ns, P, grid))),
         "wetted_length": ([("q", q), ("trig", trig), ("eta_c", [eta_c]), ("p", p)], [m.wetted_length(nt, q, eta_c, P)]),
         # q''(3), then the loads: wave (3), wind (3), wave out of plane (3): TLP_NACC in tlp_b.h
         "accelerations": ([("q", q), ("trig", trig), ("qd", qd), ("eta_c", [eta_c]), ("wave", wave), ("wind", wind),
@@ -76,7 +79,8 @@ def model_functions(ns, grid: m.Grid, linear: bool = True):
         "rest_diagonals": ([("p", p)], [v for part in m.rest_diagonals(ns, P) for v in part]),
     }
     if linear:
-        still = m.wave_loads(ns, q, qd, 0, [0] * (m.N_KIN * grid.n_wet), P, grid)  # body motion in still water
+        still = m.wave_loads(ns, q, m.wet_strips(ns, q, qd, 0, P, grid), [0] * (m.N_KIN * grid.n_wet), P,
+                             grid)  # the body's motion in still water
         f_still = y[3:] + m.accelerations(ns, q, qd, 0, still, m.wind_loads(ns, q, qd, u_turb, P, grid), P)
         table.update({
             # df/dy of the still-water (and steady-wind) right-hand side, row-major 6 x 6

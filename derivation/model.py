@@ -369,12 +369,11 @@ def strip_wave_load(ns, q, s, kin, P, keel):
     return list(generalised(q, P, s.x, s.z, f[0], f[2])) + [f[1], ry * f[2] - rz * f[1], rx * f[1] - ry * f[0]]
 
 
-def wave_loads(ns, q, qd, eta_c, kin, P, grid):
+def wave_loads(ns, q, strips, kin, P, grid):
     """Eqs. 37-39: the wave loads (F_x, F_z, M_y, then F_y, M_x, M_z out of plane) summed over
-    the wet column and spokes (Morison) and the keel disk (dynamic pressure). kin holds u at
-    every wet point, then w, du/dt, dw/dt, p (as the C point loops write it)."""
-    parts = [strip_wave_load(ns, q, s, kin[i::grid.n_wet], P, keel=i >= grid.n_line)
-             for i, s in enumerate(wet_strips(ns, q, qd, eta_c, P, grid))]
+    the wet strips (:func:`wet_strips`): column and spokes (Morison), keel disk (dynamic
+    pressure). kin holds u at every wet point, then w, du/dt, dw/dt, p (as the C loops write it)."""
+    parts = [strip_wave_load(ns, q, s, kin[i::grid.n_wet], P, keel=i >= grid.n_line) for i, s in enumerate(strips)]
     return [sum(part[j] for part in parts) for j in range(6)]
 
 
@@ -543,8 +542,9 @@ def regular_rhs(ns, t, y, P, comps, u_turb, grid):
     the symbolic Jacobian; the compiled driver evaluates the same pieces with a C loop)."""
     q, qd = list(y[:3]), list(y[3:])
     eta_c = sea_elevation(ns, comps, surface_probe_x(ns, q, P), t, P)
-    at_points = [sea_kinematics(ns, comps, s.x, s.z, t, P) for s in wet_strips(ns, q, qd, eta_c, P, grid)]
+    strips = wet_strips(ns, q, qd, eta_c, P, grid)   # built once: CasADi's SX graph would hold two copies
+    at_points = [sea_kinematics(ns, comps, s.x, s.z, t, P) for s in strips]
     kin = [k[j] for j in range(N_KIN) for k in at_points]
-    wave = wave_loads(ns, q, qd, eta_c, kin, P, grid)
+    wave = wave_loads(ns, q, strips, kin, P, grid)
     wind = wind_loads(ns, q, qd, u_turb, P, grid)
     return qd + accelerations(ns, q, qd, eta_c, wave, wind, P), eta_c, wave[:3], wind

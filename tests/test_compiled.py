@@ -52,7 +52,8 @@ def test_compiled_wave_loads_equal_the_closed_forms():
     Fz = tlpgen.wave_loads(pl, case, 0.0, np.zeros(3), np.zeros(3), options=opts, backend="casadi")[1]
     p_keel = pl.site.rho_water * pl.site.g * A * math.cosh(k * (h - d)) / math.cosh(k * h)
     assert Fz == pytest.approx(p_keel * 2 * math.pi * R * scipy.special.j1(k * R) / k, rel=1e-10)
-    assert np.all(tlpgen.restoring(pl, np.zeros(3)) == 0)
+    # at rest buoyancy, weight and pretension cancel: to rounding of the weight (N, N, N m)
+    assert np.all(np.abs(tlpgen.restoring(pl, np.zeros(3))) <= 1e-15 * pl.mass * pl.site.g * np.array([1, 1, pl.draft]))
 
 
 def test_dopri5_equals_solve_ivp_dop853_over_600_s():
@@ -135,7 +136,8 @@ def test_library_checks_shapes_and_dtypes():
         lib.call("restoring", [0.0, 0.0], p)
     with pytest.raises(TypeError, match="takes 2 arguments"):
         lib.call("restoring", [0.0, 0.0, 0.0])
-    assert np.all(lib.call("restoring", np.zeros(3, dtype=np.int32), p) == 0)  # converted, not reinterpreted
+    at_rest = lib.call("restoring", np.zeros(3), p)
+    assert np.all(lib.call("restoring", np.zeros(3, dtype=np.int32), p) == at_rest)  # converted, not reinterpreted
     with pytest.raises(InputError, match="parameter"):
         CompiledModel(Platform.preset("model1"), ramp=float("nan"))
 

@@ -40,7 +40,7 @@ def test_equilibrium_under_mean_wind_balances_the_loads():
     assert np.max(np.abs(f)) < 1e-12
     assert np.allclose(loads[6:9], model.restoring(q), rtol=1e-9, atol=1e-6)   # wind force = restoring
     assert q[0] > 0 and q[2] > 0                                                   # pushed downwind, tower tilted
-    assert np.all(equilibrium(pl) == 0)
+    assert np.all(np.abs(equilibrium(pl)) < 1e-12)                                 # no wind: at rest (m, rad)
     with pytest.raises(InputError, match="did not converge"):
         equilibrium(pl, force=(1e12, 0, 0), max_iter=5)
 

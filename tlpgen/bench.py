@@ -1,6 +1,7 @@
 """`make bench`: speed and accuracy of the compiled model, with ratios to baselines measured in
 the same run (model 1, load case 2). Not a test: it prints a table and writes JSON. Runs of a
-few seconds or less are timed as the best of REPEATS; the 30-s solve_ivp runs once.
+few seconds or less are timed as the best of REPEATS (cvodes at the tighter tolerance: of 3); the
+30-s solve_ivp runs once.
 
     python -m tlpgen.bench [--duration 3600] [--runs 100] [--out out/bench.json]
 """
@@ -107,19 +108,36 @@ def whole_runs(pl, case, duration, dt, rows, ref):
     sol_c = solve_ivp(lambda t, y: cm.rhs(t, y, sea)[0], (0, duration), np.zeros(6), method="RK45", rtol=1e-6,
                       atol=atol, t_eval=t_eval)
     rows["run_s_solve_ivp_compiled_rhs"] = time.perf_counter() - t0
-    rows["run_s_cvodes"] = _cvodes(cm, sea, t_eval)
+    cvodes = _cvodes(cm, sea, t_eval)
+    rows["run_s_cvodes"], surge_cvodes = cvodes(1e-6)
     t0 = time.perf_counter()
     tight = solve_ivp(lambda t, y: cm.rhs(t, y, sea)[0], (0, duration), np.zeros(6), method="DOP853",
                       rtol=1e-11, atol=1e-13, t_eval=t_eval)
     rows["reference_s_dop853_rtol1e-11"] = time.perf_counter() - t0
-    rows["surge_max_abs_err_m_ours"] = float(np.max(np.abs(res["sympy"].q[:, 0] - tight.y[0])))
-    rows["surge_max_abs_err_m_solve_ivp_rk45"] = float(np.max(np.abs(sol_c.y[0] - tight.y[0])))
+
+    def surge_err(surge):
+        return float(np.max(np.abs(surge - tight.y[0])))
+    rows["surge_max_abs_err_m_ours"] = ours_err = surge_err(res["sympy"].q[:, 0])
+    rows["surge_max_abs_err_m_solve_ivp_rk45"] = surge_err(sol_c.y[0])
+    rows["surge_max_abs_err_m_cvodes"] = surge_err(surge_cvodes)
+    # The same tolerances are not the same accuracy: cvodes (variable-order BDF, its own local
+    # error estimate) lands further from the reference than dopri5 at rtol 1e-6. Tighten it by
+    # decades until it is as accurate as ours (the work-precision comparison), at most to 1e-10.
+    for rtol in (1e-7, 1e-8, 1e-9, 1e-10):
+        seconds, surge = cvodes(rtol, repeats=1)
+        if surge_err(surge) <= ours_err:
+            seconds, surge = cvodes(rtol, repeats=3)
+            break
+    rows["cvodes_equal_accuracy_rtol"] = rtol
+    rows["run_s_cvodes_equal_accuracy"] = seconds
+    rows["surge_max_abs_err_m_cvodes_equal_accuracy"] = surge_err(surge)
     rows["surge_max_abs_diff_m_sympy_vs_casadi"] = float(np.max(np.abs(res["sympy"].q[:, 0] - res["casadi"].q[:, 0])))
     rows["ramp_s"] = ramp
 
 
 def _cvodes(cm, sea, t_eval):
-    """CasADi's cvodes on the whole right-hand side as one SX graph; seconds for the run."""
+    """CasADi's cvodes on the whole right-hand side as one SX graph: run(rtol, repeats) -> (best
+    seconds for the run, surge m at t_eval), with atol = rtol / 100 (ours: 1e-8 at 1e-6)."""
     import casadi as ca
     from derivation import model as m
     from derivation.mathns import CasadiMath
@@ -130,8 +148,12 @@ def _cvodes(cm, sea, t_eval):
         **{k: v for k, v in manifest()["grid"].items() if k != "n_wet"}))[0]
     p = ca.vertcat(*[getattr(P, k) for k in m.PARAMETER_NAMES])
     dae = {"x": y, "t": t, "p": p, "ode": ca.vertcat(*f)}
-    F = ca.integrator("F", "cvodes", dae, 0.0, t_eval[1:], {"reltol": 1e-6, "abstol": 1e-8})
-    return _best(lambda: F(x0=np.zeros(6), p=cm.p))[0]
+
+    def run(rtol, repeats=REPEATS):
+        F = ca.integrator("F", "cvodes", dae, 0.0, t_eval[1:], {"reltol": rtol, "abstol": rtol / 100})
+        seconds, out = _best(lambda: F(x0=np.zeros(6), p=cm.p), repeats)
+        return seconds, np.concatenate([[0.0], np.array(out["xf"])[0]])
+    return run
 
 
 def thread_scaling(pl, runs, duration, dt, rows):
@@ -192,6 +214,7 @@ def main(argv=None):
     thread_scaling(pl, args.runs, args.sweep_duration, args.dt, rows)
     rows["wave_load_quadrature_rel_err"], rows["wave_load_quadrature_worst_case"] = quadrature_error()
     r = rows
+    as_accurate = r["surge_max_abs_err_m_cvodes_equal_accuracy"] <= r["surge_max_abs_err_m_ours"]
 
     def vs(key):
         """A baseline's time over ours: with all output channels / states only (the baselines' output)."""
@@ -215,7 +238,12 @@ def main(argv=None):
          f"{r['run_s_solve_ivp_numpy']:.2f} s", vs("run_s_solve_ivp_numpy")),
         ("whole run, solve_ivp RK45 + compiled rhs per step", f"{r['run_s_solve_ivp_compiled_rhs']:.2f} s",
          vs("run_s_solve_ivp_compiled_rhs")),
-        ("whole run, CasADi integrator (cvodes) on the SX model", f"{r['run_s_cvodes']:.2f} s", vs("run_s_cvodes")),
+        (f"whole run, CasADi integrator (cvodes) on the SX model, same tolerances (surge error "
+         f"{r['surge_max_abs_err_m_cvodes']:.1e} m)", f"{r['run_s_cvodes']:.2f} s", vs("run_s_cvodes")),
+        (f"whole run, cvodes at rtol {r['cvodes_equal_accuracy_rtol']:.0e}, "
+         f"{'as accurate as ours' if as_accurate else 'the tightest tried'} (surge error "
+         f"{r['surge_max_abs_err_m_cvodes_equal_accuracy']:.1e} m)", f"{r['run_s_cvodes_equal_accuracy']:.2f} s",
+         vs("run_s_cvodes_equal_accuracy")),
         (f"{args.runs} runs x {args.sweep_duration:g} s, 1 thread", f"{r['sweep_s_1_thread']:.2f} s", ""),
         (f"{args.runs} runs x {args.sweep_duration:g} s, 2 threads", f"{r['sweep_s_2_threads']:.2f} s",
          f"speed-up {r['sweep_s_1_thread'] / r['sweep_s_2_threads']:.2f}"),

@@ -28,8 +28,11 @@ ROOT = Path(__file__).resolve().parent.parent
 GENERATED = ROOT / "generated"
 DRIVER = Path(__file__).resolve().parent / "csrc" / "driver.c"
 # -fopenmp-simd: the generated point loops carry `#pragma omp simd` (no OpenMP runtime);
-# -fno-math-errno: sqrt and friends inline and vectorise (nothing reads errno).
-CFLAGS = ["-O3", "-fPIC", "-shared", "-std=c99", "-fno-semantic-interposition", "-fopenmp-simd", "-fno-math-errno"]
+# -fno-math-errno: sqrt and friends inline and vectorise (nothing reads errno);
+# -ffp-contract=fast: a*b + c as one fused multiply-add where the CPU has it (-std=c99 alone
+# turns contraction off; rounding differs by an ulp, the right-hand side is 8 % faster here).
+CFLAGS = ["-O3", "-fPIC", "-shared", "-std=c99", "-fno-semantic-interposition", "-fopenmp-simd", "-fno-math-errno",
+          "-ffp-contract=fast"]
 BACKENDS = ("sympy", "casadi")
 _lock = threading.Lock()
 _loaded: dict = {}

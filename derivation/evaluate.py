@@ -98,8 +98,10 @@ def point_functions(ns):
     arguments, per-point arguments, outputs per point, kind). Kind "each" adds output j of
     point i to out[j n + i], "set" writes it there, "sum" adds the sum over the points to out[j].
     ``pose``: the wet points' STRIP_FIELDS at the pose q, q' from their BODY_FIELDS;
-    ``elevations``: eta of one component (m, Eq. 22); ``field``: u, w, du/dt, dw/dt, p of one
-    component (Eqs. 23-26) at the point's depth stretched with the local total elevation eta;
+    ``phases``: cos and sin of one component's phase at the point's x; ``elevations``: eta of
+    one component from its cos (m, Eq. 22); ``field``: u, w, du/dt, dw/dt, p of one component
+    (Eqs. 23-26) from its cos and sin, at the point's depth stretched with the local total
+    elevation eta (the phases are computed once for both: 3 transcendentals a point, not 4);
     ``line_loads``, ``keel_loads``: the wave loads of the points (Eqs. 37-39); ``wind_loads``:
     the tower points' drag (Eq. 43)."""
     P = m.Params.symbols(ns)
@@ -107,7 +109,7 @@ def point_functions(ns):
     t, r, x, z, eta = (ns.symbol(s) for s in ("t", "r", "x", "z", "eta"))
     comp = [ns.symbol(f"wave_{j}") for j in range(m.N_WAVE)]
     aux = [ns.symbol(f"aux_{j}") for j in range(3)]
-    cs = m.wave_phase(ns, comp, x, t)
+    cs = [ns.symbol("cos_th"), ns.symbol("sin_th")]
     y = [ns.symbol(f"y{i}") for i in range(6)]
     q, qd, lw, u_turb = y[:3], y[3:], ns.symbol("l_w"), ns.symbol("u_turb")
     nt, trig = _with_trig(ns, q)
@@ -120,8 +122,11 @@ def point_functions(ns):
         s = m.strip_of([v for _, v in strip])
         return ([("q", q), ("p", p)], strip + kin, m.strip_wave_load(ns, q, s, [v for _, v in kin], P, keel), "sum")
     return {
-        "elevations": ([("comp", comp), ("tr", [t, r])], [("x", x)], [m.wave_elevation(ns, comp, cs, r)], "each"),
-        "field": ([("comp", comp), ("aux", aux), ("tr", [t, r]), ("p", p)], [("x", x), ("z", z), ("eta", eta)],
+        "phases": ([("comp", comp), ("tr", [t, r])], [("x", x)], list(m.wave_phase(ns, comp, x, t)), "set"),
+        "elevations": ([("comp", comp), ("tr", [t, r])], [("cos_th", cs[0])], [m.wave_elevation(ns, comp, cs, r)],
+                       "each"),
+        "field": ([("comp", comp), ("aux", aux), ("tr", [t, r]), ("p", p)],
+                  [("z", z), ("eta", eta), ("cos_th", cs[0]), ("sin_th", cs[1])],
                   list(m.wave_kinematics(ns, comp, aux, cs, z, eta, r, P)), "each"),
         "line_loads": loads(keel=False),
         "keel_loads": loads(keel=True),
@@ -194,15 +199,18 @@ class Evaluator:
         q, qd = y[:3], y[3:]
         tr, trig = [t, self("ramp", [t], p)[0]], self("pitch_trig", q)
 
-        def elevations(x):
-            return sum((self.at_points("elevations", c, tr, points=x[:, None])[:, 0] for c in comps),
-                       np.zeros(len(x)))
-        eta_c = elevations(self("probe", q, trig, p))[0]
+        def phases(x):  # per component, n x (cos, sin)
+            return [self.at_points("phases", c, tr, points=x[:, None]) for c in comps]
+
+        def elevations(cs):
+            return sum((self.at_points("elevations", c, tr, points=ph[:, :1])[:, 0] for c, ph in zip(comps, cs)), 0.0)
+        eta_c = elevations(phases(np.atleast_1d(self("probe", q, trig, p))))[0]
         body = self("body_points", p).reshape(len(m.BODY_FIELDS), -1).T
         pts = self.at_points("pose", q, trig, qd, self("wetted_length", q, trig, [eta_c], p), p, points=body)
-        eta = elevations(pts[:, 0])
-        kin = sum((self.at_points("field", c, self("constants", c, p), tr, p, points=np.column_stack([pts[:, :2], eta]))
-                   for c in comps), np.zeros((len(pts), m.N_KIN)))
+        cs = phases(pts[:, 0])
+        eta = elevations(cs) + np.zeros(len(pts))
+        kin = sum((self.at_points("field", c, self("constants", c, p), tr, p, points=np.column_stack([pts[:, 1], eta, ph]))
+                   for c, ph in zip(comps, cs)), np.zeros((len(pts), m.N_KIN)))
         return eta_c, trig, pts, kin
 
     def loads(self, t, y, comps, u_turb, p):

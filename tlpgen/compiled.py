@@ -84,8 +84,9 @@ class CompiledModel:
         if y.shape != (6,):
             raise ValueError(f"state y must have 6 values, got shape {y.shape}")
         f, loads = np.empty(6), np.empty(13)
-        self.lib.driver["tlp_rhs"](self.p, *sea_argument(sea), len(wind_u), float(wind_dt or 1.0), wind_u,
-                                   float(t), y, f, loads)
+        if self.lib.driver["tlp_rhs"](self.p, *sea_argument(sea), len(wind_u), float(wind_dt or 1.0), wind_u,
+                                      float(t), y, f, loads):
+            raise MemoryError(f"no memory for a sea of {len(sea)} wave components")
         return f, loads
 
 

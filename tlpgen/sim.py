@@ -15,7 +15,7 @@ from .wind import turbulence
 
 METHODS = {"dopri5": 0, "rk4": 1}
 STATUS = {0: "ok", 1: "non-finite state", 2: "step size collapsed", 3: "too many steps",
-          4: "pitch beyond 1 rad (runaway)"}
+          4: "pitch beyond 1 rad (runaway)", 5: "no memory for the sea's components"}
 # atol is scaled per state by these sizes (m, m, rad, m/s, m/s, rad/s): a pitch of 0.01 rad moves
 # the tower top about as much as 1 m of surge (assumption).
 STATE_SCALE = np.array([1.0, 1.0, 0.01, 1.0, 1.0, 0.01])

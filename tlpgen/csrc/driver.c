@@ -4,11 +4,12 @@
  * Hand-written; the physics is all in the generated functions of tlp_b.h (one backend per
  * library). The wave field at the wet points is a loop over the sea's components, each a
  * generated loop over all wet points, so a regular wave (1 component) and an irregular sea
- * (hundreds) use the same compiled code. Everything is on the stack or in the caller's
- * buffers: calls are reentrant, and since ctypes releases the GIL, several runs can go in
- * parallel threads.
+ * (hundreds) use the same compiled code. Everything is on the stack, in the caller's buffers or
+ * in one heap block per call (the sea's per-component workspace): calls are reentrant, and
+ * since ctypes releases the GIL, several runs can go in parallel threads.
  */
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 #if defined(TLP_VECTOR_MATH) && defined(__GNUC__) && !defined(__clang__)
 /* glibc's libmvec has vector variants of these (declared so only under -ffast-math, which
@@ -27,6 +28,7 @@ __attribute__((simd("notinbranch"))) double log(double);
 #define TLP_STEP_COLLAPSE 2
 #define TLP_MAX_STEPS 3
 #define TLP_RUNAWAY 4        /* |pitch| > 1 rad: far outside a TLP's range (the probe divides by cos x5) */
+#define TLP_NOMEM 5          /* no memory for the sea's per-component workspace */
 #define TLP_NINFO 12   /* status, t, y(6), n_rhs, n_steps, n_rejected, n_written */
 
 typedef struct {
@@ -38,16 +40,32 @@ typedef struct {
     const double *wind;    /* u'(t) m/s at t = i wind_dt */
     long n_rhs;            /* evaluations, counted */
     double *aux;           /* n_comp x 3 depth constants, set once per run */
+    double *phase;         /* n_comp x 2 x TLP_NWET: cos, sin of each phase at the wet points, per rhs */
     double body[TLP_NBODY * TLP_NWET];      /* the wet points in the body frame, set once per run */
     double tower[TLP_NTFIELD * TLP_NTOWER];  /* the tower's drag points, set once per run */
 } tlp_sea;
 
-#define TLP_SEA(name, p, n_comp, comps, n_wind, wind_dt, wind)                                   \
-    double name##_aux[3 * ((n_comp) > 0 ? (n_comp) : 1)];                                        \
-    tlp_sea name = {p, n_comp, comps, n_wind, wind_dt, wind, 0, name##_aux, {0.0}, {0.0}};       \
-    tlp_b_body_points(p, name.body);                                                              \
-    tlp_b_tower_points(p, name.tower);                                                            \
-    for (long c_ = 0; c_ < (n_comp); c_++) tlp_b_constants((comps) + TLP_NWAVE * c_, p, name##_aux + 3 * c_)
+/* A run's sea: the per-run tables, and the per-component workspace on the heap (an irregular
+ * sea's thousands of components would not fit a thread's stack). TLP_NOMEM if it cannot be had;
+ * sea_close frees it. */
+static int sea_open(tlp_sea *s, const double *p, long n_comp, const double *comps, long n_wind, double wind_dt,
+                    const double *wind)
+{
+    long n = n_comp > 0 ? n_comp : 1;
+    *s = (tlp_sea){p, n_comp, comps, n_wind, wind_dt, wind, 0, NULL, NULL, {0.0}, {0.0}};
+    s->aux = malloc(sizeof(double) * (size_t)n * (3 + 2 * TLP_NWET));
+    if (!s->aux) return TLP_NOMEM;
+    s->phase = s->aux + 3 * n;
+    tlp_b_body_points(p, s->body);
+    tlp_b_tower_points(p, s->tower);
+    for (long c = 0; c < n_comp; c++) tlp_b_constants(comps + TLP_NWAVE * c, p, s->aux + 3 * c);
+    return TLP_OK;
+}
+
+static void sea_close(tlp_sea *s)
+{
+    free(s->aux);
+}
 
 static double turbulence_at(const tlp_sea *s, double t)
 {
@@ -82,20 +100,29 @@ static double turbulence_at(const tlp_sea *s, double t)
 /* f = (q', q'') at (t, y); acc (TLP_NACC) and eta_c receive the loads and the free surface. */
 static void rhs(tlp_sea *s, double t, const double *y, double *f, double *acc, double *eta_c_out)
 {
-    double tr[2] = {t, 0.0}, trig[2], x_c, eta_c = 0.0, l_w, u = turbulence_at(s, t);
+    double tr[2] = {t, 0.0}, trig[2], x_c, cs_c[2], eta_c = 0.0, l_w, u = turbulence_at(s, t);
     double pts[TLP_NFIELD * TLP_NWET], eta[TLP_NWET] = {0.0}, kin[TLP_NKIN * TLP_NWET] = {0.0};
     double wave[6] = {0.0}, wind[3] = {0.0};   /* the point loops add their sums to these */
     const double *x = pts, *z = pts + TLP_NWET;
     tlp_b_ramp(&t, s->p, tr + 1);
     tlp_b_pitch_trig(y, trig);   /* cos x5, sin x5 for all the pieces below */
     tlp_b_probe(y, trig, s->p, &x_c);
-    for (long c = 0; c < s->n_comp; c++) tlp_b_elevations(s->comps + TLP_NWAVE * c, tr, 1, &x_c, &eta_c);
+    for (long c = 0; c < s->n_comp; c++) {
+        tlp_b_phases(s->comps + TLP_NWAVE * c, tr, 1, &x_c, cs_c);
+        tlp_b_elevations(s->comps + TLP_NWAVE * c, tr, 1, cs_c, &eta_c);
+    }
     tlp_b_wetted_length(y, trig, &eta_c, s->p, &l_w);
     tlp_b_pose(y, trig, y + 3, &l_w, s->p, TLP_NWET, TLP_BODY_ARGS(s->body), pts);
-    /* the local elevation at every point first: the kinematics are stretched with it */
-    for (long c = 0; c < s->n_comp; c++) tlp_b_elevations(s->comps + TLP_NWAVE * c, tr, TLP_NWET, x, eta);
-    for (long c = 0; c < s->n_comp; c++)
-        tlp_b_field(s->comps + TLP_NWAVE * c, s->aux + 3 * c, tr, s->p, TLP_NWET, x, z, eta, kin);
+    /* the phases and the local elevation at every point first: the kinematics are stretched with it */
+    for (long c = 0; c < s->n_comp; c++) {
+        double *ph = s->phase + 2 * TLP_NWET * c;
+        tlp_b_phases(s->comps + TLP_NWAVE * c, tr, TLP_NWET, x, ph);
+        tlp_b_elevations(s->comps + TLP_NWAVE * c, tr, TLP_NWET, ph, eta);
+    }
+    for (long c = 0; c < s->n_comp; c++) {
+        const double *ph = s->phase + 2 * TLP_NWET * c;
+        tlp_b_field(s->comps + TLP_NWAVE * c, s->aux + 3 * c, tr, s->p, TLP_NWET, z, eta, ph, ph + TLP_NWET, kin);
+    }
     tlp_b_line_loads(y, s->p, TLP_NLINE, TLP_POINT_ARGS(pts, kin, 0), wave);
     tlp_b_keel_loads(y, s->p, TLP_NWET - TLP_NLINE, TLP_POINT_ARGS(pts, kin, TLP_NLINE), wave);
     tlp_b_wind_loads(y, trig, y + 3, &u, s->p, TLP_NTOWER, TLP_TOWER_ARGS(s->tower), wind);
@@ -110,8 +137,10 @@ static void rhs(tlp_sea *s, double t, const double *y, double *f, double *acc, d
 int tlp_rhs(const double *p, long n_comp, const double *comps, long n_wind, double wind_dt,
             const double *wind, double t, const double *y, double *f, double *loads)
 {
-    TLP_SEA(s, p, n_comp, comps, n_wind, wind_dt, wind);
+    tlp_sea s;
+    if (sea_open(&s, p, n_comp, comps, n_wind, wind_dt, wind)) return TLP_NOMEM;
     rhs(&s, t, y, f, loads, loads + TLP_NACC);
+    sea_close(&s);
     return TLP_OK;
 }
 
@@ -119,9 +148,11 @@ int tlp_rhs(const double *p, long n_comp, const double *comps, long n_wind, doub
 int tlp_rhs_many(const double *p, long n_comp, const double *comps, long n_wind, double wind_dt,
                  const double *wind, long n, const double *t, const double *y, double *f)
 {
-    TLP_SEA(s, p, n_comp, comps, n_wind, wind_dt, wind);
+    tlp_sea s;
+    if (sea_open(&s, p, n_comp, comps, n_wind, wind_dt, wind)) return TLP_NOMEM;
     double acc[TLP_NACC];
     for (long i = 0; i < n; i++) rhs(&s, t[i], y + 6 * i, f + 6 * i, acc, NULL);
+    sea_close(&s);
     return TLP_OK;
 }
 
@@ -201,14 +232,15 @@ int tlp_simulate(const double *p, long n_comp, const double *comps, long n_wind,
                  double *out_y, double *out_acc, double *out_eta, double *out_tension, double *out_wind,
                  double *info)
 {
-    TLP_SEA(s, p, n_comp, comps, n_wind, wind_dt, wind);
+    tlp_sea s;
+    for (int i = 0; i < TLP_NINFO; i++) info[i] = 0.0;
+    if (sea_open(&s, p, n_comp, comps, n_wind, wind_dt, wind)) { fail(info, TLP_NOMEM, 0.0, y0); return TLP_NOMEM; }
     const tlp_out o = {out_y, out_acc, out_eta, out_tension, out_wind, channels};
     double y[6], y1[6], yt[6], k1[6], k2[6], k3[6], k4[6], k5[6], k6[6], k7[6], acc[TLP_NACC];
     long steps = 0, rejected = 0, k = 0;
     double t = 0.0, t_end = (n_out - 1) * dt_out;
     memcpy(y, y0, sizeof y);
-    for (int i = 0; i < TLP_NINFO; i++) info[i] = 0.0;
-    if (!finite6(y)) { fail(info, TLP_NONFINITE, t, y); return TLP_NONFINITE; }
+    if (!finite6(y)) { fail(info, TLP_NONFINITE, t, y); goto done; }
     write_row(&s, &o, k++, t, y);
 
     if (method == 1) {
@@ -324,6 +356,7 @@ int tlp_simulate(const double *p, long n_comp, const double *comps, long n_wind,
         last_rejected = 0;
     }
 done:
+    sea_close(&s);
     info[8] = (double)s.n_rhs;
     info[9] = (double)steps;
     info[10] = (double)rejected;

@@ -99,7 +99,8 @@ def point_functions(ns):
     point i to out[j n + i], "set" writes it there, "sum" adds the sum over the points to out[j].
     ``pose``: the wet points' STRIP_FIELDS at the pose q, q' from their BODY_FIELDS;
     ``phases``: cos and sin of one component's phase at the point's x; ``elevations``: eta of
-    one component from its cos (m, Eq. 22); ``field``: u, w, du/dt, dw/dt, p of one component
+    one component from its cos (m, Eq. 22; ``surface``: the same from x, for the probe, which
+    needs no sin); ``field``: u, w, du/dt, dw/dt, p of one component
     (Eqs. 23-26) from its cos and sin, at the point's depth stretched with the local total
     elevation eta (the phases are computed once for both: 3 transcendentals a point, not 4);
     ``line_loads``, ``keel_loads``: the wave loads of the points (Eqs. 37-39); ``wind_loads``:
@@ -125,6 +126,8 @@ def point_functions(ns):
         "phases": ([("comp", comp), ("tr", [t, r])], [("x", x)], list(m.wave_phase(ns, comp, x, t)), "set"),
         "elevations": ([("comp", comp), ("tr", [t, r])], [("cos_th", cs[0])], [m.wave_elevation(ns, comp, cs, r)],
                        "each"),
+        "surface": ([("comp", comp), ("tr", [t, r])], [("x", x)],
+                    [m.wave_elevation(ns, comp, m.wave_phase(ns, comp, x, t), r)], "each"),
         "field": ([("comp", comp), ("aux", aux), ("tr", [t, r]), ("p", p)],
                   [("z", z), ("eta", eta), ("cos_th", cs[0]), ("sin_th", cs[1])],
                   list(m.wave_kinematics(ns, comp, aux, cs, z, eta, r, P)), "each"),
@@ -199,16 +202,13 @@ class Evaluator:
         q, qd = y[:3], y[3:]
         tr, trig = [t, self("ramp", [t], p)[0]], self("pitch_trig", q)
 
-        def phases(x):  # per component, n x (cos, sin)
-            return [self.at_points("phases", c, tr, points=x[:, None]) for c in comps]
-
-        def elevations(cs):
-            return sum((self.at_points("elevations", c, tr, points=ph[:, :1])[:, 0] for c, ph in zip(comps, cs)), 0.0)
-        eta_c = elevations(phases(np.atleast_1d(self("probe", q, trig, p))))[0]
+        x_c = np.atleast_1d(self("probe", q, trig, p))
+        eta_c = sum(self.at_points("surface", c, tr, points=x_c[:, None])[0, 0] for c in comps)
         body = self("body_points", p).reshape(len(m.BODY_FIELDS), -1).T
         pts = self.at_points("pose", q, trig, qd, self("wetted_length", q, trig, [eta_c], p), p, points=body)
-        cs = phases(pts[:, 0])
-        eta = elevations(cs) + np.zeros(len(pts))
+        cs = [self.at_points("phases", c, tr, points=pts[:, :1]) for c in comps]  # per component, n x (cos, sin)
+        eta = sum((self.at_points("elevations", c, tr, points=ph[:, :1])[:, 0] for c, ph in zip(comps, cs)),
+                  np.zeros(len(pts)))
         kin = sum((self.at_points("field", c, self("constants", c, p), tr, p, points=np.column_stack([pts[:, 1], eta, ph]))
                    for c, ph in zip(comps, cs)), np.zeros((len(pts), m.N_KIN)))
         return eta_c, trig, pts, kin

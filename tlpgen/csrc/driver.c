@@ -100,17 +100,14 @@ static double turbulence_at(const tlp_sea *s, double t)
 /* f = (q', q'') at (t, y); acc (TLP_NACC) and eta_c receive the loads and the free surface. */
 static void rhs(tlp_sea *s, double t, const double *y, double *f, double *acc, double *eta_c_out)
 {
-    double tr[2] = {t, 0.0}, trig[2], x_c, cs_c[2], eta_c = 0.0, l_w, u = turbulence_at(s, t);
+    double tr[2] = {t, 0.0}, trig[2], x_c, eta_c = 0.0, l_w, u = turbulence_at(s, t);
     double pts[TLP_NFIELD * TLP_NWET], eta[TLP_NWET] = {0.0}, kin[TLP_NKIN * TLP_NWET] = {0.0};
     double wave[6] = {0.0}, wind[3] = {0.0};   /* the point loops add their sums to these */
     const double *x = pts, *z = pts + TLP_NWET;
     tlp_b_ramp(&t, s->p, tr + 1);
     tlp_b_pitch_trig(y, trig);   /* cos x5, sin x5 for all the pieces below */
     tlp_b_probe(y, trig, s->p, &x_c);
-    for (long c = 0; c < s->n_comp; c++) {
-        tlp_b_phases(s->comps + TLP_NWAVE * c, tr, 1, &x_c, cs_c);
-        tlp_b_elevations(s->comps + TLP_NWAVE * c, tr, 1, cs_c, &eta_c);
-    }
+    for (long c = 0; c < s->n_comp; c++) tlp_b_surface(s->comps + TLP_NWAVE * c, tr, 1, &x_c, &eta_c);
     tlp_b_wetted_length(y, trig, &eta_c, s->p, &l_w);
     tlp_b_pose(y, trig, y + 3, &l_w, s->p, TLP_NWET, TLP_BODY_ARGS(s->body), pts);
     /* the phases and the local elevation at every point first: the kinematics are stretched with it */

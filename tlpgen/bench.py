@@ -137,22 +137,25 @@ def whole_runs(pl, case, duration, dt, rows, ref):
 
 def _cvodes(cm, sea, t_eval):
     """CasADi's cvodes on the whole right-hand side as one SX graph: run(rtol, repeats) -> (best
-    seconds for the run, surge m at t_eval), with atol = rtol / 100 (ours: 1e-8 at 1e-6)."""
+    seconds for the run, surge m at t_eval), with our tolerances: cvodes takes one abstol, so it
+    integrates the states divided by STATE_SCALE, and abstol = rtol / 100 on those is our
+    per-state atol (1e-8 x STATE_SCALE at rtol 1e-6)."""
     import casadi as ca
     from derivation import model as m
     from derivation.mathns import CasadiMath
     ns = CasadiMath()
     P = m.Params.symbols(ns)
-    y, t = ca.SX.sym("y", 6), ca.SX.sym("t")
-    f = m.regular_rhs(ns, t, [y[i] for i in range(6)], P, [list(map(float, sea[0]))], 0.0, m.Grid(
+    x, t = ca.SX.sym("x", 6), ca.SX.sym("t")
+    y = [x[i] * STATE_SCALE[i] for i in range(6)]
+    f = m.regular_rhs(ns, t, y, P, [list(map(float, sea[0]))], 0.0, m.Grid(
         **{k: v for k, v in manifest()["grid"].items() if k != "n_wet"}))[0]
     p = ca.vertcat(*[getattr(P, k) for k in m.PARAMETER_NAMES])
-    dae = {"x": y, "t": t, "p": p, "ode": ca.vertcat(*f)}
+    dae = {"x": x, "t": t, "p": p, "ode": ca.vertcat(*[f[i] / STATE_SCALE[i] for i in range(6)])}
 
     def run(rtol, repeats=REPEATS):
         F = ca.integrator("F", "cvodes", dae, 0.0, t_eval[1:], {"reltol": rtol, "abstol": rtol / 100})
         seconds, out = _best(lambda: F(x0=np.zeros(6), p=cm.p), repeats)
-        return seconds, np.concatenate([[0.0], np.array(out["xf"])[0]])
+        return seconds, np.concatenate([[0.0], np.array(out["xf"])[0] * STATE_SCALE[0]])
     return run
 
 

@@ -16,7 +16,7 @@ from tlpgen.build import ROOT, load
 from tlpgen.compiled import CompiledModel
 from tlpgen.inputs import ModelOptions
 from tlpgen.params import Hydro, LoadCase
-from tlpgen.waves import regular_components
+from tlpgen.waves import regular_components, wave_number
 
 
 @pytest.mark.parametrize("backend", ["sympy", "casadi"])
@@ -38,6 +38,21 @@ def test_compiled_rhs_equals_lambdified_at_200_random_states(sympy_model, backen
         assert np.max(np.abs(cm.restoring(q) - sympy_model("restoring", q, cm.p))) <= 1e-12 * np.abs(cm.restoring(q)).max()
         M = cm.mass(q, 0.4).ravel()
         assert np.max(np.abs(M - sympy_model("mass", q, [0.4], cm.p))) <= 1e-12 * np.abs(M).max()
+
+
+def test_an_irregular_sea_of_300_components_equals_the_lambdified_sum(sympy_model):
+    """The per-component workspace (phases of every component at every point) at an irregular sea's size."""
+    rng = np.random.default_rng(11)
+    pl, case = Platform.preset("model2"), load_case(1)
+    cm = CompiledModel(pl, case, ramp=0.0)
+    om = np.linspace(0.3, 2.0, 300)
+    k = [wave_number(w, pl.site.water_depth, pl.site.g) for w in om]
+    sea = np.column_stack([rng.uniform(0.0, 0.05, 300), om, k, rng.uniform(0, 2 * np.pi, 300)])
+    for _ in range(3):
+        y, t = random_state(rng), rng.uniform(0, 300)
+        f, _ = cm.rhs(t, y, sea)
+        ref = sympy_model.rhs(t, y, sea, 0.0, cm.p)
+        assert np.max(np.abs(f - ref)) <= 1e-12 * np.max(np.abs(ref))
 
 
 def test_compiled_wave_loads_equal_the_closed_forms():

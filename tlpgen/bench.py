@@ -126,7 +126,7 @@ def whole_runs(pl, case, duration, dt, rows, ref):
     for rtol in (1e-7, 1e-8, 1e-9, 1e-10):
         seconds, surge = cvodes(rtol, repeats=1)
         if surge_err(surge) <= ours_err:
-            seconds, surge = cvodes(rtol, repeats=3)
+            seconds = min(seconds, cvodes(rtol, repeats=2)[0])   # the best of 3
             break
     rows["cvodes_equal_accuracy_rtol"] = rtol
     rows["run_s_cvodes_equal_accuracy"] = seconds

@@ -108,8 +108,6 @@ def whole_runs(pl, case, duration, dt, rows, ref):
     sol_c = solve_ivp(lambda t, y: cm.rhs(t, y, sea)[0], (0, duration), np.zeros(6), method="RK45", rtol=1e-6,
                       atol=atol, t_eval=t_eval)
     rows["run_s_solve_ivp_compiled_rhs"] = time.perf_counter() - t0
-    cvodes = _cvodes(cm, sea, t_eval)
-    rows["run_s_cvodes"], surge_cvodes = cvodes(1e-6)
     t0 = time.perf_counter()
     tight = solve_ivp(lambda t, y: cm.rhs(t, y, sea)[0], (0, duration), np.zeros(6), method="DOP853",
                       rtol=1e-11, atol=1e-13, t_eval=t_eval)
@@ -119,27 +117,35 @@ def whole_runs(pl, case, duration, dt, rows, ref):
         return float(np.max(np.abs(surge - tight.y[0])))
     rows["surge_max_abs_err_m_ours"] = ours_err = surge_err(res["sympy"].q[:, 0])
     rows["surge_max_abs_err_m_solve_ivp_rk45"] = surge_err(sol_c.y[0])
-    rows["surge_max_abs_err_m_cvodes"] = surge_err(surge_cvodes)
-    # The same tolerances are not the same accuracy: cvodes (variable-order BDF, its own local
-    # error estimate) lands further from the reference than dopri5 at rtol 1e-6. Tighten it by
-    # decades until it is as accurate as ours (the work-precision comparison), at most to 1e-10.
-    for rtol in (1e-7, 1e-8, 1e-9, 1e-10):
-        seconds, surge = cvodes(rtol, repeats=1)
-        if surge_err(surge) <= ours_err:
-            seconds = min(seconds, cvodes(rtol, repeats=2)[0])   # the best of 3
-            break
-    rows["cvodes_equal_accuracy_rtol"] = rtol
-    rows["run_s_cvodes_equal_accuracy"] = seconds
-    rows["surge_max_abs_err_m_cvodes_equal_accuracy"] = surge_err(surge)
+    cvodes = _cvodes(cm, sea, t_eval)
+    for method in CVODES_METHODS:
+        rows[f"run_s_cvodes_{method}"], surge = cvodes(1e-6, method)
+        rows[f"surge_max_abs_err_m_cvodes_{method}"] = surge_err(surge)
+        # The same tolerances are not the same accuracy: cvodes (its own local error estimate)
+        # lands further from the reference than dopri5 at rtol 1e-6. Tighten it by decades until
+        # it is as accurate as ours (the work-precision comparison), at most to 1e-10.
+        for rtol in (1e-7, 1e-8, 1e-9, 1e-10):
+            seconds, surge = cvodes(rtol, method, repeats=1)
+            if surge_err(surge) <= ours_err:
+                seconds = min(seconds, cvodes(rtol, method, repeats=2)[0])   # the best of 3
+                break
+        rows[f"cvodes_{method}_equal_accuracy_rtol"] = rtol
+        rows[f"run_s_cvodes_{method}_equal_accuracy"] = seconds
+        rows[f"surge_max_abs_err_m_cvodes_{method}_equal_accuracy"] = surge_err(surge)
     rows["surge_max_abs_diff_m_sympy_vs_casadi"] = float(np.max(np.abs(res["sympy"].q[:, 0] - res["casadi"].q[:, 0])))
     rows["ramp_s"] = ramp
 
 
+# cvodes' multistep methods: BDF (CasADi's default, for stiff problems) and Adams (non-stiff,
+# what this problem is), both with Newton iterations (CasADi's default).
+CVODES_METHODS = ("bdf", "adams")
+
+
 def _cvodes(cm, sea, t_eval):
-    """CasADi's cvodes on the whole right-hand side as one SX graph: run(rtol, repeats) -> (best
-    seconds for the run, surge m at t_eval), with our tolerances: cvodes takes one abstol, so it
-    integrates the states divided by STATE_SCALE, and abstol = rtol / 100 on those is our
-    per-state atol (1e-8 x STATE_SCALE at rtol 1e-6)."""
+    """CasADi's cvodes on the whole right-hand side as one SX graph: run(rtol, method, repeats)
+    -> (best seconds for the run, surge m at t_eval), with our tolerances: cvodes takes one
+    abstol, so it integrates the states divided by STATE_SCALE, and abstol = rtol / 100 on those
+    is our per-state atol (1e-8 x STATE_SCALE at rtol 1e-6)."""
     import casadi as ca
     from derivation import model as m
     from derivation.mathns import CasadiMath
@@ -152,8 +158,9 @@ def _cvodes(cm, sea, t_eval):
     p = ca.vertcat(*[getattr(P, k) for k in m.PARAMETER_NAMES])
     dae = {"x": x, "t": t, "p": p, "ode": ca.vertcat(*[f[i] / STATE_SCALE[i] for i in range(6)])}
 
-    def run(rtol, repeats=REPEATS):
-        F = ca.integrator("F", "cvodes", dae, 0.0, t_eval[1:], {"reltol": rtol, "abstol": rtol / 100})
+    def run(rtol, method, repeats=REPEATS):
+        F = ca.integrator("F", "cvodes", dae, 0.0, t_eval[1:],
+                          {"reltol": rtol, "abstol": rtol / 100, "linear_multistep_method": method})
         seconds, out = _best(lambda: F(x0=np.zeros(6), p=cm.p), repeats)
         return seconds, np.concatenate([[0.0], np.array(out["xf"])[0] * STATE_SCALE[0]])
     return run
@@ -217,11 +224,20 @@ def main(argv=None):
     thread_scaling(pl, args.runs, args.sweep_duration, args.dt, rows)
     rows["wave_load_quadrature_rel_err"], rows["wave_load_quadrature_worst_case"] = quadrature_error()
     r = rows
-    as_accurate = r["surge_max_abs_err_m_cvodes_equal_accuracy"] <= r["surge_max_abs_err_m_ours"]
 
     def vs(key):
         """A baseline's time over ours: with all output channels / states only (the baselines' output)."""
         return f"{r[key] / r['run_s_ours_sympy']:.1f} / {r[key] / r['run_s_ours_states_only']:.1f}"
+
+    def cvodes_lines(method):
+        name = f"cvodes_{method}"
+        as_accurate = r[f"surge_max_abs_err_m_{name}_equal_accuracy"] <= r["surge_max_abs_err_m_ours"]
+        return [(f"whole run, CasADi integrator cvodes ({method}) on the SX model, same tolerances (surge error "
+                 f"{r[f'surge_max_abs_err_m_{name}']:.1e} m)", f"{r[f'run_s_{name}']:.2f} s", vs(f"run_s_{name}")),
+                (f"whole run, cvodes ({method}) at rtol {r[f'{name}_equal_accuracy_rtol']:.0e}, "
+                 f"{'as accurate as ours' if as_accurate else 'the tightest tried'} (surge error "
+                 f"{r[f'surge_max_abs_err_m_{name}_equal_accuracy']:.1e} m)",
+                 f"{r[f'run_s_{name}_equal_accuracy']:.2f} s", vs(f"run_s_{name}_equal_accuracy"))]
     lines = [
         ("right-hand side, SymPy-generated C", f"{r['rhs_ns_sympy_c']:.0f} ns", ""),
         ("right-hand side, CasADi-generated C", f"{r['rhs_ns_casadi_c']:.0f} ns", ""),
@@ -241,12 +257,7 @@ def main(argv=None):
          f"{r['run_s_solve_ivp_numpy']:.2f} s", vs("run_s_solve_ivp_numpy")),
         ("whole run, solve_ivp RK45 + compiled rhs per step", f"{r['run_s_solve_ivp_compiled_rhs']:.2f} s",
          vs("run_s_solve_ivp_compiled_rhs")),
-        (f"whole run, CasADi integrator (cvodes) on the SX model, same tolerances (surge error "
-         f"{r['surge_max_abs_err_m_cvodes']:.1e} m)", f"{r['run_s_cvodes']:.2f} s", vs("run_s_cvodes")),
-        (f"whole run, cvodes at rtol {r['cvodes_equal_accuracy_rtol']:.0e}, "
-         f"{'as accurate as ours' if as_accurate else 'the tightest tried'} (surge error "
-         f"{r['surge_max_abs_err_m_cvodes_equal_accuracy']:.1e} m)", f"{r['run_s_cvodes_equal_accuracy']:.2f} s",
-         vs("run_s_cvodes_equal_accuracy")),
+        *[line for method in CVODES_METHODS for line in cvodes_lines(method)],
         (f"{args.runs} runs x {args.sweep_duration:g} s, 1 thread", f"{r['sweep_s_1_thread']:.2f} s", ""),
         (f"{args.runs} runs x {args.sweep_duration:g} s, 2 threads", f"{r['sweep_s_2_threads']:.2f} s",
          f"speed-up {r['sweep_s_1_thread'] / r['sweep_s_2_threads']:.2f}"),

@@ -73,13 +73,15 @@ def cmd_sim(args):
 
 
 def cmd_eigen(args):
-    from .linear import eigen_analysis
+    from .linear import EQUILIBRIUM_TOL, eigen_analysis
     from .params import load_case
+    from .sim import STATE_SCALE
     out = eigen_analysis(_platform(args.model), load_case(args.load_case) if args.load_case else None)
     if args.json:
         print(json.dumps(out, indent=1))
         return 0
-    eq = out["equilibrium"]
+    # a position below the equilibrium's Newton tolerance is rounding: shown as 0
+    eq = [v if abs(v) >= EQUILIBRIUM_TOL * s else 0.0 for v, s in zip(out["equilibrium"], STATE_SCALE)]
     print(f"{out['platform']}: linearised at surge {eq[0]:.4g} m, heave {eq[1]:.4g} m, pitch {eq[2]:.4g} rad")
     print(f"{'mode':7}{'period (s)':>12}{'damped (s)':>12}{'damping':>10}{'layer C (s)':>13}   shape (x1 m, x3 m, x5 rad)")
     for m in out["modes"]:

@@ -18,6 +18,7 @@ from .compiled import CompiledModel
 from .errors import InputError
 from .inputs import ModelOptions
 from .params import LoadCase, Platform
+from .sim import STATE_SCALE
 
 DOF = ("surge", "heave", "pitch")
 JACOBIANS = ("sympy", "casadi", "fd")
@@ -56,15 +57,18 @@ def row_relative_difference(a, b):
     return float(np.max(np.abs(a - b) / scale[:, None]))
 
 
+EQUILIBRIUM_TOL = 1e-12  # Newton's last step, relative to the position scales STATE_SCALE[:3]
+
+
 def equilibrium(platform: Platform, case: LoadCase | None = None, force=(0.0, 0.0, 0.0), backend: str = "sympy",
-                options: ModelOptions | None = None, tol: float = 1e-12, max_iter: int = 50) -> np.ndarray:
+                options: ModelOptions | None = None, tol: float = EQUILIBRIUM_TOL, max_iter: int = 50) -> np.ndarray:
     """Mean position q (m, m, rad) under steady loads: still water, the case's mean wind (no
     turbulence) and an extra generalised force (N, N, N m); Newton on q'' = M^-1 (F - R) = 0
     with the generated Jacobian."""
     model = CompiledModel(platform, case, options, 0.0, backend)
     force = np.asarray(force, float)
     y = np.zeros(6)
-    scale = np.array([1.0, 1.0, 0.01])  # m, m, rad
+    scale = STATE_SCALE[:3]  # m, m, rad
     for _ in range(max_iter):
         r = _still(model)(y)[3:] + np.linalg.solve(model.mass(y[:3]), force)
         dq = np.linalg.solve(generated_jacobian(model, y, backend)[3:, :3], -r)

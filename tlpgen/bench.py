@@ -104,13 +104,13 @@ def whole_runs(pl, case, duration, dt, rows, ref):
     rows["run_n_rhs_solve_ivp_numpy"] = int(sol.nfev)
     cm = CompiledModel(pl, case, ramp=ramp)
     sea = cm.sea()
+    def compiled_f(t, y):
+        return cm.rhs(t, y, sea)[0]
     t0 = time.perf_counter()
-    sol_c = solve_ivp(lambda t, y: cm.rhs(t, y, sea)[0], (0, duration), np.zeros(6), method="RK45", rtol=1e-6,
-                      atol=atol, t_eval=t_eval)
+    sol_c = solve_ivp(compiled_f, (0, duration), np.zeros(6), method="RK45", rtol=1e-6, atol=atol, t_eval=t_eval)
     rows["run_s_solve_ivp_compiled_rhs"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    tight = solve_ivp(lambda t, y: cm.rhs(t, y, sea)[0], (0, duration), np.zeros(6), method="DOP853",
-                      rtol=1e-11, atol=1e-13, t_eval=t_eval)
+    tight = solve_ivp(compiled_f, (0, duration), np.zeros(6), method="DOP853", rtol=1e-11, atol=1e-13, t_eval=t_eval)
     rows["reference_s_dop853_rtol1e-11"] = time.perf_counter() - t0
 
     def surge_err(surge):
@@ -153,8 +153,7 @@ def _cvodes(cm, sea, t_eval):
     P = m.Params.symbols(ns)
     x, t = ca.SX.sym("x", 6), ca.SX.sym("t")
     y = [x[i] * STATE_SCALE[i] for i in range(6)]
-    f = m.regular_rhs(ns, t, y, P, [list(map(float, sea[0]))], 0.0, m.Grid(
-        **{k: v for k, v in manifest()["grid"].items() if k != "n_wet"}))[0]
+    f = m.regular_rhs(ns, t, y, P, [list(map(float, sea[0]))], 0.0, _compiled_grid())[0]
     p = ca.vertcat(*[getattr(P, k) for k in m.PARAMETER_NAMES])
     dae = {"x": x, "t": t, "p": p, "ode": ca.vertcat(*[f[i] / STATE_SCALE[i] for i in range(6)])}
 
@@ -178,6 +177,13 @@ def thread_scaling(pl, runs, duration, dt, rows):
         rows[f"sweep_s_{n}_thread{'s' if n > 1 else ''}"] = _best(lambda: sweep(n))[0]
 
 
+def _compiled_grid():
+    """The strip grid the generated code was derived with (the manifest's), as a model Grid."""
+    from derivation import model as m
+    g = manifest()["grid"]
+    return m.Grid(g["n_column"], g["n_spoke"], g["n_keel"], g["n_tower"])
+
+
 def quadrature_error(platforms=("model1", "model2", "model3"), cases=(1, 2, 3), n_states=20):
     """Largest wave-load difference (F_x, F_z, M_y, relative to each one's largest value) of the
     compiled strip grid against a 64/32/32-point grid, over random states of each platform and
@@ -186,9 +192,8 @@ def quadrature_error(platforms=("model1", "model2", "model3"), cases=(1, 2, 3), 
     from derivation.evaluate import Evaluator, parameter_vector
     from .inputs import parameter_values
     from .waves import regular_components
-    g = manifest()["grid"]
-    evs = [Evaluator("casadi", grid) for grid in (m.Grid(g["n_column"], g["n_spoke"], g["n_keel"], g["n_tower"]),
-                                                  m.Grid(64, 32, 32, g["n_tower"]))]
+    grid = _compiled_grid()
+    evs = [Evaluator("casadi", g) for g in (grid, m.Grid(64, 32, 32, grid.n_tower))]
     rng = np.random.default_rng(3)
     worst = (0.0, None)
     for name in platforms:

@@ -419,6 +419,8 @@ def main(argv=None):
     ra.add_argument("--out", default="out/rao", help="folder for the CSV and PNG (default out/rao)")
     ra.set_defaults(func=cmd_rao)
     args = ap.parse_args(argv)
+    import warnings
+    warnings.formatwarning = lambda message, category, *rest: f"tlpgen: warning: {message}\n"
     try:
         return args.func(args)
     except (InputError, BuildError) as exc:

@@ -1,4 +1,4 @@
-"""Precomputed wave kinematics for irregular seas (MODEL.md section 6.3).
+"""Precomputed wave kinematics for irregular seas (MODEL.md section 6.2).
 
 The direct sum over the components costs about 20 ns per wet point and component at every
 right-hand side, so an hour of a JONSWAP sea (some 2,000 components) would cost about a thousand

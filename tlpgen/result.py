@@ -12,7 +12,7 @@ from .contract import contract
 from .params import DOF
 from .files import save_figure
 
-PLOT_POINTS = 20000   # points per trace of a time-history plot: a longer run is drawn by its extremes
+PLOT_POINTS = 4000   # points per trace of a time-history plot: a longer run is drawn by its extremes
 
 
 @dataclass
@@ -159,15 +159,16 @@ class Result:
                 episodes.append((int(leg), open_.pop(int(leg)), float(t)))
         episodes += [(leg, t0, None) for leg, t0 in open_.items()]
         out = []
+        legs = {leg: self.channel(f"tension_leg{leg}") for leg in range(1, 5)} if self.has_channels else {}
         for leg, t0, t1 in sorted(episodes, key=lambda e: e[1]):
             e = dict(leg=leg, tethers=list(range((leg - 1) * per_leg + 1, leg * per_leg + 1)), start_s=t0, end_s=t1,
                      duration_s=(t1 if t1 is not None else float(self.t[-1])) - t0, snap_peak_N=None, snap_t_s=None)
-            if t1 is not None and self.has_channels:
-                sel = (self.t >= t1) & (self.t <= t1 + snap_window)
-                if np.any(sel):
-                    ten = self.channel(f"tension_leg{leg}")[sel]
-                    i = int(np.argmax(ten))
-                    e.update(snap_peak_N=float(ten[i]), snap_t_s=float(self.t[sel][i]))
+            if t1 is not None and legs:
+                lo, hi = np.searchsorted(self.t, [t1, t1 + snap_window], side="left")[0], \
+                    np.searchsorted(self.t, t1 + snap_window, side="right")
+                if hi > lo:
+                    i = lo + int(np.argmax(legs[leg][lo:hi]))
+                    e.update(snap_peak_N=float(legs[leg][i]), snap_t_s=float(self.t[i]))
             out.append(e)
         return out
 
@@ -246,7 +247,7 @@ class Result:
             ax.set_xlim(0, min(4.0, w[-1]))
             ax.grid(alpha=0.3, which="both")
         np.atleast_1d(axes)[-1].set_xlabel("omega (rad/s)")
-        fig.tight_layout()
+        fig.subplots_adjust(left=0.12, right=0.98, top=0.97, bottom=0.08, hspace=0.15)
         path = Path(path)
         save_figure(fig, path, dpi=110)
         return path

@@ -1,4 +1,4 @@
-"""The linear frequency-domain answer for a sea state (MODEL.md section 10.3): RAFT's view of the
+"""The linear frequency-domain answer for a sea state (MODEL.md section 10.1): RAFT's view of the
 platform, beside the time domain's.
 
 The response spectrum of DOF i is |H_i(omega)|^2 S(omega), H = [-omega^2 M + K - i omega (C +

@@ -385,15 +385,26 @@ def main(argv=None):
             "cpu_calibration_M_additions_per_s": cpu_calibration()}
     print(f"tlpgen bench on {rows['machine']} (CPU calibration: {rows['cpu_calibration_M_additions_per_s']:.1f} M "
           f"Python additions/s): model 1, load case 2, {args.duration:g} s, {args.rounds} interleaved rounds", flush=True)
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+
+    def keep():
+        """What is measured so far, so that a late failure loses nothing before it."""
+        out.write_text(json.dumps(rows, indent=1) + "\n")
     ref = rhs_costs(pl, case, rows)
+    keep()
     print("  right-hand sides timed", flush=True)
     whole_runs(pl, case, args.duration, args.dt, rows, ref, args.rounds)
+    keep()
     print("  whole runs timed", flush=True)
     thread_scaling(pl, args.runs, args.sweep_duration, args.dt, rows, args.rounds)
+    keep()
     irregular_seas(pl, args.duration, args.dt, rows, args.rounds)
+    keep()
     print("  irregular seas timed", flush=True)
     writers(pl, rows)
     sweep_throughput(rows)
+    keep()
     print("  sweeps timed", flush=True)
     rows["wave_load_quadrature_rel_err"], rows["wave_load_quadrature_worst_case"] = quadrature_error()
     r = rows
@@ -472,9 +483,7 @@ def main(argv=None):
     print(f"\n| {'what':{w}} | {'measured':>12} | ratio |\n|{'-' * (w + 2)}|{'-' * 14}|-------|")
     for a, b, c in lines:
         print(f"| {a:{w}} | {b:>12} | {c} |")
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(rows, indent=1) + "\n")
+    keep()
     print(f"\nwrote {out}")
     return 0
 

@@ -196,6 +196,7 @@ API_CASES = [
     (lambda: tlpgen.sea.from_hydrodyn({"WaveMod": 2, "WaveDir": 270}), "WaveDir"),
     (lambda: tlpgen.kinematics.GridSpec(column_nz=2), "column_nz"),
     (lambda: tlpgen.kinematics.GridSpec(column_grade=0.0), "column_grade"),
+    (lambda: tlpgen.kinematics.GridSpec(threads=0), "threads"),
     (lambda: tlpgen.inputs.ModelOptions(layer="D"), "layer"),
     (lambda: tlpgen.inputs.ModelOptions(stretch="linear"), "stretch"),
     (lambda: tlpgen.inputs.ModelOptions(printed=("eq99",)), "eq99"),

@@ -58,7 +58,8 @@ class GridSpec:
     assumption: a TLP's excursion in a storm, model 1 reaches 15 m in Hs 6.6 m). Node spacings
     (m) and depth node counts of the boxes; column_grade: the column's top depth spacing over
     its mean. The defaults keep the wave loads within 1e-3 of their standard deviation of the
-    direct sum (make bench measures it)."""
+    direct sum (make bench measures it). threads: of the set-up's inverse FFTs (None: the CPUs; a
+    sweep gives each case 1, as it runs its cases side by side; the numbers do not depend on it)."""
     dt: float | None = None
     reach: float | None = None
     eta_dx: float = 0.5
@@ -67,6 +68,7 @@ class GridSpec:
     column_grade: float = 0.15
     keel_dx: float = 3.0
     keel_nz: int = 4
+    threads: int | None = None
 
     def __post_init__(self):
         def check(name, value, allowed, ok):
@@ -80,6 +82,8 @@ class GridSpec:
             check(name, getattr(self, name), "> 0 m", lambda v: v > 0)
         for name in ("column_nz", "keel_nz"):
             check(name, getattr(self, name), "an integer >= 4", lambda v: v >= 4 and int(v) == v)
+        if self.threads is not None:
+            check("threads", self.threads, "an integer >= 1", lambda v: v >= 1 and int(v) == v)
         check("column_grade", self.column_grade, "> 0 and <= 1", lambda v: 0 < v <= 1)
 
 
@@ -317,13 +321,12 @@ def plan(model, comps, record, dt, spec: GridSpec, offset=0.0, eta_max=0.0):
     return KinematicsGrid(n_t, record / n_t, eta, boxes, point_box, reach, offset, len(comps)), bins
 
 
-def build(model, comps, record, dt, spec: GridSpec | None = None, offset=0.0, workers=None):
+def build(model, comps, record, dt, spec: GridSpec | None = None, offset=0.0):
     """The kinematics grid of a run: components (n x 6, on the bins of 2 pi / record), the sea's
-    WaveDT ``dt`` (s), the mean surge ``offset`` (m) the boxes are centred on; ``workers``: the
-    FFT's threads (None: the CPUs). The surface box comes first: its largest coefficient bounds
+    WaveDT ``dt`` (s), the mean surge ``offset`` (m) the boxes are centred on. The surface box comes first: its largest coefficient bounds
     the spline's elevation (its weights are convex), which sets the depths the others cover."""
     spec = spec or GridSpec()
-    workers = workers or os.cpu_count() or 1
+    workers = int(spec.threads or os.cpu_count() or 1)
     t0 = time.perf_counter()
     grid, bins = plan(model, comps, record, dt, spec, offset)
     P = dict(zip(model.lib.parameter_names, model.p))

@@ -196,6 +196,7 @@ def run_case(case: dict, run: dict, timeseries: bool = False) -> dict:
     {"row": the table row, "out": the .out text (bytes) or None}; a failure is a row with its
     status and message."""
     from .inputs import ModelOptions
+    from .kinematics import GridSpec
     from .sim import simulate
     cid = case_id(case, run)
     row = {"case": cid, **_inputs(case)}
@@ -206,7 +207,8 @@ def run_case(case: dict, run: dict, timeseries: bool = False) -> dict:
                                stretch=run.get("stretch", "wheeler"))
         settings = {k: run[k] for k in ("duration", "dt", "ramp", "method", "rtol", "kinematics", "force") if k in run}
         settings.setdefault("duration", 600.0)
-        res = simulate(platform, load_case, options=options, **settings)
+        # one FFT thread for a grid's set-up: the sweep runs its cases side by side
+        res = simulate(platform, load_case, options=options, grid=GridSpec(threads=1), **settings)
     except InputError as exc:
         row.update(status="error", message=str(exc), wall_time_s=time.perf_counter() - t0)
         return {"row": row, "out": None}
@@ -219,6 +221,18 @@ def run_case(case: dict, run: dict, timeseries: bool = False) -> dict:
             path = res.write_out(Path(tmp) / f"{cid}.out")
             out = path.read_bytes()
     return {"row": row, "out": out}
+
+
+def run_cases(cases: list, run: dict, timeseries: bool = False) -> list:
+    """:func:`run_case` of each case: one task of a sweep."""
+    return [run_case(c, run, timeseries) for c in cases]
+
+
+def cases_per_task(n: int, workers: int | None) -> int:
+    """Cases per task for ``n`` cases on ``workers`` (None: not known, 1 case a task): about four
+    tasks per worker, at most 8 cases, so that a cluster's cost per task (about 10 ms on a 2-core
+    LocalCluster, make bench) is spread over several cases and the load stays balanced."""
+    return max(1, min(8, n // (4 * workers))) if workers else 1
 
 
 def _inputs(case: dict) -> dict:
@@ -328,8 +342,9 @@ class _Progress:
 def run_sweep(sweep: dict, out, executor: Executor | None = None, workers: int | None = None, force: bool = False,
               progress: bool = True) -> dict:
     """Run a sweep (:func:`load`'s) into the folder ``out``: the cases not already finished
-    there, through ``executor`` (None: a thread pool of ``workers``, default the CPUs). Returns
-    dict(rows (in the sweep's order), ran, skipped, table paths)."""
+    there, through ``executor`` (None: a thread pool of ``workers``, default the CPUs; given, its
+    ``workers`` sets how many cases go in one task, :func:`cases_per_task`). Returns dict(rows (in
+    the sweep's order), ran, skipped, table paths)."""
     out = Path(out)
     done = prepare_output(out, sweep, force)
     run, timeseries = sweep["run"], "timeseries" in sweep["outputs"]
@@ -337,19 +352,22 @@ def run_sweep(sweep: dict, out, executor: Executor | None = None, workers: int |
     todo = [(cid, c) for cid, c in zip(ids, sweep["cases"]) if cid not in done]
     own = executor is None
     if own:
-        executor = ThreadPoolExecutor(max_workers=workers or os.cpu_count() or 1)
+        workers = workers or os.cpu_count() or 1
+        executor = ThreadPoolExecutor(max_workers=workers)
+    k = cases_per_task(len(todo), workers)
     bar = _Progress(len(ids), len(ids) - len(todo)) if progress else None
     try:
-        futures = {executor.submit(run_case, c, run, timeseries): cid for cid, c in todo}
+        futures = [executor.submit(run_cases, [c for _, c in todo[i:i + k]], run, timeseries)
+                   for i in range(0, len(todo), k)]
         for fut in as_completed(futures):
-            result = fut.result()
-            row = result["row"]
-            if result["out"] is not None:
-                atomic_write(out / "timeseries" / f"{row['case']}.out", result["out"])
-            atomic_write(out / "cases" / f"{row['case']}.json", json.dumps(row).encode())
-            done[row["case"]] = row
-            if bar:
-                bar.update(row)
+            for result in fut.result():
+                row = result["row"]
+                if result["out"] is not None:
+                    atomic_write(out / "timeseries" / f"{row['case']}.out", result["out"])
+                atomic_write(out / "cases" / f"{row['case']}.json", json.dumps(row).encode())
+                done[row["case"]] = row
+                if bar:
+                    bar.update(row)
     finally:
         if bar:
             bar.close()
@@ -398,7 +416,8 @@ def sweep(definition, out=None, workers: int | None = None, dask: str | None = N
     if dask:
         executor, client = dask_executor(dask, workers or os.cpu_count() or 1)
         try:
-            return run_sweep(spec, out, executor, force=force, progress=progress)
+            slots = sum(client.nthreads().values()) or None       # the cluster's threads, for the tasks' size
+            return run_sweep(spec, out, executor, slots, force=force, progress=progress)
         finally:
             client.close()
             if dask == "local":

@@ -338,14 +338,14 @@ def sweep_throughput(rows, rounds=3):
     n = len(spec["cases"])
     executor, client = dask_executor("local", 2)
     try:
-        run_sweep(spec, Path(tempfile.mkdtemp()), executor, progress=False)    # the workers' library loaded
+        run_sweep(spec, Path(tempfile.mkdtemp()), executor, 2, progress=False)    # the workers' library loaded
         times = {"1 thread": [], "2 threads": [], "dask 2 workers": []}
         for _ in range(rounds):
             for name in times:
                 with tempfile.TemporaryDirectory() as tmp:
                     t0 = time.perf_counter()
                     if name.startswith("dask"):
-                        run_sweep(spec, Path(tmp), executor, progress=False)
+                        run_sweep(spec, Path(tmp), executor, 2, progress=False)
                     else:
                         run_sweep(spec, Path(tmp), workers=int(name[0]), progress=False)
                     times[name].append(time.perf_counter() - t0)

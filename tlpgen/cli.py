@@ -118,7 +118,7 @@ def cmd_sim(args):
         from .wind import from_csv
         mean, wind = from_csv(args.wind_file)
         case = case.replace(wind_speed=mean)
-    from .files import safe_name
+    from .files import atomic_write, safe_name
     from .inputs import ModelOptions
     from .kinematics import GridSpec
     out_dir = _out(args)
@@ -145,7 +145,6 @@ def cmd_sim(args):
             if args.plot_spectra or (args.sea in ("jonswap", "spectrum", "elev")):
                 files.append(res.plot_spectra(f"{stem}_spectra.png"))
             phases["plot"] = time.perf_counter() - t0
-        from .files import atomic_write
         atomic_write(Path(f"{stem}_summary.json"), (json.dumps(s, indent=1) + "\n").encode())
         s["files"] = [str(f) for f in files]
     if args.json:

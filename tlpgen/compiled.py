@@ -4,13 +4,12 @@ the run struct the driver takes (:meth:`CompiledModel.run_config`)."""
 from __future__ import annotations
 
 import math
-import numbers
 
 import numpy as np
 
 from .build import load
 from .contract import contract
-from .errors import InputError
+from .errors import InputError, check_number
 from .inputs import ModelOptions, parameter_values
 from .params import LoadCase, Platform
 from .waves import model_components, regular_components
@@ -128,8 +127,7 @@ def wave_loads(platform: Platform, sea, t: float, q, qd, backend: str = "sympy",
         raise InputError(f"platform = {platform!r}: must be a tlpgen.Platform")
     is_case = isinstance(sea, LoadCase)
     q, qd = _state_part("q", q), _state_part("qd", qd)
-    if isinstance(t, (bool, np.bool_)) or not isinstance(t, numbers.Real) or not math.isfinite(t):
-        raise InputError(f"t = {t!r}: must be a finite time, s")
+    check_number("t", t, "a finite time, s")
     if q[1] - platform.draft > 0:
         raise InputError(f"q = {list(q)}: a heave of {q[1]:g} m lifts the keel ({platform.draft:g} m draft) out of "
                          "the water, where the model's wave loads do not hold")

@@ -15,6 +15,7 @@ import numpy as np
 
 from .errors import BuildError
 
+
 def _generated() -> Path:
     """generated/: beside the package in a source tree, inside it (tlpgen/generated) in a wheel."""
     here = Path(__file__).resolve().parent

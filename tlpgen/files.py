@@ -36,7 +36,7 @@ def atomic(path, mode: str = "wb"):
     """Open ``path`` for writing through a temporary file beside it, renamed over it when the
     block ends; an interrupted or failed write leaves the old file (or none), never half of one."""
     path = Path(path)
-    _remove_stale(path)
+    remove_stale(path.parent, path.name)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     try:
         with open(tmp, mode) as fh:
@@ -48,11 +48,12 @@ def atomic(path, mode: str = "wb"):
         raise
 
 
-def _remove_stale(path: Path):
-    """Temporary files of ``path`` left by a process that was killed while writing it."""
-    for tmp in path.parent.glob(f".{path.name}.*.tmp"):
+def remove_stale(folder, name: str = "*"):
+    """Temporary files of :func:`atomic` in ``folder`` (of the file ``name``, or of any) left by
+    processes that were killed while writing them; a live process's are left alone."""
+    for tmp in Path(folder).glob(f".{name}.*.tmp"):
         try:
-            pid = int(tmp.name[len(path.name) + 2:-4])
+            pid = int(tmp.name.rsplit(".", 2)[1])
             os.kill(pid, 0)                  # alive: its file, leave it
         except ProcessLookupError:
             with contextlib.suppress(OSError):

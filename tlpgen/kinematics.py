@@ -38,7 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .contract import contract, manifest
-from .errors import InputError
+from .errors import InputError, check_number
 
 # A sea with more components than this uses the grid under kinematics="auto" (assumption: the
 # direct sum costs about 1 us per component and right-hand side on model 1, the grid's
@@ -72,8 +72,7 @@ class GridSpec:
 
     def __post_init__(self):
         def check(name, value, allowed, ok):
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or not ok(value):
-                raise InputError(f"grid.{name} = {value!r}: must be {allowed}")
+            check_number(f"grid.{name}", value, allowed, ok)
         if self.dt is not None:
             check("dt", self.dt, "> 0 s and <= 1 s", lambda v: 0 < v <= 1)
         if self.reach is not None:
@@ -137,7 +136,7 @@ def _factors(name, comps, rho_g):
             "kaz_c": ("sh", -A * om ** 2 * (c.real + 1j * c.imag))}[name]
 
 
-def _profiles(k, z, h):
+def airy_profiles(k, z, h):
     """Airy depth profiles at z' (rows: components): cosh k(z'+h)/sinh kh, sinh k(z'+h)/sinh kh,
     cosh k(z'+h)/cosh kh and their z' derivatives, from e^(k z') and e^(-k (z' + 2h)) (finite for any kh)."""
     k = k[:, None]
@@ -185,7 +184,7 @@ class Box:
             self.coef, self.eta_coef = line, None
             return
         z = self.depth.z(np.linspace(0.0, 1.0, self.depth.n))
-        profiles = {p: self.depth.coefficients(f, df).astype(np.float32) for p, (f, df) in _profiles(k, z, h).items()}
+        profiles = {p: self.depth.coefficients(f, df).astype(np.float32) for p, (f, df) in airy_profiles(k, z, h).items()}
         coef = np.empty(self.shape(n_t), np.float32)
         spectrum = np.zeros((len(x), self.depth.n + 2, n_t // 2 + 1), np.complex64)
         for f, name in enumerate(self.fields):
@@ -323,8 +322,9 @@ def plan(model, comps, record, dt, spec: GridSpec, offset=0.0, eta_max=0.0):
 
 def build(model, comps, record, dt, spec: GridSpec | None = None, offset=0.0):
     """The kinematics grid of a run: components (n x 6, on the bins of 2 pi / record), the sea's
-    WaveDT ``dt`` (s), the mean surge ``offset`` (m) the boxes are centred on. The surface box comes first: its largest coefficient bounds
-    the spline's elevation (its weights are convex), which sets the depths the others cover."""
+    WaveDT ``dt`` (s), the mean surge ``offset`` (m) the boxes are centred on, the inverse FFTs
+    on ``spec.threads``. The surface box comes first: its largest coefficient bounds the
+    spline's elevation (its weights are convex), which sets the depths the others cover."""
     spec = spec or GridSpec()
     workers = int(spec.threads or os.cpu_count() or 1)
     t0 = time.perf_counter()

@@ -164,8 +164,8 @@ class Result:
             e = dict(leg=leg, tethers=list(range((leg - 1) * per_leg + 1, leg * per_leg + 1)), start_s=t0, end_s=t1,
                      duration_s=(t1 if t1 is not None else float(self.t[-1])) - t0, snap_peak_N=None, snap_t_s=None)
             if t1 is not None and legs:
-                lo, hi = np.searchsorted(self.t, [t1, t1 + snap_window], side="left")[0], \
-                    np.searchsorted(self.t, t1 + snap_window, side="right")
+                lo = int(np.searchsorted(self.t, t1, side="left"))
+                hi = int(np.searchsorted(self.t, t1 + snap_window, side="right"))
                 if hi > lo:
                     i = lo + int(np.argmax(legs[leg][lo:hi]))
                     e.update(snap_peak_N=float(legs[leg][i]), snap_t_s=float(self.t[i]))
@@ -235,13 +235,14 @@ class Result:
         import matplotlib.pyplot as plt
         sp = self.spectra(t_cut)
         w = sp["omega"]
+        target = self.sea.spectrum(w) if self.sea is not None else None
         names = [n for n in ("wave_elevation", *DOF) if n in sp]
         units = {"wave_elevation": "m^2 s/rad", "surge": "m^2 s/rad", "heave": "m^2 s/rad", "pitch": "rad^2 s/rad"}
         fig, axes = plt.subplots(len(names), 1, figsize=(9, 2.4 * len(names)), sharex=True)
         for ax, name in zip(np.atleast_1d(axes), names):
             ax.semilogy(w[1:], sp[name][1:], lw=0.8, label="time domain (Welch)")
-            if name == "wave_elevation" and self.sea is not None and self.sea.spectrum(w) is not None:
-                ax.semilogy(w[1:], np.asarray(self.sea.spectrum(w))[1:], "k--", lw=0.8, label="target")
+            if name == "wave_elevation" and target is not None:
+                ax.semilogy(w[1:], np.asarray(target)[1:], "k--", lw=0.8, label="target")
                 ax.legend(fontsize=8)
             ax.set_ylabel(f"{name} ({units[name]})", fontsize=8)
             ax.set_xlim(0, min(4.0, w[-1]))

@@ -22,19 +22,12 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import InputError
+from .errors import InputError, check_number
 from .waves import wave_numbers
 
 BIT_GENERATOR = "PCG64"   # numpy.random's, the same stream on every machine for the same seeds
 BREAKING_STEEPNESS = 1 / 7    # H / wavelength above which Airy waves break (Michell's limit, 0.142)
 AMPLITUDE_FLOOR = 1e-9       # an .Elev record's Fourier amplitudes below this share of the largest are dropped (rounding)
-
-
-def _number(name, value, allowed, ok, unit=""):
-    """A finite real number within its range, else one message naming the field."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value) or not ok(value):
-        raise InputError(f"{name} = {value!r}{' ' + unit if unit else ''}: must be {allowed}")
-    return float(value)
 
 
 def jonswap(omega, hs, tp, gamma):
@@ -98,9 +91,9 @@ class Regular(SeaState):
     wave_mod = 1
 
     def __post_init__(self):
-        _number("Regular.height (WaveHs)", self.height, "> 0 m", lambda v: v > 0, "m")
-        _number("Regular.period (WaveTp)", self.period, "> 0 s", lambda v: v > 0, "s")
-        _number("Regular.phase", self.phase, "finite (deg)", lambda v: True)
+        check_number("Regular.height (WaveHs)", self.height, "> 0 m", lambda v: v > 0, "m")
+        check_number("Regular.period (WaveTp)", self.period, "> 0 s", lambda v: v > 0, "s")
+        check_number("Regular.phase", self.phase, "finite (deg)", lambda v: True)
 
     def components(self, site, duration=None):
         om = 2 * math.pi / self.period
@@ -138,12 +131,12 @@ class _Spectral(SeaState):
     def _check_common(self, name):
         if isinstance(self.seed, numbers.Integral) and not isinstance(self.seed, bool):
             object.__setattr__(self, "seed", (int(self.seed),))
-        _number(f"{name}.low_cutoff (WvLowCOff)", self.low_cutoff, "> 0 rad/s", lambda v: v > 0, "rad/s")
-        _number(f"{name}.high_cutoff (WvHiCOff)", self.high_cutoff, f"> low_cutoff ({self.low_cutoff:g} rad/s)",
+        check_number(f"{name}.low_cutoff (WvLowCOff)", self.low_cutoff, "> 0 rad/s", lambda v: v > 0, "rad/s")
+        check_number(f"{name}.high_cutoff (WvHiCOff)", self.high_cutoff, f"> low_cutoff ({self.low_cutoff:g} rad/s)",
                 lambda v: v > self.low_cutoff, "rad/s")
         if self.tmax is not None:
-            _number(f"{name}.tmax (WaveTMax)", self.tmax, "> 0 s", lambda v: v > 0, "s")
-        _number(f"{name}.dt (WaveDT)", self.dt, "> 0 s and <= 1 s", lambda v: 0 < v <= 1, "s")
+            check_number(f"{name}.tmax (WaveTMax)", self.tmax, "> 0 s", lambda v: v > 0, "s")
+        check_number(f"{name}.dt (WaveDT)", self.dt, "> 0 s and <= 1 s", lambda v: 0 < v <= 1, "s")
         if (not isinstance(self.seed, (tuple, list)) or not 1 <= len(self.seed) <= 2
                 or not all(isinstance(s, numbers.Integral) and not isinstance(s, bool) for s in self.seed)):
             raise InputError(f"{name}.seed (WaveSeed) = {self.seed!r}: must be one or two integers")
@@ -200,10 +193,10 @@ class Jonswap(_Spectral):
     wave_mod = 2
 
     def __post_init__(self):
-        _number("JONSWAP.hs (WaveHs)", self.hs, "> 0 m", lambda v: v > 0, "m")
-        _number("JONSWAP.tp (WaveTp)", self.tp, "> 0 s", lambda v: v > 0, "s")
+        check_number("JONSWAP.hs (WaveHs)", self.hs, "> 0 m", lambda v: v > 0, "m")
+        check_number("JONSWAP.tp (WaveTp)", self.tp, "> 0 s", lambda v: v > 0, "s")
         if not (isinstance(self.gamma, str) and self.gamma.upper() == "DEFAULT"):
-            _number("JONSWAP.gamma (WavePkShp)", self.gamma, '>= 1 and <= 7, or "DEFAULT"', lambda v: 1 <= v <= 7)
+            check_number("JONSWAP.gamma (WavePkShp)", self.gamma, '>= 1 and <= 7, or "DEFAULT"', lambda v: 1 <= v <= 7)
         self._check_common("JONSWAP")
 
     @property
@@ -342,7 +335,7 @@ def from_hydrodyn(mapping: dict, source: str = "sea"):
         raise InputError(f"{source}.WaveMod = {mod!r}: must be 0, 1, 2, 4 or 5")
     heading = mapping.get("WaveDir")
     if heading is not None:
-        _number(f"{source}.WaveDir", heading, "> -180 and <= 180 deg", lambda v: -180 < v <= 180, "deg")
+        check_number(f"{source}.WaveDir", heading, "> -180 and <= 180 deg", lambda v: -180 < v <= 180, "deg")
     kwargs = {_HYDRODYN[k]: v for k, v in mapping.items() if k in _HYDRODYN}
     if "seed" in kwargs and not isinstance(kwargs["seed"], (list, tuple)):
         kwargs["seed"] = (kwargs["seed"],)

@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import math
-import numbers
 import time
 import warnings
 
@@ -11,7 +10,7 @@ import numpy as np
 from . import kinematics as kin
 from .compiled import CompiledModel
 from .contract import contract
-from .errors import InputError
+from .errors import InputError, check_number
 from .inputs import ModelOptions
 from .params import LoadCase, Platform
 from .result import Result
@@ -26,16 +25,10 @@ KINEMATICS = ("auto", "direct", "grid")
 STATE_SCALE = np.array([1.0, 1.0, 0.01, 1.0, 1.0, 0.01])
 
 
-def default_ramp(model: CompiledModel) -> float:
-    """Wave start-up ramp: twice the longest uncoupled natural period, s (MODEL.md section 6)."""
-    return 2.0 * float(np.max(model.natural_periods()))
-
-
-def _check(name, value, allowed, ok):
-    """A real number (NumPy's too, not a bool) within its range, else one message naming it."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real) or not math.isfinite(value) \
-            or not ok(value):
-        raise InputError(f"{name} = {value!r}: must be {allowed}")
+def default_ramp(periods) -> float:
+    """Wave start-up ramp: twice the longest of the uncoupled natural periods ``periods``, s
+    (MODEL.md section 6)."""
+    return 2.0 * float(np.max(periods))
 
 
 def sea_of(platform: Platform, case: LoadCase, duration: float, sea=None, force: bool = False):
@@ -83,26 +76,27 @@ def simulate(platform: Platform, case: LoadCase, duration: float = 1000.0, dt: f
         raise InputError(f"platform = {platform!r}: must be a tlpgen.Platform (Platform.preset('model1'), a YAML file)")
     if not isinstance(case, LoadCase):
         raise InputError(f"case = {case!r}: must be a tlpgen.LoadCase (tlpgen.load_case(2), LoadCase(...))")
-    _check("duration", duration, "> 0 s", lambda v: v > 0)
-    _check("dt", dt, "> 0 s and <= duration", lambda v: 0 < v <= duration)
+    check_number("duration", duration, "> 0 s", lambda v: v > 0)
+    check_number("dt", dt, "> 0 s and <= duration", lambda v: 0 < v <= duration)
     duration, dt = float(duration), float(dt)
-    rows = math.floor(duration / dt + 1e-9) + 1
+    n = math.floor(duration / dt + 1e-9) + 1      # output rows
+    c = contract()
     from .files import check_memory
-    check_memory(rows * (6 + len(contract().channels) + 0.3) * 8, f"a run of {duration:g} s at dt = {dt:g} s "
-                 f"({rows:.3g} output rows)", "use a larger dt (--dt), a shorter duration, or channels=False")
-    methods = contract().methods
+    check_memory(n * (6 + len(c.channels) + 0.3) * 8, f"a run of {duration:g} s at dt = {dt:g} s "
+                 f"({n:.3g} output rows)", "use a larger dt (--dt), a shorter duration, or channels=False")
+    methods = c.methods
     if method not in methods:
         raise InputError(f"method = {method!r}: must be one of {', '.join(methods)}")
     if kinematics not in KINEMATICS:
         raise InputError(f"kinematics = {kinematics!r}: must be one of {', '.join(KINEMATICS)}")
-    _check("rtol", rtol, "> 0 and < 1", lambda v: 0 < v < 1)
-    _check("atol", atol, "> 0", lambda v: v > 0)
+    check_number("rtol", rtol, "> 0 and < 1", lambda v: 0 < v < 1)
+    check_number("atol", atol, "> 0", lambda v: v > 0)
     model = CompiledModel(platform, case, options, 0.0, backend)
+    periods = model.natural_periods()      # they and the damping do not depend on the ramp
     if ramp is None:
-        ramp = default_ramp(model)
-    _check("ramp", ramp, ">= 0 s", lambda v: v >= 0)
-    model.p[model.index("T_ramp")] = ramp   # the natural periods and the damping do not depend on it
-    periods = model.natural_periods()
+        ramp = default_ramp(periods)
+    check_number("ramp", ramp, ">= 0 s", lambda v: v >= 0)
+    model.p[model.index("T_ramp")] = ramp
     if dt > periods.min() / 10:
         raise InputError(f"dt = {dt:g} s: must be <= a tenth of the shortest natural period "
                          f"({periods.min():.3f} s), i.e. <= {periods.min() / 10:.4f} s")
@@ -120,11 +114,9 @@ def simulate(platform: Platform, case: LoadCase, duration: float = 1000.0, dt: f
     y0 = np.zeros(6) if y0 is None else np.ascontiguousarray(y0, float)
     if y0.shape != (6,) or not np.all(np.isfinite(y0)):
         raise InputError("y0: must be 6 finite values (surge m, heave m, pitch rad, and their rates)")
-    _check("rk4_substeps", rk4_substeps, "an integer >= 1", lambda v: v >= 1 and int(v) == v)
-    kin_grid = _kinematics_grid(model, platform, case, options, components, sea_state, record, kinematics, grid, backend)
+    check_number("rk4_substeps", rk4_substeps, "an integer >= 1", lambda v: v >= 1 and int(v) == v)
+    kin_grid = _kinematics_grid(model, platform, case, components, sea_state, record, kinematics, grid, backend)
 
-    n = int(math.floor(duration / dt + 1e-9)) + 1
-    c = contract()
     out_y = np.empty((n, 6))   # rows past n_written are dropped
     out_chan = np.empty((n if channels else 1, len(c.channels)))   # untouched without channels
     info = np.zeros(len(c.info))
@@ -171,7 +163,7 @@ def largest_step(components, periods):
     return 2 * math.pi / components[np.argmax(components[:, 0]), 1] / 8
 
 
-def _kinematics_grid(model, platform, case, options, components, sea_state, record, kinematics, spec, backend):
+def _kinematics_grid(model, platform, case, components, sea_state, record, kinematics, spec, backend):
     """The precomputed kinematics of the run (None: the direct sum), centred on the mean surge
     under the case's mean wind."""
     want = kinematics == "grid" or (kinematics == "auto" and record is not None
@@ -185,7 +177,7 @@ def _kinematics_grid(model, platform, case, options, components, sea_state, reco
     offset = 0.0
     if case.wind_speed > 0:
         from .linear import equilibrium
-        offset = float(equilibrium(platform, case, backend=backend, options=options)[0])
+        offset = float(equilibrium(platform, case, backend=backend, options=model.options)[0])
     spec = spec or kin.GridSpec()
     kin.check_memory(kin.memory_estimate(model, comps, record, sea_state.dt, spec, offset))
     return kin.build(model, comps, record, sea_state.dt, spec, offset)

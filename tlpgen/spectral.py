@@ -23,6 +23,7 @@ from .compiled import CompiledModel
 from .contract import manifest
 from .errors import InputError
 from .inputs import ModelOptions
+from .kinematics import airy_profiles
 from .linear import damped_modes, linearize
 from .params import LoadCase, Platform
 from .sea import SeaState
@@ -86,11 +87,10 @@ def spectral_response(platform: Platform, sea: SeaState, drag: bool = True, n: i
     h = platform.site.water_depth
     st = drag_strips(platform)
     zg = st["z"] + st["z_G"]                                    # strip depth z (m, SWL 0)
-    kz = np.outer(k, np.minimum(zg, 0.0))
-    e1, e2, e3 = np.exp(kz), np.exp(-np.outer(k, np.minimum(zg, 0.0) + 2 * h)), np.exp(-2 * k * h)[:, None]
+    profiles = airy_profiles(k, np.minimum(zg, 0.0), h)
     phase = np.exp(1j * np.outer(k, st["x"]))
-    u_hat = omegas[:, None] * (e1 + e2) / (1 - e3) * phase      # Re(u_hat e^(-i w t)), per m of amplitude
-    w_hat = -1j * omegas[:, None] * (e1 - e2) / (1 - e3) * phase
+    u_hat = omegas[:, None] * profiles["ch"][0] * phase          # Re(u_hat e^(-i w t)), per m of amplitude
+    w_hat = -1j * omegas[:, None] * profiles["sh"][0] * phase
     dw = np.gradient(omegas)
     Jx = np.stack([np.ones_like(st["x"]), np.zeros_like(st["x"]), st["z"]], 1)   # force along x -> (Fx, Fz, My)
     Jz = np.stack([np.zeros_like(st["x"]), np.ones_like(st["x"]), -st["x"]], 1)
@@ -118,14 +118,15 @@ def spectral_response(platform: Platform, sea: SeaState, drag: bool = True, n: i
     R = np.abs(H) ** 2 * S[:, None]
     sigma = np.sqrt(np.sum(R * dw[:, None], 0))
     return dict(omega=omegas, S=S, H=H, response=R, sigma=sigma, iterations=len(history), drag=drag,
-                sigma_eta=float(math.sqrt(np.sum(S * dw))))
+                sigma_eta=float(math.sqrt(np.sum(S * dw))), linearisation=lin)
 
 
-def wave_band(sea: SeaState, lin_result: dict, platform: Platform):
-    """The wave-frequency band (rad/s) the comparison uses: the sea's cut-offs, from above 1.5
-    times the surge natural frequency, so that the slow drift at the surge resonance (driven by
-    the time domain's second-order forces, which linear theory lacks) is left out of it."""
-    lin = linearize(platform)
+def wave_band(sea: SeaState, lin_result: dict):
+    """The wave-frequency band (rad/s) the comparison uses (``lin_result``: spectral_response's):
+    the sea's cut-offs, from above 1.5 times the surge natural frequency, so that the slow drift
+    at the surge resonance (driven by the time domain's second-order forces, which linear theory
+    lacks) is left out of it."""
+    lin = lin_result["linearisation"]
     surge = [m["omega_d"] for m in damped_modes(lin.state_matrix(), lin.M) if m["name"] == "surge"]
     lo = max(getattr(sea, "low_cutoff", 0.0), 1.5 * surge[0] if surge else 0.0)
     return lo, getattr(sea, "high_cutoff", float(lin_result["omega"][-1]))
@@ -145,7 +146,7 @@ def compare(platform: Platform, sea: SeaState, duration: float = 3600.0, drag: b
     (0: none): over all frequencies and over the wave band (:func:`wave_band`)."""
     from .sim import simulate
     lin = spectral_response(platform, sea, drag=drag)
-    band = wave_band(sea, lin, platform)
+    band = wave_band(sea, lin)
     out = dict(linear=lin, band=band, sigma_linear=lin["sigma"], sigma_linear_band=band_sigma(lin["omega"], lin["response"], band))
     if duration > 0:
         res = simulate(platform, LoadCase(wave_height=0.0, sea=sea), duration=duration).check()

@@ -27,10 +27,10 @@ sweep unless forced.
 """
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import itertools
 import json
-import math
 import os
 import sys
 import time
@@ -39,8 +39,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import InputError
-from .files import atomic_write, output_dir, safe_name, save_figure
+from .errors import InputError, check_number
+from .files import atomic, atomic_write, output_dir, remove_stale, safe_name, save_figure
 
 TOP_KEYS = {"name", "platforms", "run", "grid", "list", "outputs"}
 CASE_KEYS = {"platform", "sea", "wind_speed", "turbulence_intensity", "roughness", "heading", "seed"}
@@ -52,12 +52,6 @@ STATE_FILE = "sweep.json"
 
 def _fail(msg):
     raise InputError(msg)
-
-
-def _number(where, value, allowed="a number"):
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        _fail(f"{where} = {value!r}: must be {allowed}")
-    return float(value)
 
 
 def load(path) -> dict:
@@ -90,7 +84,7 @@ def parse(data, source="sweep", base=Path(".")) -> dict:
             _fail(f"{source}.run: unknown key {key!r}; allowed: {', '.join(RUN_KEYS)}")
         kind = RUN_KEYS[key]
         if kind is float and not (key == "ramp" and value is None):
-            _number(f"{source}.run.{key}", value)
+            check_number(f"{source}.run.{key}", value)
         elif kind is bool and not isinstance(value, bool):
             _fail(f"{source}.run.{key} = {value!r}: must be true or false")
         elif kind is str and not isinstance(value, str):
@@ -137,7 +131,7 @@ def _check_case(case, where, platforms):
         _fail(f"{where}.platform = {out['platform']!r}: must be one of the sweep's platforms ({', '.join(platforms)})")
     for key in ("wind_speed", "turbulence_intensity", "roughness", "heading"):
         if key in out:
-            out[key] = _number(f"{where}.{key}", out[key])
+            out[key] = check_number(f"{where}.{key}", out[key])
     if "seed" in out and (isinstance(out["seed"], bool) or not isinstance(out["seed"], int) or out["seed"] < 0):
         _fail(f"{where}.seed = {out['seed']!r}: must be an integer >= 0")
     if "sea" in out:
@@ -287,8 +281,8 @@ def prepare_output(out: Path, sweep: dict, force: bool = False) -> dict:
                 f.unlink()
     atomic_write(state, json.dumps({"hash": want, "name": sweep["name"], "cases": len(sweep["cases"])},
                                     indent=1).encode())
-    for tmp in list(out.glob(".*.tmp")) + list((out / "cases").glob(".*.tmp")) + list((out / "timeseries").glob(".*.tmp")):
-        tmp.unlink(missing_ok=True)
+    for folder in (out, out / "cases", out / "timeseries"):
+        remove_stale(folder)
     done = {}
     for f in (out / "cases").glob("*.json"):
         try:
@@ -298,19 +292,25 @@ def prepare_output(out: Path, sweep: dict, force: bool = False) -> dict:
     return done
 
 
+@contextlib.contextmanager
 def dask_executor(address: str, workers: int):
-    """An Executor on a Dask distributed scheduler at ``address``, or ``local``: a LocalCluster of
-    ``workers`` single-threaded worker processes (the ``dask`` extra)."""
+    """(an Executor, the cluster's threads) on a Dask distributed scheduler at ``address``, or
+    ``local``: a LocalCluster of ``workers`` single-threaded worker processes (the ``dask``
+    extra); the client, and a local cluster, closed when the block ends."""
     try:
         from dask.distributed import Client, LocalCluster
     except ImportError:
         _fail("--dask: needs the dask extra: pip install 'tlpgen[dask]'")
+    cluster = None
     if address == "local":
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
-        client = Client(cluster)
-    else:
-        client = Client(address)
-    return client.get_executor(), client
+    client = Client(cluster if cluster is not None else address)
+    try:
+        yield client.get_executor(), sum(client.nthreads().values()) or None
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
 
 
 class _Progress:
@@ -387,13 +387,10 @@ def write_tables(rows, out: Path):
     data = {k: [r.get(k) for r in rows] for k in columns}
     table = pa.table({k: pa.array(v, from_pandas=True) if not all(x is None for x in v) else pa.nulls(len(v))
                       for k, v in data.items()})
-    paths = []
-    for name, write in (("results.parquet", lambda p: pq.write_table(table, p)),
-                        ("results.csv", lambda p: pacsv.write_csv(table, p))):
-        tmp = out / f".{name}.{os.getpid()}.tmp"
-        write(str(tmp))
-        os.replace(tmp, out / name)
-        paths.append(out / name)
+    paths = [out / "results.parquet", out / "results.csv"]
+    for path, write in zip(paths, (pq.write_table, pacsv.write_csv)):
+        with atomic(path) as fh:
+            write(table, fh)
     return paths
 
 
@@ -414,14 +411,8 @@ def sweep(definition, out=None, workers: int | None = None, dask: str | None = N
     spec = load(definition) if isinstance(definition, (str, Path)) else parse(definition)
     out = Path(out) if out is not None else Path("out") / "sweeps" / safe_name(spec["name"])
     if dask:
-        executor, client = dask_executor(dask, workers or os.cpu_count() or 1)
-        try:
-            slots = sum(client.nthreads().values()) or None       # the cluster's threads, for the tasks' size
+        with dask_executor(dask, workers or os.cpu_count() or 1) as (executor, slots):
             return run_sweep(spec, out, executor, slots, force=force, progress=progress)
-        finally:
-            client.close()
-            if dask == "local":
-                client.cluster.close() if getattr(client, "cluster", None) else None
     return run_sweep(spec, out, workers=workers, force=force, progress=progress)
 
 

@@ -336,22 +336,19 @@ def sweep_throughput(rows, rounds=3):
     from ..sweeps import dask_executor, parse, run_sweep
     spec = parse(SWEEP_32)
     n = len(spec["cases"])
-    executor, client = dask_executor("local", 2)
-    try:
-        run_sweep(spec, Path(tempfile.mkdtemp()), executor, 2, progress=False)    # the workers' library loaded
+    with dask_executor("local", 2) as (executor, slots):
+        with tempfile.TemporaryDirectory() as tmp:
+            run_sweep(spec, Path(tmp), executor, slots, progress=False)    # the workers' library loaded
         times = {"1 thread": [], "2 threads": [], "dask 2 workers": []}
         for _ in range(rounds):
             for name in times:
                 with tempfile.TemporaryDirectory() as tmp:
                     t0 = time.perf_counter()
                     if name.startswith("dask"):
-                        run_sweep(spec, Path(tmp), executor, 2, progress=False)
+                        run_sweep(spec, Path(tmp), executor, slots, progress=False)
                     else:
                         run_sweep(spec, Path(tmp), workers=int(name[0]), progress=False)
                     times[name].append(time.perf_counter() - t0)
-    finally:
-        client.close()
-        client.cluster.close()
     t1, t2, td = (np.array(times[k]) for k in times)
     rows.update(sweep_cases=n, sweep_rounds=rounds,
                 sweep_cases_per_s={k: float(n / np.median(v)) for k, v in times.items()},

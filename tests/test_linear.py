@@ -15,7 +15,7 @@ from tlpgen.compiled import CompiledModel
 from tlpgen.inputs import ModelOptions
 from tlpgen.linear import (damped_modes, eigen_analysis, equilibrium, fd_jacobian, generated_jacobian, linearize,
                            row_relative_difference, undamped_modes)
-from tlpgen.rao import excitation, linear_rao, time_domain_rao
+from tlpgen.rao import excitations, linear_rao, time_domain_rao
 from tlpgen.waves import regular_components
 
 
@@ -119,12 +119,12 @@ def test_linear_rao_at_zero_frequency_is_the_static_response():
     err = []
     for w in (1e-3, 1e-4):
         H, _ = linear_rao(lin, pl, [w])
-        static = np.linalg.solve(lin.K, excitation(pl, w))
+        static = np.linalg.solve(lin.K, excitations(pl, [w])[0])
         err.append(np.max(np.abs(H[0] - static) / np.abs(static)))
     # the inertia and damping terms vanish like omega: H -> K^-1 F_hat
     assert err[1] < 1e-4 and 5 < err[0] / err[1] < 20
     # the static heave load per m of amplitude is the keel pressure rho g cosh k(h-d)/cosh kh x area -> rho g A_c
-    assert excitation(pl, 1e-4)[1].real == pytest.approx(pl.site.rho_water * pl.site.g * pl.derived.A_c, rel=1e-3)
+    assert excitations(pl, [1e-4])[0][1].real == pytest.approx(pl.site.rho_water * pl.site.g * pl.derived.A_c, rel=1e-3)
 
 
 def test_time_domain_rao_equals_linear_away_from_resonance():

@@ -18,7 +18,7 @@ from .errors import InputError
 from .inputs import ModelOptions
 from .linear import Linearization, damped_modes, linearize
 from .params import LoadCase, Platform
-from .waves import wave_number
+from .waves import wave_number, wave_numbers
 from .files import save_figure
 
 SIGNIFICANT_OMEGA = 0.66    # rad/s, the paper's significant wave frequency (Section 3.4)
@@ -31,16 +31,20 @@ def wave_frequencies_from_lengths(lengths, depth, g=9.80665):
     return np.sqrt(g * k * np.tanh(k * depth))
 
 
-def excitation(platform: Platform, omega: float, amplitude: float = 1e-4, backend: str = "sympy") -> np.ndarray:
-    """Linear wave excitation F_hat (N, N, N m per m of amplitude) on the body at rest: Morison
-    inertia and keel pressure (drag off, no stretching), F(t) = Re(F_hat e^(-i omega t))."""
+def excitations(platform: Platform, omegas, amplitude: float = 1e-4, backend: str = "sympy") -> np.ndarray:
+    """Linear wave excitation F_hat (n x 3: N, N, N m per m of amplitude) on the body at rest at
+    each of ``omegas`` (rad/s): Morison inertia and keel pressure (drag off, no stretching),
+    F(t) = Re(F_hat e^(-i omega t)); one compiled model for them all."""
     lin_platform = platform.replace(hydro=dataclasses.replace(platform.hydro, cd=0.0))
     model = CompiledModel(lin_platform, LoadCase(wave_height=0.0), ModelOptions(stretch="none"), 0.0, backend)
-    k = wave_number(omega, platform.site.water_depth, platform.site.g)
-    sea = np.array([[amplitude, omega, k, 0.0]])
-    f0 = model.wave_loads(0.0, np.zeros(6), sea)
-    f1 = model.wave_loads(0.5 * math.pi / omega, np.zeros(6), sea)
-    return (f0 + 1j * f1) / amplitude
+    omegas = np.atleast_1d(np.asarray(omegas, float))
+    out = []
+    for w, k in zip(omegas, wave_numbers(omegas, platform.site.water_depth, platform.site.g)):
+        sea = np.array([[amplitude, w, k, 0.0]])
+        f0 = model.wave_loads(0.0, np.zeros(6), sea)
+        f1 = model.wave_loads(0.5 * math.pi / w, np.zeros(6), sea)
+        out.append((f0 + 1j * f1) / amplitude)
+    return np.array(out)
 
 
 def tension_gradient(platform: Platform, q) -> np.ndarray:
@@ -54,7 +58,8 @@ def tension_gradient(platform: Platform, q) -> np.ndarray:
 def linear_rao(lin: Linearization, platform: Platform, omegas):
     """H(omega) = [-omega^2 M + K - i omega C]^-1 F_hat(omega), n x 3 (m/m, m/m, rad/m), and the
     forward-leg tension RAO (N/m) through the linearised tension."""
-    H = np.array([np.linalg.solve(-w ** 2 * lin.M + lin.K - 1j * w * lin.C, excitation(platform, w)) for w in omegas])
+    H = np.array([np.linalg.solve(-w ** 2 * lin.M + lin.K - 1j * w * lin.C, f)
+                  for w, f in zip(omegas, excitations(platform, omegas))])
     return H, H @ tension_gradient(platform, lin.y[:3])
 
 
@@ -67,12 +72,12 @@ def drag_linearised_rao(lin: Linearization, platform: Platform, omegas, amplitud
     Returns (n x 3 complex per m of amplitude, forward-leg tension n complex)."""
     model = CompiledModel(platform, LoadCase(wave_height=0.0))
     H = []
-    for w in omegas:
+    for w, f_lin in zip(omegas, excitations(platform, omegas)):
         sea = np.array([[amplitude, w, wave_number(w, platform.site.water_depth, platform.site.g), 0.0]])
         Z = -w ** 2 * lin.M + lin.K - 1j * w * lin.C
         t = np.arange(n_samples) / n_samples * 2 * math.pi / w
         phase = np.exp(-1j * w * t)
-        Q = np.linalg.solve(Z, excitation(platform, w)) * amplitude
+        Q = np.linalg.solve(Z, f_lin) * amplitude
         for _ in range(max_iter):
             q, qd = np.real(np.outer(phase, Q)), np.real(np.outer(-1j * w * phase, Q))
             F = np.array([model.wave_loads(ti, np.concatenate([qi, qdi]), sea) for ti, qi, qdi in zip(t, q, qd)])

@@ -133,7 +133,7 @@ class _Spectral(SeaState):
             object.__setattr__(self, "seed", (int(self.seed),))
         check_number(f"{name}.low_cutoff (WvLowCOff)", self.low_cutoff, "> 0 rad/s", lambda v: v > 0, "rad/s")
         check_number(f"{name}.high_cutoff (WvHiCOff)", self.high_cutoff, f"> low_cutoff ({self.low_cutoff:g} rad/s)",
-                lambda v: v > self.low_cutoff, "rad/s")
+                     lambda v: v > self.low_cutoff, "rad/s")
         if self.tmax is not None:
             check_number(f"{name}.tmax (WaveTMax)", self.tmax, "> 0 s", lambda v: v > 0, "s")
         check_number(f"{name}.dt (WaveDT)", self.dt, "> 0 s and <= 1 s", lambda v: 0 < v <= 1, "s")
@@ -313,7 +313,7 @@ class ElevationSeries(SeaState):
         return np.interp(omega, om, amp ** 2 / (2 * (2 * math.pi / self.tmax)), left=0.0, right=0.0)
 
 
-KINDS = {"still": Still, "regular": Regular, "jonswap": Jonswap, "spectrum": UserSpectrum, "elev": ElevationSeries}
+WAVE_MODS = {cls.wave_mod: cls for cls in (Still, Regular, Jonswap, UserSpectrum, ElevationSeries)}
 _HYDRODYN = {"WaveHs": "hs", "WaveTp": "tp", "WavePkShp": "gamma", "WvLowCOff": "low_cutoff",
              "WvHiCOff": "high_cutoff", "WaveTMax": "tmax", "WaveDT": "dt", "WaveSeed": "seed", "WaveNDAmp": "nd_amp",
              "WvKinFile": "path"}
@@ -330,20 +330,18 @@ def from_hydrodyn(mapping: dict, source: str = "sea"):
         if key not in allowed:
             raise InputError(f"{source}: unknown field {key!r}; allowed: {', '.join(sorted(allowed))}")
     mod = mapping.get("WaveMod")
-    classes = {0: Still, 1: Regular, 2: Jonswap, 4: UserSpectrum, 5: ElevationSeries}
-    if mod not in classes:
+    if mod not in WAVE_MODS:
         raise InputError(f"{source}.WaveMod = {mod!r}: must be 0, 1, 2, 4 or 5")
     heading = mapping.get("WaveDir")
     if heading is not None:
         check_number(f"{source}.WaveDir", heading, "> -180 and <= 180 deg", lambda v: -180 < v <= 180, "deg")
     kwargs = {_HYDRODYN[k]: v for k, v in mapping.items() if k in _HYDRODYN}
-    if "seed" in kwargs and not isinstance(kwargs["seed"], (list, tuple)):
-        kwargs["seed"] = (kwargs["seed"],)
     if "seed" in kwargs:
-        kwargs["seed"] = tuple(kwargs["seed"])
+        seed = kwargs["seed"]
+        kwargs["seed"] = tuple(seed) if isinstance(seed, (list, tuple)) else (seed,)
     if mod == 1:
         kwargs = {"height": kwargs.pop("hs", None), "period": kwargs.pop("tp", None), **kwargs}
-    cls = classes[mod]
+    cls = WAVE_MODS[mod]
     names = set(cls.__dataclass_fields__)
     extra = set(kwargs) - names
     if extra:

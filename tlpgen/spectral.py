@@ -4,7 +4,7 @@ platform, beside the time domain's.
 The response spectrum of DOF i is |H_i(omega)|^2 S(omega), H = [-omega^2 M + K - i omega (C +
 C_d)]^-1 (F(omega) + F_d(omega)): M, K, C the linearised model at the still-water equilibrium
 (tlpgen.linear), F the linear wave excitation at rest (Morison inertia and keel pressure,
-tlpgen.rao.excitation), and the drag linearised for the sea state stochastically, as RAFT does:
+tlpgen.rao.excitations), and the drag linearised for the sea state stochastically, as RAFT does:
 on every line strip j and in each in-plane direction d normal to its member, the drag
 (1/2) rho Cd D |v| v per length becomes B_jd v with B_jd = (1/2) rho Cd D w_j sqrt(8/pi) sigma_jd,
 sigma_jd the standard deviation of the relative normal velocity there (the Gaussian closure
@@ -14,7 +14,6 @@ amplitude); sigma_jd depends on the response, so the two are iterated to a fixed
 """
 from __future__ import annotations
 
-import dataclasses
 import math
 
 import numpy as np
@@ -22,10 +21,10 @@ import numpy as np
 from .compiled import CompiledModel
 from .contract import manifest
 from .errors import InputError
-from .inputs import ModelOptions
 from .kinematics import airy_profiles
 from .linear import damped_modes, linearize
 from .params import LoadCase, Platform
+from .rao import excitations, frequency_grid
 from .sea import SeaState
 from .waves import wave_numbers
 
@@ -35,23 +34,8 @@ GAUSSIAN_DRAG = math.sqrt(8 / math.pi)   # E[|v| v] / (sigma v) for a zero-mean 
 def frequencies(sea: SeaState, lin, n: int = 400):
     """The integration grid (rad/s): n points over the sea's cut-offs, linearly spaced, refined
     across each damped natural frequency inside them (tlpgen.rao.frequency_grid)."""
-    from .rao import frequency_grid
     lo, hi = getattr(sea, "low_cutoff", 0.05), getattr(sea, "high_cutoff", 3.5)
     return frequency_grid(lin, max(lo, 1e-3), hi, n, spacing="linear")
-
-
-def excitations(platform: Platform, omegas) -> np.ndarray:
-    """F(omega) (n x 3, N, N, N m per m of amplitude) of the linear wave excitation at rest:
-    Morison inertia and keel pressure, drag off, no stretching (tlpgen.rao.excitation, one model)."""
-    lin_platform = platform.replace(hydro=dataclasses.replace(platform.hydro, cd=0.0))
-    model = CompiledModel(lin_platform, LoadCase(wave_height=0.0), ModelOptions(stretch="none"), 0.0)
-    ks = wave_numbers(omegas, platform.site.water_depth, platform.site.g)
-    out = []
-    for w, k in zip(omegas, ks):
-        sea = np.array([[1e-4, w, k, 0.0]])
-        f0, f1 = model.wave_loads(0.0, np.zeros(6), sea), model.wave_loads(0.5 * math.pi / w, np.zeros(6), sea)
-        out.append((f0 + 1j * f1) / 1e-4)
-    return np.array(out)
 
 
 def drag_strips(platform: Platform):

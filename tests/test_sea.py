@@ -179,6 +179,23 @@ def test_grid_kinematics_match_the_direct_sum(irregular, options):
     assert np.all(np.abs(fast - direct).max(0) / direct.std(0) < 1e-3)
 
 
+@pytest.mark.parametrize("fast", [True, False], ids=["pocketfft-into", "public-irfft"])
+def test_inverse_ffts_land_time_major_in_a_strided_view(fast, monkeypatch):
+    """The grid's inverse FFTs write each node's record into a time-major strided view, on
+    SciPy's low-level path and on the public fallback alike, equal to NumPy's irfft."""
+    import sys
+    if not fast:
+        monkeypatch.setitem(sys.modules, "scipy.fft._pocketfft.pypocketfft", None)   # its import fails
+    rng = np.random.default_rng(7)
+    n_t = 64
+    spec = (rng.normal(size=(3, 5, n_t // 2 + 1)) + 1j * rng.normal(size=(3, 5, n_t // 2 + 1))).astype(np.complex64)
+    coef = np.zeros((n_t + 5, 3, 5), np.float32)
+    K.irfft_into(spec, n_t, np.moveaxis(coef[2:n_t + 2], 0, -1), 1)
+    want = np.moveaxis(np.fft.irfft(spec.astype(np.complex128), n=n_t, axis=-1), -1, 0)
+    np.testing.assert_allclose(coef[2:n_t + 2], want, atol=1e-5 * np.abs(want).max())
+    assert not coef[:2].any() and not coef[n_t + 2:].any()
+
+
 def test_a_point_outside_the_grid_falls_back_to_the_direct_sum(irregular):
     pl, sea, comps4 = irregular
     model = CompiledModel(pl, tlpgen.load_case(2), None, 0.0)

@@ -355,7 +355,7 @@ def main(argv=None):
                           "a precomputed grid (grid), or the grid for irregular seas (auto, default)")
     sim.add_argument("--grid-reach", type=float, default=None, help="m a wet point may move from rest, the grid "
                                                                      "covers (default 10 m + 2 Hs)")
-    sim.add_argument("--grid-dt", type=float, default=None, help="the grid's time step, s (default WaveDT)")
+    sim.add_argument("--grid-dt", type=float, default=None, help="the grid's time step, s (default twice WaveDT)")
     sim.add_argument("--force", action="store_true", help="run a sea past the breaking steepness (H/wavelength > 1/7)")
     sim.add_argument("--plot-spectra", action="store_true", help="also a PNG of the Welch spectra (irregular seas: always)")
     sim.add_argument("--format", nargs="+", default=["out", "csv"], choices=["out", "outb", "csv"],

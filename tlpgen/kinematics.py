@@ -14,15 +14,19 @@ interpolated at the displaced points. The grid is four boxes:
 
 Each box holds tensor-product B-spline coefficients: quintic in x for the surface and the column
 (the short waves), cubic in x at the keel's depth (they have died out there), cubic in the mapped
-depth s and in time t, periodic over the record (SeaState's d omega = 2 pi / WaveTMax makes the
-record repeat). The spline interpolates the exact Airy field at the nodes and is C2, so the
-integrator's error control sees a smooth right-hand side. Every field is a sum of components
-A D(z') e^(i(k x - omega t + phi)), so the coefficients are found per component in closed form
-(x, t: a pure exponential's B-spline coefficients are its samples over the spline's response,
-:func:`cubic_factor`, :func:`quintic_factor`; z': a clamped spline solve in s, one small matrix
-for all components) and summed over the components by one inverse real FFT per node and field
-(scipy.fft, single precision). A point outside its box falls back to the exact direct sum; the
-run counts such evaluations (``Result.stats["n_offgrid"]``) and warns of them.
+depth s, and quintic in time t at twice the sea's WaveDT (as accurate as a cubic at WaveDT up to
+about 2 rad/s at WaveDT 0.25 s, for half the memory and half the inverse FFTs), periodic over the
+record (SeaState's d omega = 2 pi / WaveTMax makes the record repeat). The spline interpolates the
+exact Airy field at the nodes and is C2, so the integrator's error control sees a smooth
+right-hand side. Every field is a sum of components A D(z') e^(i(k x - omega t + phi)), so the
+coefficients are found per component in closed form (x, t: a pure exponential's B-spline
+coefficients are its samples over the spline's response, :func:`cubic_factor`,
+:func:`quintic_factor`; z': a clamped spline solve in s, one small matrix for all components) and
+summed over the components by inverse real FFTs along time (scipy.fft's pocketfft, single
+precision, written straight into the time-major layout the driver reads). The driver interpolates
+each box in time only over the x rows that the right-hand side's points need, then the points in
+space, many at once. A point outside its box falls back to the exact direct sum; the run counts
+such evaluations (``Result.stats["n_offgrid"]``) and warns of them.
 
 Resolution and reach are :class:`GridSpec`'s; ``make bench`` measures the loads' error against the
 direct sum, the memory and the set-up time (README, "Irregular seas").
@@ -46,14 +50,18 @@ from .errors import InputError, check_number
 GRID_MIN_COMPONENTS = 10
 PITCH_REACH = 0.1   # rad: the pitch the keel band's depth allows for (assumption: 5.7 deg; model 1 reaches 0.1 in LC2's sea)
 WET_FIELDS = 4      # fields per node of a wet-point box (the driver's vector width)
+# The grid's default time step over the sea's WaveDT (assumption, measured: the quintic time
+# spline's interpolation error of a component is 1e-7 at a third of the top frequency and 7e-3 at
+# 3.5 rad/s, where JONSWAP's amplitudes are 1.5 % of the peak's; make bench's load error holds it).
+TIME_STEP_OVER_WAVE_DT = 2
 
 
 @dataclass(frozen=True)
 class GridSpec:
     """Resolution and extent of the kinematics grid.
 
-    dt: s between time samples (None: the sea's WaveDT, as SeaState; the record is a whole number
-    of them). reach: m, how far a wet point may move in x from its rest position about the mean
+    dt: s between time samples (None: twice the sea's WaveDT, for the quintic time spline; the
+    record is a whole number of them). reach: m, how far a wet point may move in x from its rest position about the mean
     surge under the mean wind, pitch included (None: 10 m + 2 Hs, Hs = 4 sigma of the elevation;
     assumption: a TLP's excursion in a storm, model 1 reaches 15 m in Hs 6.6 m). Node spacings
     (m) and depth node counts of the boxes; column_grade: the column's top depth spacing over
@@ -146,7 +154,7 @@ def airy_profiles(k, z, h):
 
 
 class Box:
-    """One box: its nodes, its B-spline coefficients (float32, time slowest: (n_t + 3) x
+    """One box: its nodes, its B-spline coefficients (float32, time slowest: (n_t + 5) x
     (nx + x_order - 1) x (nz + 2, or 1) x nf) and its tlp_box struct."""
 
     def __init__(self, name, fields, x_lo, x_hi, dx, x_order, depth: Depth | None = None):
@@ -162,36 +170,41 @@ class Box:
         return (self.x_order - 1) // 2
 
     def shape(self, n_t):
-        return (n_t + 3, self.nx + 2 * self.ghosts) + ((self.depth.n + 2, self.nf) if self.depth else ())
+        return (n_t + 5, self.nx + 2 * self.ghosts) + ((self.depth.n + 2, self.nf) if self.depth else ())
 
     def nbytes(self, n_t):
-        line = (n_t + 3) * (self.nx + 2 * self.ghosts) if self.depth else 0
+        line = (n_t + 5) * (self.nx + 2 * self.ghosts) if self.depth else 0
         return 4 * (int(np.prod(self.shape(n_t))) + line)
 
-    def fill(self, comps, bins, n_t, dt, h, rho_g, workers=1):
+    def fill(self, comps, bins, n_t, dt, h, rho_g, work, workers=1):
         """The coefficients for components ``comps`` (n x 6) on frequency ``bins`` j (omega =
         j 2 pi / (n_t dt)): per node and field, the components' closed-form coefficients summed
-        by one inverse real FFT over the record; a wet-point box's free surface too, on its x nodes."""
+        by inverse real FFTs over the record (time-major, as the driver reads them); a wet-point
+        box's free surface too, on its x nodes. ``work``: the spectra's workspace (:func:`_series`)."""
         k, om, phi = comps[:, 2], comps[:, 1], comps[:, 3]
         x = self.x0 + self.dx * np.arange(-self.ghosts, self.nx + self.ghosts)
         response = quintic_factor if self.x_order == 5 else cubic_factor
         ex = np.exp(1j * (np.outer(k, x) + phi[:, None])) / response(k * self.dx)[:, None]   # components by x
-        ex *= ((n_t / 2) / cubic_factor(om * dt))[:, None]   # irfft's scale (X_j = conj(Z_j) n_t / 2), the time spline's
-        line = np.empty((n_t + 3, len(x)), np.float32)
-        _series(line[:, :, None, None], 0, ex * comps[:, :1], None, bins, n_t, workers,
-                np.zeros((len(x), 1, n_t // 2 + 1), np.complex64))
+        ex *= ((n_t / 2) / quintic_factor(om * dt))[:, None]   # irfft's scale (X_j = conj(Z_j) n_t / 2), the time spline's
+        ex = np.conj(ex.T).astype(np.complex64)               # x by components: the spectra are conjugates
+        line = np.empty((n_t + 5, len(x)), np.float32)
+        amp = comps[:, 0].astype(np.float32)
+        _series(line, lambda x0, x1, out: np.multiply(ex[x0:x1], amp, out=out), bins, n_t, work, workers)
         if not self.depth:
             self.coef, self.eta_coef = line, None
             return
         z = self.depth.z(np.linspace(0.0, 1.0, self.depth.n))
-        profiles = {p: self.depth.coefficients(f, df).astype(np.float32) for p, (f, df) in airy_profiles(k, z, h).items()}
-        coef = np.empty(self.shape(n_t), np.float32)
-        spectrum = np.zeros((len(x), self.depth.n + 2, n_t // 2 + 1), np.complex64)
-        for f, name in enumerate(self.fields):
-            prof, G = _factors(name, comps, rho_g)
-            _series(coef, f, ex * G[:, None], profiles[prof], bins, n_t, workers, spectrum)
-        coef[..., len(self.fields):] = 0.0
-        self.coef, self.eta_coef = coef, line
+        profiles = {p: self.depth.coefficients(f, df).astype(np.complex64) for p, (f, df) in airy_profiles(k, z, h).items()}
+        fields = [(profiles[prof], np.conj(G).astype(np.complex64)) for prof, G in (_factors(name, comps, rho_g) for name in self.fields)]
+
+        def spectrum(x0, x1, out):
+            """out[x, z, f, c] = conj(Z G profile) at x nodes x0 .. x1 - 1, depth nodes, fields, components."""
+            for f, (prof, Gc) in enumerate(fields):
+                np.multiply((ex[x0:x1] * Gc)[:, None, :], prof[None], out=out[:, :, f])
+            out[:, :, len(fields):] = 0.0
+        self.coef = np.empty(self.shape(n_t), np.float32)
+        _series(self.coef, spectrum, bins, n_t, work, workers)
+        self.eta_coef = line
 
     def struct(self, into=None):
         """The tlp_box of this box (filled into ``into``, an element of a ctypes array, if given)."""
@@ -209,25 +222,59 @@ class Box:
         return st
 
 
-def _series(out, field, Z, profile, bins, n_t, workers, spectrum):
-    """out[:, x, z, field] (time-major, periodic: rows 0 and n_t + 1, n_t + 2 repeat n_t, 1, 2)
-    = Re sum_c Z[c, x] profile[z, c] e^(-i omega_c t_m), by inverse real FFTs of the spectrum
-    conj(Z profile) n_t / 2 (Z carries the scale); profile None: 1. ``spectrum``: a zeroed
-    work array (x, z, n_t / 2 + 1) whose bins are overwritten."""
-    import scipy.fft
-    Zc = np.conj(Z.T).astype(np.complex64)                                          # x by components
+SPECTRUM_CHUNK = 32 * 2 ** 20   # bytes of spectrum transformed at once (assumption: bounds the set-up's memory)
+
+
+def spectrum_workspace(n_t, boxes):
+    """One complex64 workspace for every box's spectra: SPECTRUM_CHUNK bytes, or one x node of
+    the largest box. Its pages are touched once for the whole grid, not once per box."""
+    per_x = max(int(np.prod(b.shape(n_t)[2:], dtype=np.int64)) for b in boxes) * (n_t // 2 + 1)
+    return np.empty(max(SPECTRUM_CHUNK // 8, per_x), np.complex64)
+
+
+def _series(out, spectrum, bins, n_t, work, workers):
+    """out (time-major (n_t + 5) x nodes x ...: row m + 2 the time coefficient m, periodic, so rows
+    0, 1 repeat n_t, n_t + 1 and rows n_t + 2 .. n_t + 4 repeat 2 .. 4) = Re sum_c S[node, c]
+    e^(i omega_c t_m), by inverse real FFTs along time of the spectra S, a few x nodes at a time
+    in ``work`` (:func:`spectrum_workspace`): spectrum(x0, x1, into) writes those of x nodes
+    x0 .. x1 - 1 (x x ... x components, carrying the scale) into ``into``."""
+    nodes, n_f = out.shape[1:], n_t // 2 + 1
+    per_x = n_f * int(np.prod(nodes[1:], dtype=np.int64))
+    step = max(1, min(nodes[0], len(work) // per_x))
+    spectra = work[:step * per_x].reshape((step,) + nodes[1:] + (n_f,))
     j0, j1 = int(bins[0]), int(bins[-1]) + 1
     where = slice(j0, j1) if j1 - j0 == len(bins) and np.all(np.diff(bins) == 1) else bins
-    if profile is None:
-        spectrum[:, 0, where] = Zc
+    if isinstance(where, slice):
+        spectra[..., :j0] = 0.0
+        spectra[..., j1:] = 0.0
+        rows = None
     else:
-        if isinstance(where, slice):
-            np.multiply(Zc[:, None, :], profile[None], out=spectrum[:, :, where])
+        spectra[...] = 0.0
+        rows = np.empty((step,) + nodes[1:] + (len(bins),), np.complex64)
+    for x0 in range(0, nodes[0], step):
+        x1 = min(x0 + step, nodes[0])
+        w = spectra[:x1 - x0]
+        if rows is None:
+            spectrum(x0, x1, w[..., where])
         else:
-            spectrum[:, :, where] = Zc[:, None, :] * profile[None]
-    out[1:n_t + 1, :, :, field] = np.moveaxis(scipy.fft.irfft(spectrum, n=n_t, axis=-1, workers=workers), -1, 0)
-    out[0, ..., field] = out[n_t, ..., field]
-    out[n_t + 1:, ..., field] = out[1:3, ..., field]
+            spectrum(x0, x1, rows[:x1 - x0])
+            w[..., where] = rows[:x1 - x0]
+        irfft_into(w, n_t, np.moveaxis(out[2:n_t + 2, x0:x1], 0, -1), workers)
+    out[:2] = out[n_t:n_t + 2]
+    out[n_t + 2:] = out[2:5]
+
+
+def irfft_into(spectrum, n_t, out, workers):
+    """out[..., :] = the inverse real FFT (n_t points, 1/n_t scaled, as numpy's irfft) of each
+    spectrum[..., :] along the last axis. ``out`` may be any strided view: SciPy's pocketfft
+    writes into it directly (the record's transposition to time-major done in its copy-out);
+    where its low-level entry point is not there, the public scipy.fft.irfft and a copy."""
+    try:
+        from scipy.fft._pocketfft import pypocketfft
+        pypocketfft.c2r(spectrum, (spectrum.ndim - 1,), n_t, False, 2, out, workers)
+    except (ImportError, AttributeError, TypeError, ValueError):
+        import scipy.fft
+        out[...] = scipy.fft.irfft(spectrum, n=n_t, axis=-1, workers=workers)
 
 
 class KinematicsGrid:
@@ -290,7 +337,7 @@ def plan(model, comps, record, dt, spec: GridSpec, offset=0.0, eta_max=0.0):
     2 pi / record, s), before any coefficient is computed. The column and keel boxes' depths
     allow a surface elevation up to ``eta_max`` (m) in the stretching."""
     bins = frequency_bins(comps, record)
-    n_t = int(math.ceil(record / (spec.dt or dt) - 1e-9))
+    n_t = int(math.ceil(record / (spec.dt or TIME_STEP_OVER_WAVE_DT * dt) - 1e-9))
     n_t += n_t % 2
     while n_t <= 2 * int(bins.max()):       # every component below the grid's Nyquist frequency
         n_t += 2
@@ -331,13 +378,14 @@ def build(model, comps, record, dt, spec: GridSpec | None = None, offset=0.0):
     grid, bins = plan(model, comps, record, dt, spec, offset)
     P = dict(zip(model.lib.parameter_names, model.p))
     h, rho_g = P["h"], P["rho_w"] * P["g"]
-    grid.eta.fill(comps, bins, grid.n_t, grid.dt, h, rho_g, workers)
+    work = spectrum_workspace(grid.n_t, [grid.eta, *grid.boxes])
+    grid.eta.fill(comps, bins, grid.n_t, grid.dt, h, rho_g, work, workers)
     eta_max = 1.05 * float(np.max(np.abs(grid.eta.coef))) + 0.1
     eta = grid.eta
     grid, _ = plan(model, comps, record, dt, spec, offset, eta_max)
     grid.eta = eta
     for box in grid.boxes:
-        box.fill(comps, bins, grid.n_t, grid.dt, h, rho_g, workers)
+        box.fill(comps, bins, grid.n_t, grid.dt, h, rho_g, work, workers)
     grid.setup_time = time.perf_counter() - t0
     return grid
 

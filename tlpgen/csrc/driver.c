@@ -32,6 +32,16 @@ __attribute__((simd("notinbranch"))) double log(double);
 
 #define TLP_MAX_BOXES 8
 
+/* A box's constants for locating a point in it (from its tlp_box, set once per run). */
+typedef struct {
+    double x0, inv_dx;       /* first x node, m; 1 / node spacing, 1/m */
+    long nx, nc;             /* x nodes; x weights per point (x_order + 1) */
+    double z_top, inv_depth; /* the depth axis: top z', m; 1 / its depth, 1/m */
+    long ns;                 /* depth nodes */
+    int graded;              /* 0: nodes equally spaced in z' (grade 1) */
+    float g, g2, c4, c2;     /* s(sigma) = (sqrt(g^2 + 4 (1 - g) sigma) - g) / (2 (1 - g)): c4 = 4 (1 - g), c2 = 1 / (2 (1 - g)) */
+} tlp_grid_box;
+
 typedef struct {
     const double *p;       /* parameters, TLP_NP */
     long n_comp;           /* wave components */
@@ -46,18 +56,27 @@ typedef struct {
     const tlp_box *eta_box, *boxes;
     long n_boxes;
     const long *point_box;
-    /* the grid's boxes at one time, slab_t: the time interpolation is done once per right-hand
-     * side for a whole box (vectorised), then each point interpolates in space. Slab k: 0 the
-     * surface box, then per wet-point box its nodes' 4 fields (2b + 1) and its surface line
-     * (2b + 2); slab_at: their starts in slab, slab_len: their sizes */
-    double slab_t;
+    tlp_grid_box gb[TLP_MAX_BOXES + 1];   /* 0: the surface box, 1 + b: wet-point box b */
+    /* The boxes' slabs: each box's coefficients at one time, interpolated from the record only
+     * over the x rows that this right-hand side's points need (windows grow on demand). Slab k:
+     * 0 the surface box, then per wet-point box its nodes' 4 fields (2b + 1) and its surface
+     * line (2b + 2). */
+    double slab_t;                        /* the time the windows hold (NAN: none yet) */
+    long slab_m;                          /* its record interval, and its quintic time weights */
+    float slab_w[6];
     float *slab;
-    long slab_at[2 * TLP_MAX_BOXES + 1], slab_len[2 * TLP_MAX_BOXES + 1];
+    long slab_at[2 * TLP_MAX_BOXES + 1];  /* start of slab k in slab */
+    long slab_row[2 * TLP_MAX_BOXES + 1]; /* floats per x row */
+    long slab_nrow[2 * TLP_MAX_BOXES + 1];/* x rows (nx + x_order - 1) */
+    long win_lo[2 * TLP_MAX_BOXES + 1], win_hi[2 * TLP_MAX_BOXES + 1];   /* rows held: [lo, hi) */
     const float *slab_coef[2 * TLP_MAX_BOXES + 1];
+    long box_p0[TLP_MAX_BOXES + 1];       /* box b's wet points: box_p0[b] .. box_p0[b + 1] - 1 */
+    double box_t[TLP_MAX_BOXES];          /* the time box b's points were located at (their slabs' rows held) */
     /* per wet point, set by the elevations and read by the field of the same right-hand side:
-     * its x, its x interval in its box (-1: outside) and the x weights there */
+     * its x, its x interval in its box (-1: outside) and the x weights there (weight a of
+     * point i at x_w[a TLP_NWET + i], so that the weights of many points are computed at once) */
     double x_at[TLP_NWET];
-    long x_cell[TLP_NWET];
+    int x_cell[TLP_NWET];
     float x_w[6 * TLP_NWET];
     double *aux;           /* n_comp x 3 depth constants, set once per run */
     double *phase;         /* n_comp x 2 x TLP_NWET: cos, sin of each phase at the wet points, per rhs */
@@ -76,12 +95,20 @@ static int box_ok(const tlp_box *b, int surface)
 
 static int grid_ok(const tlp_sea *s)
 {
-    if (s->kin_n_t < 4 || !(s->kin_dt > 0) || !box_ok(s->eta_box, 1) || s->n_boxes < 1
+    if (s->kin_n_t < 6 || !(s->kin_dt > 0) || !box_ok(s->eta_box, 1) || s->n_boxes < 1
         || s->n_boxes > TLP_MAX_BOXES || !s->boxes || !s->point_box)
         return 0;
     for (long b = 0; b < s->n_boxes; b++) if (!box_ok(s->boxes + b, 0)) return 0;
-    for (long i = 0; i < TLP_NWET; i++) if (s->point_box[i] < 0 || s->point_box[i] >= s->n_boxes) return 0;
+    for (long i = 0; i < TLP_NWET; i++)
+        if (s->point_box[i] < 0 || s->point_box[i] >= s->n_boxes || (i && s->point_box[i] < s->point_box[i - 1])) return 0;
     return 1;
+}
+
+static void grid_box_init(tlp_grid_box *g, const tlp_box *b)
+{
+    float gr = (float)b->grade;
+    *g = (tlp_grid_box){b->x0, 1.0 / b->dx, b->nx, b->x_order + 1, b->z_top, 1.0 / b->depth, b->ns, b->grade != 1.0,
+                        gr, gr * gr, 4.0f * (1.0f - gr), b->grade != 1.0 ? 0.5f / (1.0f - gr) : 0.0f};
 }
 
 /* A run's sea: the per-run tables, and the per-component workspace on the heap (an irregular
@@ -90,19 +117,28 @@ static int grid_ok(const tlp_sea *s)
 static int sea_open(tlp_sea *s, const tlp_run *run)
 {
     long n = run->n_comp > 0 ? run->n_comp : 1;
-    *s = (tlp_sea){run->p, run->n_comp, run->comps, run->n_wind, run->wind_dt, run->wind, 0, 0,
-                   run->kin_n_t, run->kin_dt, run->eta_box, run->boxes, run->n_boxes, run->point_box, NAN, NULL,
-                   {0}, {0}, {NULL}, {0.0}, {0}, {0.0f}, NULL, NULL, {0.0}, {0.0}};
+    memset(s, 0, sizeof *s);
+    s->p = run->p; s->n_comp = run->n_comp; s->comps = run->comps;
+    s->n_wind = run->n_wind; s->wind_dt = run->wind_dt; s->wind = run->wind;
+    s->kin_n_t = run->kin_n_t; s->kin_dt = run->kin_dt; s->eta_box = run->eta_box; s->boxes = run->boxes;
+    s->n_boxes = run->n_boxes; s->point_box = run->point_box; s->slab_t = NAN;
+    for (long b = 0; b < TLP_MAX_BOXES; b++) s->box_t[b] = NAN;
     if (s->kin_n_t) {
         if (!grid_ok(s)) return TLP_STATUS_BAD_GRID;
+        for (long k = 0; k <= s->n_boxes; k++) grid_box_init(s->gb + k, k ? s->boxes + k - 1 : s->eta_box);
+        for (long b = 0, i = 0; b <= s->n_boxes; b++) {
+            while (i < TLP_NWET && s->point_box[i] < b) i++;
+            s->box_p0[b] = i;
+        }
         long at = 0;
         for (long k = 0; k < 2 * s->n_boxes + 1; k++) {
             const tlp_box *x = k ? s->boxes + (k - 1) / 2 : s->eta_box;
             int line = k % 2 == 0;
-            s->slab_coef[k] = k == 0 ? x->coef : (line ? x->eta_coef : x->coef);
-            s->slab_len[k] = (x->nx + x->x_order - 1) * (line ? 1 : (x->ns + 2) * 4);
+            s->slab_coef[k] = line && k ? x->eta_coef : x->coef;
+            s->slab_nrow[k] = x->nx + x->x_order - 1;
+            s->slab_row[k] = line ? 1 : (x->ns + 2) * 4;
             s->slab_at[k] = at;
-            at += s->slab_len[k];
+            at += s->slab_nrow[k] * s->slab_row[k];
         }
         s->slab = malloc(sizeof(float) * (size_t)at);
         if (!s->slab) return TLP_STATUS_NOMEM;
@@ -127,7 +163,7 @@ typedef float tlp_v4f __attribute__((vector_size(16)));
 typedef float tlp_v8f __attribute__((vector_size(32)));
 
 /* Cubic B-spline weights of the coefficients i - 1 .. i + 2 at fraction u of interval i. */
-static void bspline3(float u, float *w)
+static inline void bspline3(float u, float *w)
 {
     const float u2 = u * u, u3 = u2 * u, v = 1.0f - u, k = 1.0f / 6.0f;
     w[0] = v * v * v * k;
@@ -137,7 +173,7 @@ static void bspline3(float u, float *w)
 }
 
 /* Quintic B-spline weights of the coefficients i - 2 .. i + 3 at fraction u of interval i. */
-static void bspline5(float u, float *w)
+static inline void bspline5(float u, float *w)
 {
     const float u2 = u * u, u3 = u2 * u, u4 = u3 * u, u5 = u4 * u, v = 1.0f - u, v2 = v * v, k = 1.0f / 120.0f;
     w[0] = v2 * v2 * v * k;
@@ -150,7 +186,7 @@ static void bspline5(float u, float *w)
 
 /* r in units of the node spacing from the first of n nodes: interval i in [0, n - 2] and its
  * fraction u; 0 if r is outside [0, n - 1] (or NaN). */
-static int locate(double r, long n, long *i, float *u)
+static inline int locate(double r, long n, long *i, float *u)
 {
     if (!(r >= 0.0 && r <= (double)(n - 1))) return 0;
     long k = (long)r;
@@ -160,75 +196,138 @@ static int locate(double r, long n, long *i, float *u)
     return 1;
 }
 
-/* The record's interval m at time t (periodic) and its weights: coefficients m .. m + 3. */
-static void time_weights(const tlp_sea *s, double t, long *m, float *w)
+/* The slabs at time t: the record's interval m and its quintic time weights (the coefficients
+ * m - 2 .. m + 3, rows m .. m + 5 of the periodic record); every window emptied. Kept if the slabs already hold t (the channels'
+ * reference point at the same t, the field after the elevations). */
+static inline void slab_time(tlp_sea *s, double t)
 {
+    if (t == s->slab_t) return;
     double n = (double)s->kin_n_t, r = t / s->kin_dt;
     r -= n * floor(r / n);
     long k = (long)r;
     if (k > s->kin_n_t - 1) k = s->kin_n_t - 1;
-    *m = k;
-    bspline3((float)(r - (double)k), w);
-}
-
-/* Every slab at time t, interpolated in time once per right-hand side (the channels' reference
- * point at the same t reuses it): slab[j] = sum_k w[k] coef[(m + k) len + j], len its size. */
-static void slabs_at(tlp_sea *s, double t)
-{
-    if (t == s->slab_t) return;
-    long m;
-    float w[4];
-    time_weights(s, t, &m, w);
-    for (long k = 0; k < 2 * s->n_boxes + 1; k++) {
-        const long len = s->slab_len[k];
-        const float *q0 = s->slab_coef[k] + m * len, *q1 = q0 + len, *q2 = q1 + len, *q3 = q2 + len;
-        float *o = s->slab + s->slab_at[k];
-        for (long j = 0; j < len; j++) o[j] = (w[0] * q0[j] + w[1] * q1[j]) + (w[2] * q2[j] + w[3] * q3[j]);
-    }
+    s->slab_m = k;
+    bspline5((float)(r - (double)k), s->slab_w);
+    for (long j = 0; j < 2 * s->n_boxes + 1; j++) s->win_lo[j] = s->win_hi[j] = 0;
     s->slab_t = t;
 }
 
-/* The x interval and weights of a box at x (x_order + 1 of them); 0 outside. */
-static inline int x_weights(const tlp_box *b, double x, long *i, float *w)
+/* Rows [r0, r1) of slab k interpolated in time: slab[j] = sum_k w[k] coef[(m + k) len + j]. */
+static void slab_fill(tlp_sea *s, long k, long r0, long r1)
 {
-    float u;
-    if (!locate((x - b->x0) / b->dx, b->nx, i, &u)) return 0;
-    if (b->x_order == 5) bspline5(u, w); else bspline3(u, w);
-    return 1;
+    const long len = s->slab_nrow[k] * s->slab_row[k], j0 = r0 * s->slab_row[k], j1 = r1 * s->slab_row[k];
+    const float *q0 = s->slab_coef[k] + s->slab_m * len, *q1 = q0 + len, *q2 = q1 + len, *q3 = q2 + len,
+                *q4 = q3 + len, *q5 = q4 + len;
+    const float *w = s->slab_w;
+    float *o = s->slab + s->slab_at[k];
+    for (long j = j0; j < j1; j++)
+        o[j] = (w[0] * q0[j] + w[1] * q1[j]) + (w[2] * q2[j] + w[3] * q3[j]) + (w[4] * q4[j] + w[5] * q5[j]);
 }
 
-/* A surface line at one time, at x interval i with weights wx (nc of them). */
-static inline float line_eval(const float *line, long nc, long i, const float *wx)
+/* Make slab k hold rows [r0, r1) (within its rows) at the slabs' time: the window grows to
+ * cover them, filling only what it did not hold. */
+static void slab_rows(tlp_sea *s, long k, long r0, long r1)
+{
+    long lo = s->win_lo[k], hi = s->win_hi[k];
+    if (r0 < 0) r0 = 0;
+    if (r1 > s->slab_nrow[k]) r1 = s->slab_nrow[k];
+    if (r0 >= r1 || (r0 >= lo && r1 <= hi)) return;
+    if (lo >= hi) {
+        slab_fill(s, k, r0, r1);
+        s->win_lo[k] = r0; s->win_hi[k] = r1;
+        return;
+    }
+    if (r0 < lo) { slab_fill(s, k, r0, lo); s->win_lo[k] = r0; }
+    if (r1 > hi) { slab_fill(s, k, hi, r1); s->win_hi[k] = r1; }
+}
+
+/* Points p0 .. p1 - 1 at x in a box's x nodes, many at once: x_cell[i] their intervals (-1
+ * outside, or NaN) and x_w[a TLP_NWET + i] their nc weights; *lo, *hi the range of the cells. */
+static void x_locate(tlp_sea *s, const tlp_grid_box *g, long p0, long p1, const double *x, long *lo, long *hi)
+{
+    const double x0 = g->x0, idx = g->inv_dx, top = (double)(g->nx - 1);
+    const int kmax = (int)g->nx - 2;
+    int mn = (int)g->nx, mx = -1, *cell = s->x_cell;
+    float u[TLP_NWET], *w = s->x_w;
+#pragma omp simd reduction(min:mn) reduction(max:mx)
+    for (long i = p0; i < p1; i++) {
+        double r = (x[i] - x0) * idx;
+        int ok = (r >= 0.0) & (r <= top);    /* 0 for NaN */
+        double rr = ok ? r : 0.0;
+        int k = (int)rr;
+        k = k > kmax ? kmax : k;
+        u[i] = (float)(rr - (double)k);
+        cell[i] = ok ? k : -1;
+        mn = (ok & (k < mn)) ? k : mn;
+        mx = (ok & (k > mx)) ? k : mx;
+        s->x_at[i] = x[i];
+    }
+    if (g->nc == 6) {
+#pragma omp simd
+        for (long i = p0; i < p1; i++) {
+            const float v = u[i], v2 = v * v, v3 = v2 * v, v4 = v3 * v, v5 = v4 * v, m = 1.0f - v, m2 = m * m, k = 1.0f / 120.0f;
+            w[i] = m2 * m2 * m * k;
+            w[TLP_NWET + i] = (26.0f - 50.0f * v + 20.0f * v2 + 20.0f * v3 - 20.0f * v4 + 5.0f * v5) * k;
+            w[2 * TLP_NWET + i] = (66.0f - 60.0f * v2 + 30.0f * v4 - 10.0f * v5) * k;
+            w[3 * TLP_NWET + i] = (26.0f + 50.0f * v + 20.0f * v2 - 20.0f * v3 - 20.0f * v4 + 10.0f * v5) * k;
+            w[4 * TLP_NWET + i] = (1.0f + 5.0f * v + 10.0f * v2 + 10.0f * v3 + 5.0f * v4 - 5.0f * v5) * k;
+            w[5 * TLP_NWET + i] = v5 * k;
+        }
+    } else {
+#pragma omp simd
+        for (long i = p0; i < p1; i++) {
+            const float v = u[i], v2 = v * v, v3 = v2 * v, m = 1.0f - v, k = 1.0f / 6.0f;
+            w[i] = m * m * m * k;
+            w[TLP_NWET + i] = (3.0f * v3 - 6.0f * v2 + 4.0f) * k;
+            w[2 * TLP_NWET + i] = (-3.0f * v3 + 3.0f * v2 + 3.0f * v + 1.0f) * k;
+            w[3 * TLP_NWET + i] = v3 * k;
+        }
+    }
+    *lo = mn;
+    *hi = mx;
+}
+
+/* Points 0 .. n - 1 at z' in a box's depth nodes, many at once: zc[i] their intervals (-1
+ * outside, or NaN) and zw[a TLP_NWET + i] their 4 weights. sigma = (z_top - z') / depth, and
+ * the node coordinate s(sigma) inverts the grading (tlpgen/kinematics.py, Depth). */
+static void z_locate(const tlp_grid_box *g, long n, const double *zs, int *zc, float *zw)
+{
+    const double ztop = g->z_top, idp = g->inv_depth;
+    const float gg = g->g, g2 = g->g2, c4 = g->c4, c2 = g->c2, top = (float)(g->ns - 1);
+    const int kmax = (int)g->ns - 2;
+    float r[TLP_NWET];
+    if (g->graded) {
+#pragma omp simd
+        for (long i = 0; i < n; i++) {
+            float sig = (float)((ztop - zs[i]) * idp), a = g2 + c4 * sig;
+            r[i] = (sqrtf(a > 0.0f ? a : 0.0f) - gg) * c2 * top;   /* (fmaxf would not vectorise) */
+        }
+    } else {
+#pragma omp simd
+        for (long i = 0; i < n; i++) r[i] = (float)((ztop - zs[i]) * idp) * top;
+    }
+#pragma omp simd
+    for (long i = 0; i < n; i++) {
+        const float x = r[i];
+        float rr = x >= 0.0f ? x : 0.0f;      /* outside (or NaN): 0, and zc -1 (written so that it vectorises) */
+        rr = rr <= top ? rr : 0.0f;
+        int k = (int)rr;
+        k = k > kmax ? kmax : k;
+        const float v = rr - (float)k, v2 = v * v, v3 = v2 * v, m = 1.0f - v, c = 1.0f / 6.0f;
+        zc[i] = (x >= 0.0f) & (x <= top) ? k : -1;
+        zw[i] = m * m * m * c;
+        zw[TLP_NWET + i] = (3.0f * v3 - 6.0f * v2 + 4.0f) * c;
+        zw[2 * TLP_NWET + i] = (-3.0f * v3 + 3.0f * v2 + 3.0f * v + 1.0f) * c;
+        zw[3 * TLP_NWET + i] = v3 * c;
+    }
+}
+
+/* A surface line at one time, at x interval i with weights w[a stride] (nc of them). */
+static inline float line_eval(const float *line, long nc, long i, const float *w, long stride)
 {
     const float *q = line + i;
-    if (nc == 6) return (wx[0] * q[0] + wx[1] * q[1]) + (wx[2] * q[2] + wx[3] * q[3]) + (wx[4] * q[4] + wx[5] * q[5]);
-    return (wx[0] * q[0] + wx[1] * q[1]) + (wx[2] * q[2] + wx[3] * q[3]);
-}
-
-/* A wet-point box at one time (slab: (nx + x_order - 1) x (ns + 2) x 4), at x interval i
- * (weights wx) and z': each field times `scale` added to out[slot * stride]; 0 if z' is
- * outside the box. The point's 4 depth nodes of one x node are 16 contiguous floats. */
-static int box_eval(const tlp_box *b, const float *slab, long i, const float *wx, double zs, double scale,
-                    double *out, long stride)
-{
-    long j;
-    float ws[4], u;
-    double sig = (b->z_top - zs) / b->depth, g = b->grade;
-    double sv = g == 1.0 ? sig : 2.0 * sig / (g + sqrt(fmax(g * g + 4.0 * (1.0 - g) * sig, 0.0)));
-    if (!locate(sv * (double)(b->ns - 1), b->ns, &j, &u)) return 0;
-    bspline3(u, ws);
-    const long nc = b->x_order + 1, xs = (b->ns + 2) * 4;
-    const float *q = slab + i * xs + j * 4;
-    tlp_v8f acc01 = {0.0f}, acc23 = {0.0f};    /* depth nodes j - 1, j and j + 1, j + 2, 4 fields each */
-    for (int a = 0; a < nc; a++, q += xs) {
-        tlp_v8f v01, v23;
-        memcpy(&v01, q, 32); memcpy(&v23, q + 8, 32);
-        acc01 += wx[a] * v01; acc23 += wx[a] * v23;
-    }
-    for (int f = 0; f < 4; f++)
-        if (b->slot[f] >= 0)
-            out[b->slot[f] * stride] += scale * ((ws[0] * acc01[f] + ws[1] * acc01[4 + f]) + (ws[2] * acc23[f] + ws[3] * acc23[4 + f]));
-    return 1;
+    float e = (w[0] * q[0] + w[stride] * q[1]) + (w[2 * stride] * q[2] + w[3 * stride] * q[3]);
+    return nc == 6 ? e + (w[4 * stride] * q[4] + w[5 * stride] * q[5]) : e;
 }
 
 /* The direct sum at one point (x, z'): its elevation, or with kin its kinematics (stride n). */
@@ -249,18 +348,19 @@ static void direct_field(const tlp_sea *s, const double *tr, double x, double zs
     for (int f = 0; f < TLP_NKIN; f++) out[f * stride] += kin[f];
 }
 
-/* The elevations from the grid: at the probe (and the reference point) from the surface box,
- * at the wet points from their boxes' lines, whose x weights the field then reuses. A point
+/* The free surface at the probe (and the reference point) from the surface box; a point
  * outside gets the direct sum. */
 static void grid_surface(tlp_sea *s, const double *tr, long n, const double *x, double *out)
 {
-    const tlp_box *b = s->eta_box;
-    slabs_at(s, tr[0]);
+    const tlp_grid_box *g = s->gb;
+    slab_time(s, tr[0]);
     for (long i = 0; i < n; i++) {
         long cell;
-        float wx[6];
-        if (x_weights(b, x[i], &cell, wx)) {
-            out[i] += tr[1] * line_eval(s->slab + s->slab_at[0], b->x_order + 1, cell, wx);
+        float u, w[6];
+        if (locate((x[i] - g->x0) * g->inv_dx, g->nx, &cell, &u)) {
+            if (g->nc == 6) bspline5(u, w); else bspline3(u, w);
+            slab_rows(s, 0, cell, cell + g->nc);
+            out[i] += tr[1] * line_eval(s->slab + s->slab_at[0], g->nc, cell, w, 1);
         } else {
             out[i] += direct_elevation(s, tr, x[i]);
             s->n_offgrid++;
@@ -268,34 +368,96 @@ static void grid_surface(tlp_sea *s, const double *tr, long n, const double *x, 
     }
 }
 
+/* Box b's points at x (the slabs at their time): their x intervals and weights at once, and
+ * the box's slabs (line and nodes) over the rows they need. */
+static void box_locate(tlp_sea *s, long b, const double *x)
+{
+    const tlp_grid_box *g = s->gb + 1 + b;
+    long lo, hi;
+    x_locate(s, g, s->box_p0[b], s->box_p0[b + 1], x, &lo, &hi);
+    slab_rows(s, 2 + 2 * b, lo, hi + g->nc);
+    slab_rows(s, 1 + 2 * b, lo, hi + g->nc);
+    s->box_t[b] = s->slab_t;
+}
+
+/* The wet points' elevations from their boxes' lines: per box its points located (the field
+ * that follows reuses them), then each point's sum. A point outside gets the direct sum. */
 static void grid_elevations(tlp_sea *s, const double *tr, long n, const double *x, double *out)
 {
-    slabs_at(s, tr[0]);
-    for (long i = 0; i < n; i++) {
-        long box = s->point_box[i];
-        const tlp_box *b = s->boxes + box;
-        s->x_at[i] = x[i];
-        if (x_weights(b, x[i], s->x_cell + i, s->x_w + 6 * i)) {
-            out[i] += tr[1] * line_eval(s->slab + s->slab_at[2 + 2 * box], b->x_order + 1, s->x_cell[i], s->x_w + 6 * i);
-        } else {
-            s->x_cell[i] = -1;
-            out[i] += direct_elevation(s, tr, x[i]);
-            s->n_offgrid++;
+    (void)n;   /* TLP_NWET: the stage table passes every wet point */
+    slab_time(s, tr[0]);
+    for (long b = 0; b < s->n_boxes; b++) {
+        const tlp_grid_box *g = s->gb + 1 + b;
+        const long p0 = s->box_p0[b], p1 = s->box_p0[b + 1];
+        box_locate(s, b, x);
+        const float *line = s->slab + s->slab_at[2 + 2 * b];
+        long outside = 0;
+        for (long i = p0; i < p1; i++) {
+            if (s->x_cell[i] >= 0) out[i] += tr[1] * line_eval(line, g->nc, s->x_cell[i], s->x_w + i, TLP_NWET);
+            else outside++;
         }
+        for (long i = p0; outside && i < p1; i++)
+            if (s->x_cell[i] < 0) {
+                out[i] += direct_elevation(s, tr, x[i]);
+                s->n_offgrid++;
+                outside--;
+            }
     }
 }
 
+/* Points p0 .. p1 - 1 of a box from its slab at one time: for each, the 4 depth nodes' 4 fields
+ * (16 contiguous floats) at each of its NC x nodes, weighted in x (x_w) and then in depth (zw),
+ * times scale added to dst[f][i]. Points outside (x_cell or zc -1) are skipped: the count of
+ * them is returned. NC is a constant at each call, so the x loop unrolls. */
+static inline long box_gather(const tlp_sea *s, const float *slab, long xs, const long NC, long p0, long p1,
+                              const int *zc, const float *zw, double *const *dst, double scale)
+{
+    long outside = 0;
+    for (long i = p0; i < p1; i++) {
+        const long j = i - p0;
+        if (s->x_cell[i] < 0 || zc[j] < 0) { outside++; continue; }
+        const float *q = slab + s->x_cell[i] * xs + zc[j] * 4, *wx = s->x_w + i;
+        /* depth nodes j - 1, j (01) and j + 1, j + 2 (23), 4 fields each; even and odd x nodes apart */
+        tlp_v8f e01 = {0.0f}, e23 = {0.0f}, o01 = {0.0f}, o23 = {0.0f};
+        for (long a = 0; a < NC; a += 2, q += 2 * xs) {
+            tlp_v8f v01, v23, u01, u23;
+            memcpy(&v01, q, 32); memcpy(&v23, q + 8, 32); memcpy(&u01, q + xs, 32); memcpy(&u23, q + xs + 8, 32);
+            e01 += wx[a * TLP_NWET] * v01; e23 += wx[a * TLP_NWET] * v23;
+            o01 += wx[(a + 1) * TLP_NWET] * u01; o23 += wx[(a + 1) * TLP_NWET] * u23;
+        }
+        const float w0 = zw[j], w1 = zw[TLP_NWET + j], w2 = zw[2 * TLP_NWET + j], w3 = zw[3 * TLP_NWET + j];
+        tlp_v8f wa = {w0, w0, w0, w0, w1, w1, w1, w1}, wb = {w2, w2, w2, w2, w3, w3, w3, w3};
+        tlp_v8f t = (e01 + o01) * wa + (e23 + o23) * wb;
+        for (int f = 0; f < 4; f++) dst[f][i] += scale * (double)(t[f] + t[4 + f]);
+    }
+    return outside;
+}
+
+/* The wet points' kinematics from their boxes: per box its points located (as the elevations
+ * left them, unless x moved), their depth intervals and weights at once, then their sums
+ * (box_gather). A point outside gets the direct sum. */
 static void grid_field(tlp_sea *s, const double *tr, long n, const double *x, const double *zs, double *out)
 {
-    slabs_at(s, tr[0]);
-    for (long i = 0; i < n; i++) {
-        long box = s->point_box[i], cell = s->x_cell[i];
-        const tlp_box *b = s->boxes + box;
-        if (s->x_at[i] != x[i] && !x_weights(b, x[i], &cell, s->x_w + 6 * i)) cell = -1;
-        if (cell < 0 || !box_eval(b, s->slab + s->slab_at[1 + 2 * box], cell, s->x_w + 6 * i, zs[i], tr[1], out + i, n)) {
-            direct_field(s, tr, x[i], zs[i], out + i, n);
-            s->n_offgrid++;
-        }
+    slab_time(s, tr[0]);
+    for (long b = 0; b < s->n_boxes; b++) {
+        const tlp_grid_box *g = s->gb + 1 + b;
+        const long p0 = s->box_p0[b], p1 = s->box_p0[b + 1], xs = (g->ns + 2) * 4;
+        if (s->box_t[b] != s->slab_t || memcmp(s->x_at + p0, x + p0, sizeof(double) * (size_t)(p1 - p0)))
+            box_locate(s, b, x);   /* not where the elevations left them */
+        int zc[TLP_NWET];
+        float zw[4 * TLP_NWET];
+        z_locate(g, p1 - p0, zs + p0, zc, zw);
+        const float *slab = s->slab + s->slab_at[1 + 2 * b];
+        double unused[TLP_NWET] = {0.0}, *dst[4];    /* each field's output row (a field without a slot: unused) */
+        for (int f = 0; f < 4; f++) dst[f] = s->boxes[b].slot[f] >= 0 ? out + s->boxes[b].slot[f] * n : unused;
+        long outside = g->nc == 6 ? box_gather(s, slab, xs, 6, p0, p1, zc, zw, dst, tr[1])
+                                  : box_gather(s, slab, xs, 4, p0, p1, zc, zw, dst, tr[1]);
+        for (long i = p0; outside && i < p1; i++)
+            if (s->x_cell[i] < 0 || zc[i - p0] < 0) {
+                direct_field(s, tr, x[i], zs[i], out + i, n);
+                s->n_offgrid++;
+                outside--;
+            }
     }
 }
 

@@ -184,7 +184,12 @@ class Box:
         k, om, phi = comps[:, 2], comps[:, 1], comps[:, 3]
         x = self.x0 + self.dx * np.arange(-self.ghosts, self.nx + self.ghosts)
         response = quintic_factor if self.x_order == 5 else cubic_factor
-        ex = np.exp(1j * (np.outer(k, x) + phi[:, None])) / response(k * self.dx)[:, None]   # components by x
+        # e^(i (k x + phi)) on the x nodes (components by x), by the recurrence e^(i k dx) along x
+        ex = np.empty((len(k), len(x)), complex)
+        ex[:, 0] = np.exp(1j * (k * x[0] + phi))
+        ex[:, 1:] = np.exp(1j * k * self.dx)[:, None]
+        np.cumprod(ex, axis=1, out=ex)
+        ex /= response(k * self.dx)[:, None]
         ex *= ((n_t / 2) / quintic_factor(om * dt))[:, None]   # irfft's scale (X_j = conj(Z_j) n_t / 2), the time spline's
         ex = np.conj(ex.T).astype(np.complex64)               # x by components: the spectra are conjugates
         line = np.empty((n_t + 5, len(x)), np.float32)

@@ -249,19 +249,19 @@ static void x_locate(tlp_sea *s, const tlp_grid_box *g, long p0, long p1, const 
     const int kmax = (int)g->nx - 2;
     int mn = (int)g->nx, mx = -1, *cell = s->x_cell;
     float u[TLP_NWET], *w = s->x_w;
-#pragma omp simd reduction(min:mn) reduction(max:mx)
+#pragma omp simd
     for (long i = p0; i < p1; i++) {
-        double r = (x[i] - x0) * idx;
-        int ok = (r >= 0.0) & (r <= top);    /* 0 for NaN */
-        double rr = ok ? r : 0.0;
+        const double r = (x[i] - x0) * idx;
+        double rr = r >= 0.0 ? r : 0.0;      /* outside (or NaN): 0, and cell -1 (written so that it vectorises) */
+        rr = rr <= top ? rr : 0.0;
         int k = (int)rr;
         k = k > kmax ? kmax : k;
         u[i] = (float)(rr - (double)k);
-        cell[i] = ok ? k : -1;
-        mn = (ok & (k < mn)) ? k : mn;
-        mx = (ok & (k > mx)) ? k : mx;
+        cell[i] = (r >= 0.0) & (r <= top) ? k : -1;
         s->x_at[i] = x[i];
     }
+    for (long i = p0; i < p1; i++)
+        if (cell[i] >= 0) { mn = cell[i] < mn ? cell[i] : mn; mx = cell[i] > mx ? cell[i] : mx; }
     if (g->nc == 6) {
 #pragma omp simd
         for (long i = p0; i < p1; i++) {

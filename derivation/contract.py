@@ -108,7 +108,7 @@ RUN_CONFIG = (
     ("eta_box", "const tlp_box *", "the free surface eta(x, t) (the surface box)"),
     ("n_boxes", "long", "wet-point boxes"),
     ("boxes", "const tlp_box *", "n_boxes wet-point boxes (kinematics at stretched depths)"),
-    ("point_box", "const long *", "TLP_NWET: the box of each wet point (an index into boxes)"),
+    ("point_box", "const long *", "TLP_NWET: the box of each wet point (an index into boxes; non-decreasing, so each box's points are consecutive)"),
 )
 RUN_OUTPUT = (
     ("y", "double *", "n_out x 6 states"),

@@ -67,7 +67,7 @@ METHODS = ("dopri5", "rk4")
 
 # C structs of the run interface: (field, C type, meaning). Pointers are to C-contiguous arrays.
 # A box of the precomputed wave kinematics (tlpgen/kinematics.py): tensor-product B-spline
-# coefficients of order x_order in x, cubic in a mapped stretched depth s and in time (periodic
+# coefficients of order x_order in x, cubic in a mapped stretched depth s, quintic in time (periodic
 # over the record). A wet-point box has 4 fields and the free surface on its x nodes (its points'
 # elevations, for the stretching, share their x weights with their kinematics); the surface box
 # (the probe at the column, the reference point) one field and no depth.
@@ -82,8 +82,8 @@ KIN_BOX = (
     ("depth", "double", "z' span of the depth nodes, m: z' = z_top - depth (grade s + (1 - grade) s^2), s in [0, 1]"),
     ("grade", "double", "depth nodes' grading, (0, 1]: 1 uniform; the spacing at s = 0 is grade times the mean"),
     ("slot", "const long *", "nf: the kinematics field (TLP_KIN_*) each field of a node adds to, -1 none"),
-    ("coef", "const float *", "(n_t + 3) x (nx + x_order - 1) x (ns + 2, or 1) x nf coefficients, time slowest"),
-    ("eta_coef", "const float *", "a wet-point box's free surface on its x nodes, (n_t + 3) x (nx + x_order - 1) (NULL in the surface box)"),
+    ("coef", "const float *", "(n_t + 5) x (nx + x_order - 1) x (ns + 2, or 1) x nf coefficients, time slowest (row m + 2: time coefficient m, periodic)"),
+    ("eta_coef", "const float *", "a wet-point box's free surface on its x nodes, (n_t + 5) x (nx + x_order - 1) (NULL in the surface box)"),
 )
 RUN_CONFIG = (
     ("p", "const double *", "parameters, TLP_NP"),

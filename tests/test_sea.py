@@ -208,6 +208,19 @@ def test_a_point_outside_the_grid_falls_back_to_the_direct_sum(irregular):
     np.testing.assert_allclose(fast[wet], direct[wet], rtol=1e-12, atol=1e-6)
 
 
+def test_the_driver_refuses_a_grid_whose_boxes_points_are_not_consecutive(irregular):
+    """The driver takes each box's wet points as one run of indices (point_box non-decreasing);
+    a grid that breaks it is refused with the contract's bad-grid status, not read wrongly."""
+    pl, sea, comps4 = irregular
+    model = CompiledModel(pl, tlpgen.load_case(2), None, 0.0)
+    comps = model_components(comps4, pl.diameter / 2, pl.hydro.cm, False)
+    grid = K.build(model, comps, sea.record_length(3600.0), sea.dt)
+    model.rhs(10.0, np.zeros(6), comps4, grid=grid)                      # as built: accepted
+    grid.point_box = grid.point_box[::-1].copy()
+    with pytest.raises(RuntimeError, match="kinematics grid is malformed"):
+        model.rhs(10.0, np.zeros(6), comps4, grid=grid)
+
+
 def test_one_component_through_the_irregular_path_is_the_regular_run(tmp_path):
     pl, H, T = tlpgen.Platform.preset("model1"), 4.0, 10.0
     t = np.arange(4000) * 0.25                              # 1000 s: the wave's bin 100

@@ -110,8 +110,10 @@ class CompiledModel:
         run = self.run_config(sea, wind, **(grid.run_fields() if grid else {}))
         f, row = np.empty(6), np.empty(len(contract().channels))
         status = self.lib.driver["tlp_rhs"](run, float(t), y, f, row)
-        if status:
+        if status == contract().status_codes["nomem"]:
             raise MemoryError(f"{contract().status_messages[status]} (a sea of {run.n_comp} wave components)")
+        if status:
+            raise RuntimeError(contract().status_messages[status])
         return f, row
 
     def wave_loads(self, t, y, sea=None):

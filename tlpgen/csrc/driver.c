@@ -159,29 +159,30 @@ static void sea_close(tlp_sea *s)
 }
 
 /* -- the precomputed grid (tlpgen/kinematics.py) ------------------------------------------- */
-typedef float tlp_v4f __attribute__((vector_size(16)));
 typedef float tlp_v8f __attribute__((vector_size(32)));
 
-/* Cubic B-spline weights of the coefficients i - 1 .. i + 2 at fraction u of interval i. */
-static inline void bspline3(float u, float *w)
+/* Cubic B-spline weights of the coefficients i - 1 .. i + 2 at fraction u of interval i, into
+ * w[0], w[stride], ... (stride TLP_NWET: the weights of many points, computed in one loop). */
+static inline void bspline3(float u, float *w, long stride)
 {
     const float u2 = u * u, u3 = u2 * u, v = 1.0f - u, k = 1.0f / 6.0f;
     w[0] = v * v * v * k;
-    w[1] = (3.0f * u3 - 6.0f * u2 + 4.0f) * k;
-    w[2] = (-3.0f * u3 + 3.0f * u2 + 3.0f * u + 1.0f) * k;
-    w[3] = u3 * k;
+    w[stride] = (3.0f * u3 - 6.0f * u2 + 4.0f) * k;
+    w[2 * stride] = (-3.0f * u3 + 3.0f * u2 + 3.0f * u + 1.0f) * k;
+    w[3 * stride] = u3 * k;
 }
 
-/* Quintic B-spline weights of the coefficients i - 2 .. i + 3 at fraction u of interval i. */
-static inline void bspline5(float u, float *w)
+/* Quintic B-spline weights of the coefficients i - 2 .. i + 3 at fraction u of interval i, into
+ * w[0], w[stride], ... */
+static inline void bspline5(float u, float *w, long stride)
 {
     const float u2 = u * u, u3 = u2 * u, u4 = u3 * u, u5 = u4 * u, v = 1.0f - u, v2 = v * v, k = 1.0f / 120.0f;
     w[0] = v2 * v2 * v * k;
-    w[1] = (26.0f - 50.0f * u + 20.0f * u2 + 20.0f * u3 - 20.0f * u4 + 5.0f * u5) * k;
-    w[2] = (66.0f - 60.0f * u2 + 30.0f * u4 - 10.0f * u5) * k;
-    w[3] = (26.0f + 50.0f * u + 20.0f * u2 - 20.0f * u3 - 20.0f * u4 + 10.0f * u5) * k;
-    w[4] = (1.0f + 5.0f * u + 10.0f * u2 + 10.0f * u3 + 5.0f * u4 - 5.0f * u5) * k;
-    w[5] = u5 * k;
+    w[stride] = (26.0f - 50.0f * u + 20.0f * u2 + 20.0f * u3 - 20.0f * u4 + 5.0f * u5) * k;
+    w[2 * stride] = (66.0f - 60.0f * u2 + 30.0f * u4 - 10.0f * u5) * k;
+    w[3 * stride] = (26.0f + 50.0f * u + 20.0f * u2 - 20.0f * u3 - 20.0f * u4 + 10.0f * u5) * k;
+    w[4 * stride] = (1.0f + 5.0f * u + 10.0f * u2 + 10.0f * u3 + 5.0f * u4 - 5.0f * u5) * k;
+    w[5 * stride] = u5 * k;
 }
 
 /* r in units of the node spacing from the first of n nodes: interval i in [0, n - 2] and its
@@ -207,7 +208,7 @@ static inline void slab_time(tlp_sea *s, double t)
     long k = (long)r;
     if (k > s->kin_n_t - 1) k = s->kin_n_t - 1;
     s->slab_m = k;
-    bspline5((float)(r - (double)k), s->slab_w);
+    bspline5((float)(r - (double)k), s->slab_w, 1);
     for (long j = 0; j < 2 * s->n_boxes + 1; j++) s->win_lo[j] = s->win_hi[j] = 0;
     s->slab_t = t;
 }
@@ -232,11 +233,7 @@ static void slab_rows(tlp_sea *s, long k, long r0, long r1)
     if (r0 < 0) r0 = 0;
     if (r1 > s->slab_nrow[k]) r1 = s->slab_nrow[k];
     if (r0 >= r1 || (r0 >= lo && r1 <= hi)) return;
-    if (lo >= hi) {
-        slab_fill(s, k, r0, r1);
-        s->win_lo[k] = r0; s->win_hi[k] = r1;
-        return;
-    }
+    if (lo >= hi) lo = hi = s->win_lo[k] = s->win_hi[k] = r0;   /* empty: grow from r0 */
     if (r0 < lo) { slab_fill(s, k, r0, lo); s->win_lo[k] = r0; }
     if (r1 > hi) { slab_fill(s, k, hi, r1); s->win_hi[k] = r1; }
 }
@@ -264,24 +261,10 @@ static void x_locate(tlp_sea *s, const tlp_grid_box *g, long p0, long p1, const 
         if (cell[i] >= 0) { mn = cell[i] < mn ? cell[i] : mn; mx = cell[i] > mx ? cell[i] : mx; }
     if (g->nc == 6) {
 #pragma omp simd
-        for (long i = p0; i < p1; i++) {
-            const float v = u[i], v2 = v * v, v3 = v2 * v, v4 = v3 * v, v5 = v4 * v, m = 1.0f - v, m2 = m * m, k = 1.0f / 120.0f;
-            w[i] = m2 * m2 * m * k;
-            w[TLP_NWET + i] = (26.0f - 50.0f * v + 20.0f * v2 + 20.0f * v3 - 20.0f * v4 + 5.0f * v5) * k;
-            w[2 * TLP_NWET + i] = (66.0f - 60.0f * v2 + 30.0f * v4 - 10.0f * v5) * k;
-            w[3 * TLP_NWET + i] = (26.0f + 50.0f * v + 20.0f * v2 - 20.0f * v3 - 20.0f * v4 + 10.0f * v5) * k;
-            w[4 * TLP_NWET + i] = (1.0f + 5.0f * v + 10.0f * v2 + 10.0f * v3 + 5.0f * v4 - 5.0f * v5) * k;
-            w[5 * TLP_NWET + i] = v5 * k;
-        }
+        for (long i = p0; i < p1; i++) bspline5(u[i], w + i, TLP_NWET);
     } else {
 #pragma omp simd
-        for (long i = p0; i < p1; i++) {
-            const float v = u[i], v2 = v * v, v3 = v2 * v, m = 1.0f - v, k = 1.0f / 6.0f;
-            w[i] = m * m * m * k;
-            w[TLP_NWET + i] = (3.0f * v3 - 6.0f * v2 + 4.0f) * k;
-            w[2 * TLP_NWET + i] = (-3.0f * v3 + 3.0f * v2 + 3.0f * v + 1.0f) * k;
-            w[3 * TLP_NWET + i] = v3 * k;
-        }
+        for (long i = p0; i < p1; i++) bspline3(u[i], w + i, TLP_NWET);
     }
     *lo = mn;
     *hi = mx;
@@ -313,12 +296,8 @@ static void z_locate(const tlp_grid_box *g, long n, const double *zs, int *zc, f
         rr = rr <= top ? rr : 0.0f;
         int k = (int)rr;
         k = k > kmax ? kmax : k;
-        const float v = rr - (float)k, v2 = v * v, v3 = v2 * v, m = 1.0f - v, c = 1.0f / 6.0f;
         zc[i] = (x >= 0.0f) & (x <= top) ? k : -1;
-        zw[i] = m * m * m * c;
-        zw[TLP_NWET + i] = (3.0f * v3 - 6.0f * v2 + 4.0f) * c;
-        zw[2 * TLP_NWET + i] = (-3.0f * v3 + 3.0f * v2 + 3.0f * v + 1.0f) * c;
-        zw[3 * TLP_NWET + i] = v3 * c;
+        bspline3(rr - (float)k, zw + i, TLP_NWET);
     }
 }
 
@@ -358,7 +337,7 @@ static void grid_surface(tlp_sea *s, const double *tr, long n, const double *x, 
         long cell;
         float u, w[6];
         if (locate((x[i] - g->x0) * g->inv_dx, g->nx, &cell, &u)) {
-            if (g->nc == 6) bspline5(u, w); else bspline3(u, w);
+            if (g->nc == 6) bspline5(u, w, 1); else bspline3(u, w, 1);
             slab_rows(s, 0, cell, cell + g->nc);
             out[i] += tr[1] * line_eval(s->slab + s->slab_at[0], g->nc, cell, w, 1);
         } else {

@@ -5,6 +5,7 @@ OUT    ?= out
 PAPER_ARGS ?=
 MODEL_TESTS_ARGS ?=
 BENCH_ARGS ?=
+HYDRO_ARGS ?=
 VENV   := .venv
 PY     := $(VENV)/bin/python
 # what is installed into the venv, once per pyproject change: the runtime alone (make sim and the
@@ -12,7 +13,7 @@ PY     := $(VENV)/bin/python
 RUNTIME := $(VENV)/.installed-runtime
 FULL    := $(VENV)/.installed-test
 
-.PHONY: setup derive test sim bench paper model-tests clean
+.PHONY: setup derive test sim bench paper model-tests hydro clean
 
 setup: $(FULL)
 
@@ -51,6 +52,10 @@ model-tests: $(RUNTIME)
 ## Speed and accuracy benchmarks (not tests; the baselines need the derive extra); prints a table and writes out/bench.json.
 bench: $(FULL)
 	OPENBLAS_NUM_THREADS=1 $(PY) -m tlpgen.studies.bench --out $(OUT)/bench.json $(BENCH_ARGS)
+
+## The presets' hull coefficients (Capytaine BEM, a few minutes) into tlpgen/data/hydro, shipped with tlpgen.
+hydro: $(FULL)
+	OPENBLAS_NUM_THREADS=1 $(PY) -m tlpgen.hydro.presets $(HYDRO_ARGS)
 
 clean:
 	rm -rf out .tlpgen-cache .pytest_cache build *.egg-info

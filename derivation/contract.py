@@ -47,6 +47,16 @@ SEA_SLOTS = (
     ("eta_column", "length", "m", "ColWaveElev", "free surface where the column axis crosses z = 0 (sets the wetted length)"),
     ("eta_ref", "length", "m", "Wave1Elev", "free surface at the fixed reference point x = 0", "wave elevation at x = 0"),
 )
+# The hull's potential-flow loads (MODEL.md section 7.2), from the driver: the first-order wave
+# excitation (ramped with the waves) and the radiation memory's force -Cr z; 0 without potential flow.
+HYDRO_SLOTS = (
+    ("excitation_fx", "force", "N", "B1WvsFxi", "potential flow: first-order wave excitation, surge", "potential-flow loads"),
+    ("excitation_fz", "force", "N", "B1WvsFzi", "potential flow: first-order wave excitation, heave"),
+    ("excitation_my", "moment", "N m", "B1WvsMyi", "potential flow: first-order wave excitation, pitch (about G)"),
+    ("radiation_fx", "force", "N", "B1RdtFxi", "potential flow: radiation memory force, surge (beside -A_inf q'')"),
+    ("radiation_fz", "force", "N", "B1RdtFzi", "potential flow: radiation memory force, heave"),
+    ("radiation_my", "moment", "N m", "B1RdtMyi", "potential flow: radiation memory moment, pitch (about G)"),
+)
 # Algebraic functions of the state and the turbulence: one generated piece ("outputs") computes them
 # all, each from derivation.model.output_channels by its slot name. A new such channel is a line
 # here and its expression there.
@@ -56,7 +66,7 @@ OUTPUT_SLOTS = tuple((f"tension_leg{k + 1}", "force", "N", "FairTen{tether}",
     ("wind_hub", "velocity", "m/s", "HorWndVx", "wind speed at the hub: the mean V_hub plus the turbulence u'(t)"),
 )
 # An output row's channels, in order.
-CHANNEL_SLOTS = ACC_SLOTS + SEA_SLOTS + OUTPUT_SLOTS
+CHANNEL_SLOTS = ACC_SLOTS + SEA_SLOTS + HYDRO_SLOTS + OUTPUT_SLOTS
 # A run's info vector: what the driver reports besides the output rows.
 INFO_SLOTS = (
     ("status", "status code (STATUS)"),
@@ -80,6 +90,7 @@ LIMITS = (
     ("MAX_BOXES", 8, "wet-point boxes a kinematics grid may have"),
     ("BOX_FIELDS", 4, "fields per node of a wet-point box: the width of the driver's vector gather"),
     ("RUNAWAY_PITCH", 1.0, "rad: a run whose |pitch| passes this stops with status runaway (the geometry fails at 90 deg)"),
+    ("MAX_RAD", 48, "radiation states a run may have (potential flow: tlpgen/hydro/radiation.py)"),
 )
 LIMIT = {n: v for n, v, _ in LIMITS}
 
@@ -131,13 +142,14 @@ RUN_CONFIG = (
     ("n_wind", "long", None, "turbulence samples (0: none)"),
     ("wind_dt", "double", None, "s between turbulence samples"),
     ("wind", "const double *", "n_wind", "u'(t) m/s at t = i wind_dt"),
-    ("y0", "const double *", "6 if n_out else 0", "initial state, 6 (a run; a handle for right-hand sides needs none)"),
+    ("y0", "const double *", "6 + n_rad if n_out else 0",
+     "initial state, 6 + n_rad: the body's 6, then the radiation states (a run; a handle for right-hand sides needs none)"),
     ("n_out", "long", None, "output rows"),
     ("dt_out", "double", None, "output step, s"),
     ("method", "int", None, "TLP_METHOD_*"),
     ("channels", "int", None, "1: every channel of every row; 0: the states only"),
     ("rtol", "double", None, "relative tolerance (dopri5)"),
-    ("atol", "const double *", "6 if n_out else 0", "absolute tolerance per state, 6 (dopri5)"),
+    ("atol", "const double *", "6 + n_rad if n_out else 0", "absolute tolerance per state, 6 + n_rad (dopri5)"),
     ("h_max", "double", None, "largest step, s (dopri5)"),
     ("n_sub", "long", None, "RK4 steps per output step"),
     ("max_steps", "long", None, "step budget"),
@@ -149,6 +161,18 @@ RUN_CONFIG = (
     ("boxes", "const tlp_box *", "n_boxes", "n_boxes wet-point boxes (kinematics at stretched depths)"),
     ("point_box", "const long *", "NWET if kin_n_t else 0",
      "TLP_NWET: the box of each wet point (an index into boxes; non-decreasing, so each box's points are consecutive)"),
+    ("hydro", "int", None, "1: the hull's potential-flow loads (the pf parameter's model); 0: none"),
+    ("exc", "const double *", "n_comp * 6 if hydro else 0",
+     "n_comp x 6: each component's excitation X per m of amplitude, (Re, Im) of surge, heave, pitch (N/m, N m/m; "
+     "the force is Re(A X e^(i (phase - omega t))) at the reference point x = 0)"),
+    ("exc_n_t", "long", None, "excitation history: samples per record (0: summed over the components)"),
+    ("exc_dt", "double", None, "excitation history: s between samples (the record exc_n_t exc_dt repeats)"),
+    ("exc_coef", "const double *", "(exc_n_t + 5) * 3 if exc_n_t else 0",
+     "(exc_n_t + 5) x 3 quintic B-spline coefficients of the excitation in time (row m + 2: sample m, periodic)"),
+    ("n_rad", "long", None, "radiation states (0 .. MAX_RAD)"),
+    ("rad_a", "const double *", "n_rad * n_rad", "n_rad x n_rad: z' = rad_a z + rad_b q'"),
+    ("rad_b", "const double *", "n_rad * 3", "n_rad x 3"),
+    ("rad_c", "const double *", "3 * n_rad", "3 x n_rad: the radiation memory's load -rad_c z (N, N, N m)"),
 )
 RUN_OUTPUT = (
     ("y", "double *", "run.n_out * 6", "n_out x 6 states"),
@@ -170,12 +194,15 @@ FUNCTIONS = (
      "a persistent handle on a run for single right-hand sides (freed by tlp_close); returns the status"),
     ("tlp_close", "void", (("handle", "void *", None, "a handle of tlp_open, or NULL"),), "frees a handle"),
     ("tlp_rhs", "int", (("handle", "void *", None, "a handle of tlp_open"), ("t", "double", None, "time, s"),
-                        ("y", "const double *", "6", "the state"), ("f", "double *", "6", "f(t, y) = (q', q'')"),
+                        ("n_state", "long", None, "the state's length, 6 + the run's n_rad (checked)"),
+                        ("y", "const double *", "n_state", "the state"),
+                        ("f", "double *", "n_state", "f(t, y) = (q', q'', z')"),
                         ("row", "double *", "NCHAN", "the channel row at (t, y)")),
      "one right-hand side and its channel row; returns the status"),
     ("tlp_rhs_many", "int", (("handle", "void *", None, "a handle of tlp_open"), ("n", "long", None, "evaluations"),
-                             ("t", "const double *", "n", "times, s"), ("y", "const double *", "n * 6", "states"),
-                             ("f", "double *", "n * 6", "f(t_i, y_i)")),
+                             ("n_state", "long", None, "the state's length, 6 + the run's n_rad (checked)"),
+                             ("t", "const double *", "n", "times, s"), ("y", "const double *", "n * n_state", "states"),
+                             ("f", "double *", "n * n_state", "f(t_i, y_i)")),
      "n right-hand sides (finite differences, benchmarks); returns the status"),
     ("tlp_simulate", "int", (("run", "const tlp_run *", None, "the run"), ("out", "tlp_out *", None, "its outputs")),
      "a whole run (tlp_out's arrays receive it); returns the status"),
@@ -229,7 +256,8 @@ def header_lines():
            f"#define TLP_NLEGS {N_LEGS}",
            f"#define TLP_NEVENT {len(EVENT_FIELDS)}   /* fields of a slack event: TLP_EV_* */",
            "#define TLP_CH_ACC 0    /* the channels start with the accelerations block (TLP_NACC) */",
-           f"#define TLP_CH_OUTPUTS {len(ACC_SLOTS) + len(SEA_SLOTS)}   /* the outputs piece's block (TLP_NOUTPUTS) */",
+           f"#define TLP_CH_OUTPUTS {len(ACC_SLOTS) + len(SEA_SLOTS) + len(HYDRO_SLOTS)}   /* the outputs piece's block (TLP_NOUTPUTS) */",
+           f"#define TLP_CH_HYDRO {len(ACC_SLOTS) + len(SEA_SLOTS)}   /* the potential-flow loads' block (6) */",
            f"#define TLP_NOUTPUTS {len(OUTPUT_SLOTS)}"]
     for prefix, rows in (("TLP_ACC", ACC_SLOTS), ("TLP_CH", CHANNEL_SLOTS), ("TLP_INFO", INFO_SLOTS),
                          ("TLP_EV", EVENT_FIELDS)):

@@ -78,6 +78,12 @@ PARAMETERS = [
     ("w_t", "N/m", "submerged tendon weight per unstretched length (layer C)"),
     ("Ca_end", "-", "keel end-plate added-mass coefficient (layer C: added mass and excitation)"),
     ("mcf", "-", "1: MacCamy-Fuchs inertia on the column (layer C option)"),
+    ("pf", "-", "1: potential flow on the hull (layer C option): the column's Morison inertia, the keel's pressure "
+                "and plate and the strip added mass give way to A_inf, the excitation and the radiation memory"),
+    ("A11_inf", "kg", "the hull's infinite-frequency added mass, surge (potential flow)"),
+    ("A15_inf", "kg m", "... surge-pitch, about G"),
+    ("A33_inf", "kg", "... heave"),
+    ("A55_inf", "kg m^2", "... pitch, about G"),
 ]
 PARAMETER_NAMES = [p[0] for p in PARAMETERS]
 # Drag regularisation: |v| ~ sqrt(v.v + eps^2) so that derivatives exist at v = 0
@@ -329,6 +335,7 @@ def morison_per_length(ns, s, kin, P):
     section 7), so that the inertia force is MacCamy and Fuchs' diffraction force."""
     u, w, ax0, az0, _, ax_c, az_c = kin
     use_c = P.mcf * s.on_column   # 0 or 1, fixed for a point: no branch in the loop
+    inertia = 1 - P.pf * s.on_column   # potential flow covers the column's inertia (its drag stays)
     ax, az = ax0 + use_c * (ax_c - ax0), az0 + use_c * (az_c - az0)
     e = s.axis
     a_n = _normal((ax, 0, az), e)
@@ -343,7 +350,7 @@ def morison_per_length(ns, s, kin, P):
     speed_of = [ns.if_else(on, u_n[i], v_r[i]) for i in range(3)]
     times = [ns.if_else(on, printed[i], v_r[i]) for i in range(3)]
     speed = _norm(ns, speed_of)
-    return [P.Cm * P.rho_w * area * a_n[i] + drag * speed * times[i] for i in range(3)]
+    return [inertia * P.Cm * P.rho_w * area * a_n[i] + drag * speed * times[i] for i in range(3)]
 
 
 def strip_wave_load(ns, q, s, kin, P, keel):
@@ -355,7 +362,7 @@ def strip_wave_load(ns, q, s, kin, P, keel):
         # rho Ca_end (2/3) pi R^3 a.e, shared by the disk's points by area (MODEL.md section 7)
         a_axial = kin[2] * s.axis[0] + kin[3] * s.axis[2]
         plate = P.layer_c * P.rho_w * P.Ca_end * 2 * (P.D / 2) / 3 * a_axial
-        f = [(kin[4] + plate) * s.weight * ei for ei in s.axis]
+        f = [(1 - P.pf) * (kin[4] + plate) * s.weight * ei for ei in s.axis]   # potential flow covers the keel
     else:
         f = [fi * s.weight for fi in morison_per_length(ns, s, kin, P)]
     rx, ry, rz = s.x - q[0], s.eta, s.z - P.z_G - q[1]
@@ -513,17 +520,19 @@ def mass_matrix(ns, q, eta_c, P, layer="B"):
     """M(q) = [[M + Ma11, 0, Ma15], [0, M + Ma33, 0], [Ma51, 0, I55 + Ma55]] (kg, kg m, kg m^2)
     with m_a = rho (C_m - 1) A_c over the wet column zeta in [-dh, top] (Eqs. 16-20 about G):
     Ma11 = Ma33 = m_a l_w, Ma15 = m_a (top^2 - dh^2)/2, Ma55 = m_a (top^3 + dh^3)/3.
-    Layer C (or the eq17_keel or layer_c switch): Ma33 = rho Ca_end (2/3) pi R^3, the keel's end plate."""
+    Layer C (or the eq17_keel or layer_c switch): Ma33 = rho Ca_end (2/3) pi R^3, the keel's end plate.
+    With the pf switch (potential flow, layer C) the hull's A_inf instead of the strips' (MODEL.md
+    section 7.2)."""
     top = wetted_top(ns, q, eta_c, P)
-    ma = P.rho_w * (P.Cm - 1) * P.A_c
+    ma = P.rho_w * (P.Cm - 1) * P.A_c * (1 - P.pf)
     lw = top + P.dh
     ma15 = ma * (top ** 2 - P.dh ** 2) / 2
-    keel = P.rho_w * P.Ca_end * 2 * ns.pi * (P.D / 2) ** 3 / 3
+    keel = P.rho_w * P.Ca_end * 2 * ns.pi * (P.D / 2) ** 3 / 3 * (1 - P.pf)
     ma33 = keel if layer == "C" else ns.if_else(_on(ns, P.eq17_keel + P.layer_c), keel, ma * lw)
     ma51 = ns.if_else(_on(ns, P.eq18_printed), ns.pi * P.rho_w * P.D ** 2 * P.d / 8, ma15)
-    return [[P.M + ma * lw, 0, ma15],
-            [0, P.M + ma33, 0],
-            [ma51, 0, P.I55 + ma * (top ** 3 + P.dh ** 3) / 3]]
+    return [[P.M + ma * lw + P.pf * P.A11_inf, 0, ma15 + P.pf * P.A15_inf],
+            [0, P.M + ma33 + P.pf * P.A33_inf, 0],
+            [ma51 + P.pf * P.A15_inf, 0, P.I55 + ma * (top ** 3 + P.dh ** 3) / 3 + P.pf * P.A55_inf]]
 
 
 def solve_mass(Mq, r):
@@ -559,13 +568,14 @@ def rayleigh_damping(ns, P, rest=None):
 
 
 # -- equation of motion (Eq. 44) ---------------------------------------------------------------
-def accelerations(ns, q, qd, eta_c, wave, wind, P):
-    """Eq. 44 solved for q'': M(q) q'' = F_wave + F_wind - C q' - R(q), with the wave loads (the
-    sum of :func:`strip_wave_load` over the wet points), the wind loads (the sum of
-    :func:`tower_point_load` over the tower points), the Rayleigh damping
-    C = diag(c11, c33, c55) of Eq. 21 and R of model B (or layer C with the layer_c switch);
-    m/s^2, m/s^2, rad/s^2."""
+def accelerations(ns, q, qd, eta_c, wave, wind, hydro, P):
+    """Eq. 44 solved for q'': M(q) q'' = F_wave + F_wind + F_hydro - C q' - R(q), with the wave
+    loads (the sum of :func:`strip_wave_load` over the wet points), the wind loads (the sum of
+    :func:`tower_point_load` over the tower points), the potential-flow loads F_hydro (the hull's
+    excitation and radiation memory, which the driver integrates: 0 without potential flow), the
+    Rayleigh damping C = diag(c11, c33, c55) of Eq. 21 and R of model B (or layer C with the
+    layer_c switch); m/s^2, m/s^2, rad/s^2."""
     R = restoring(ns, q, P)
     C = (P.c11, P.c33, P.c55)
-    rhs = [wave[i] + wind[i] - C[i] * qd[i] - R[i] for i in range(3)]
+    rhs = [wave[i] + wind[i] + hydro[i] - C[i] * qd[i] - R[i] for i in range(3)]
     return solve_mass(mass_matrix(ns, q, eta_c, P), rhs)

@@ -64,10 +64,11 @@ def flat_functions(ns, strips: m.Strips):
     comp = [ns.symbol(f"wave_{j}") for j in range(m.N_WAVE)]
     wave = [ns.symbol(f"wave_load_{i}") for i in range(6)]
     wind = [ns.symbol(f"wind_load_{i}") for i in range(3)]
+    hydro = [ns.symbol(f"hydro_load_{i}") for i in range(3)]
     u_turb = ns.symbol("u_turb")
     Mq = m.mass_matrix(ns, q, eta_c, P)
     nt, trig = with_trig(ns, q)   # the right-hand side's pieces take cos x5, sin x5
-    acc = dict(zip(("qdd_surge", "qdd_heave", "qdd_pitch"), m.accelerations(nt, q, qd, eta_c, wave, wind, P)))
+    acc = dict(zip(("qdd_surge", "qdd_heave", "qdd_pitch"), m.accelerations(nt, q, qd, eta_c, wave, wind, hydro, P)))
     acc.update(zip(("wave_fx", "wave_fz", "wave_my", "wave_fy", "wave_mx", "wave_mz"), wave))
     acc.update(zip(("wind_fx", "wind_fz", "wind_my"), wind))
     rest = m.rest_diagonals(ns, P)
@@ -82,7 +83,7 @@ def flat_functions(ns, strips: m.Strips):
         "wetted_length": ([("q", q), ("trig", trig), ("eta_c", [eta_c]), ("p", p)], [m.wetted_length(nt, q, eta_c, P)]),
         # q'' and the loads in the contract's slots (derivation/contract.py: ACC_SLOTS)
         "accelerations": ([("q", q), ("trig", trig), ("qd", qd), ("eta_c", [eta_c]), ("wave", wave), ("wind", wind),
-                           ("p", p)], [acc[s] for s in contract.names(contract.ACC_SLOTS)]),
+                           ("hydro", hydro), ("p", p)], [acc[s] for s in contract.names(contract.ACC_SLOTS)]),
         "restoring": ([("q", q), ("p", p)], m.restoring_b(ns, q, P)),
         "restoring_c": ([("q", q), ("p", p)], m.restoring_c(ns, q, P)),
         "tensions": ([("q", q), ("p", p)], m.leg_tensions(ns, q, P)),

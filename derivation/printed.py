@@ -232,7 +232,7 @@ def model_counterparts():
     known = {"T0": T0, "EA": EA, "L": L, "n_t": n_t, "dh": d + z_G, "P_a": P_a, "F_b": F_b, "GM": GM, "rho_w": rho,
              "g": g, "A_c": A_c, "d": d, "Cm": c_m, "D": D, "z_G": z_G, "M": M_tot, "I55": I55, "h": h_, "z0": z0,
              "z_hub": z_r, "V_hub": V_r, "rho_air": rho_air}
-    switches = {"stretch", "freeze_lw", "layer_c", "mcf"} | {n for n in m.PARAMETER_NAMES if n.startswith("eq")}
+    switches = {"stretch", "freeze_lw", "layer_c", "mcf", "pf"} | {n for n in m.PARAMETER_NAMES if n.startswith("eq")}
     P = m.Params([known.get(n, 0 if n in switches else sp.Symbol(n)) for n in m.PARAMETER_NAMES])
     R1 = m.restoring_b(ns, [x1, 0, 0], P)
     at_swl = {z_G: 0}

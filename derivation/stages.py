@@ -59,7 +59,7 @@ TABLES = {"body": (m.BODY_FIELDS, "wet"), "tower": (m.TOWER_FIELDS, "tower"),
 VALUES = {"eta": "wet", "zs": "wet"}          # one value per point
 # The pieces' scalar arguments by name -> the buffer that holds them
 ARGS = {"t": "t", "tr": "tr", "q": "q", "qd": "qd", "trig": "trig", "p": "p", "eta_c": "eta_c", "lw": "l_w",
-        "u_turb": "u_turb", "wave": "wave", "wind": "wind"}
+        "u_turb": "u_turb", "wave": "wave", "wind": "wind", "hydro": "hydro"}
 
 
 def point_range(over, strips):
@@ -91,13 +91,14 @@ class Signatures:
         self.points.update({k: (["tr"], list(pts), "each") for k, (pts, _) in SEA_HOOKS.items()})
 
 
-def run(stages, ctx, t, y, u_turb, body, tower, strips):
+def run(stages, ctx, t, y, u_turb, body, tower, strips, hydro=(0.0, 0.0, 0.0)):
     """Interpret the stages with a context ``ctx`` (numeric or symbolic) that provides
     ``call(fn, args)``, ``loop(fn, scalars, columns)`` and ``sea(fn, scalars, columns)``, and
-    ``p`` and ``signatures``. Returns the buffers (``acc``, ``eta_c``, ``pts``, ``kin``, ...).
-    Tables are dicts field -> column; sums and "each" outputs add to what the buffer holds."""
-    env = {"t": [t], "tr": [t, None], "q": list(y[:3]), "qd": list(y[3:]), "p": ctx.p, "u_turb": [u_turb],
-           "body": body, "tower": tower}
+    ``p`` and ``signatures``; ``hydro`` the potential-flow loads (the driver's). Returns the buffers
+    (``acc``, ``eta_c``, ``pts``, ``kin``, ...). Tables are dicts field -> column; sums and
+    "each" outputs add to what the buffer holds."""
+    env = {"t": [t], "tr": [t, None], "q": list(y[:3]), "qd": list(y[3:6]), "p": ctx.p, "u_turb": [u_turb],
+           "body": body, "tower": tower, "hydro": list(hydro)}
     sig = ctx.signatures
     for st in stages:
         if not st.over:
@@ -245,9 +246,10 @@ def c_source(flat, points, head):
     for hook, (pts, _) in SEA_HOOKS.items():
         lines.append(f"static void tlp_{hook}(void *sea, const double *tr, long n, "
                      + ", ".join(f"const double *{a}" for a in pts) + ", double *out);")
-    lines += ["", "/* acc (TLP_NACC) receives q'' and the loads; eta_c_out (may be NULL) the free surface at the column. */",
+    lines += ["", "/* acc (TLP_NACC) receives q'' and the loads (hydro: the potential-flow loads, 3); eta_c_out (may be "
+              "NULL) the free surface at the column. */",
               "static void tlp_model_rhs_stages(const double *p, const double *body, const double *tower, void *sea, "
-              "double t, const double *y, double u_turb, double *acc, double *eta_c_out)", "{",
+              "double t, const double *y, double u_turb, const double *hydro, double *acc, double *eta_c_out)", "{",
               "    double tr[2] = {t, 0.0}, trig[2], x_c = 0.0, eta_c = 0.0, l_w = 0.0;",
               f"    double pts[TLP_NFIELD * TLP_NWET]{init('pts')}, eta[TLP_NWET]{init('eta')}, "
               f"zs[TLP_NWET]{init('zs')}, kin[TLP_NKIN * TLP_NWET]{init('kin')};",

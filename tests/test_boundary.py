@@ -64,12 +64,13 @@ def test_tlp_rhs_refuses_each_bad_output_array():
         for what, bad in _bad_outputs(good.shape):
             args = {"f": f, "row": row, name: bad}
             with pytest.raises(ContractError, match=rf"tlp_rhs: argument {name}"):
-                fn(h._ptr, 1.0, y, args["f"], args["row"])
+                fn(h._ptr, 1.0, 6, y, args["f"], args["row"])
             assert np.all(np.asarray(bad) == SENTINEL), f"{name}, {what}: the refused array was written"
     assert np.all(f == SENTINEL) and np.all(row == SENTINEL)
     with pytest.raises(ContractError, match="argument y: holds 5 values, needs 6"):
-        fn(h._ptr, 1.0, np.zeros(5), f, row)
-    assert fn(h._ptr, 1.0, y, f, row) == 0 and not np.any(f == SENTINEL)
+        fn(h._ptr, 1.0, 6, np.zeros(5), f, row)
+    assert fn(h._ptr, 1.0, 7, np.zeros(7), np.zeros(7), row) == contract().status_codes["bad_run"]   # not its length
+    assert fn(h._ptr, 1.0, 6, y, f, row) == 0 and not np.any(f == SENTINEL)
 
 
 def test_tlp_rhs_many_refuses_each_bad_output_array():
@@ -78,12 +79,12 @@ def test_tlp_rhs_many_refuses_each_bad_output_array():
     t, y = np.linspace(0, 1, 4), np.zeros((4, 6))
     for what, bad in _bad_outputs((4, 6)):
         with pytest.raises(ContractError, match="tlp_rhs_many: argument f"):
-            fn(h._ptr, 4, t, y, bad)
+            fn(h._ptr, 4, 6, t, y, bad)
         assert np.all(np.asarray(bad) == SENTINEL), what
     with pytest.raises(ContractError, match="argument t: holds 3 values, needs 4"):
-        fn(h._ptr, 4, t[:3], y, np.empty((4, 6)))
+        fn(h._ptr, 4, 6, t[:3], y, np.empty((4, 6)))
     with pytest.raises(ContractError, match="negative|holds"):
-        fn(h._ptr, -1, t, y, np.empty((4, 6)))
+        fn(h._ptr, -1, 6, t, y, np.empty((4, 6)))
 
 
 def test_a_struct_of_another_contract_instance_is_refused_with_its_name():
@@ -109,7 +110,8 @@ def _run_values():
     run = MODEL.run_config()
     values = {f: getattr(run, f) for f, t, _ in contract().struct_fields["tlp_run"] if "*" not in t}
     return {**values, "p": MODEL.p, "comps": np.zeros(6), "wind": np.zeros(1), "y0": np.zeros(6), "atol": np.ones(6),
-            "eta_box": None, "boxes": None, "point_box": None, "n_comp": 1, "n_wind": 1, "n_out": 1}
+            "eta_box": None, "boxes": None, "point_box": None, "n_comp": 1, "n_wind": 1, "n_out": 1, "exc": None,
+            "exc_coef": None, "rad_a": None, "rad_b": None, "rad_c": None}
 
 
 def test_a_negative_count_is_refused_before_the_call():

@@ -14,7 +14,8 @@ from tlpgen.compiled import CompiledModel
 from tlpgen.options import ModelOptions
 from tlpgen.params import Hydro, LoadCase
 
-C = ModelOptions(layer="C")
+C = ModelOptions(layer="C", hydro="morison")   # the tethers' physics with the strips' hydrodynamics (the hull's
+                                               # potential flow: tests/test_hydro.py)
 
 
 def _moorpy(pl, q):
@@ -118,7 +119,7 @@ def _potential(model, q, n=4000):
 def test_energy_is_conserved_through_slack_and_snap():
     # undamped, no drag, a wetted length frozen so that the mass matrix is constant: M q'' = -R(q)
     pl = Platform.preset("model1").replace(hydro=Hydro(cd=0.0))
-    opts = ModelOptions(layer="C", freeze_wetted=True, rayleigh_alpha=0.0, rayleigh_beta=0.0)
+    opts = ModelOptions(layer="C", hydro="morison", freeze_wetted=True, rayleigh_alpha=0.0, rayleigh_beta=0.0)
     still = LoadCase(wave_height=0.0, wind_speed=0.0)
     stretch = pl.derived.L - pl.derived.L_u
     y0 = [0.5, -2.0 * stretch, 0.004, 0, 0, 0]         # starts slack, snaps taut, goes slack again
@@ -148,7 +149,7 @@ def test_the_snap_peak_converges_as_rtol_tightens():
 def _held_column(layer="C", **hydro):
     """Model 1's column alone (no drag, spokes of no size), held upright, no stretching."""
     pl = Platform.preset("model1").replace(hydro=Hydro(cd=0.0, spoke_diameter=1e-9, **hydro))
-    return pl, ModelOptions(layer=layer, stretch="none")
+    return pl, ModelOptions(layer=layer, stretch="none", hydro="morison" if layer == "C" else None)
 
 
 def test_keel_added_mass_excitation_against_the_closed_form():
@@ -187,7 +188,7 @@ def _maccamy_fuchs_force(A, k, h, d, a, rho, g, t, omega, n_modes=30, n_theta=25
 def test_maccamy_fuchs_inertia_on_a_fixed_column_against_the_diffraction_solution(period):
     pl, _ = _held_column()
     # the linear solution is wet to SWL: the wetted length frozen there (else a trough shortens it)
-    opts = ModelOptions(layer="C", stretch="none", mcf=True, freeze_wetted=True)
+    opts = ModelOptions(layer="C", stretch="none", hydro="mcf", freeze_wetted=True)
     case = LoadCase(wave_height=2.0, wave_period=period)
     A, om, k, _ = tlpgen.waves.regular_components(case, pl.site)[0]
     for t in np.linspace(0, period, 7):
@@ -201,7 +202,7 @@ def test_maccamy_fuchs_inertia_on_a_fixed_column_against_the_diffraction_solutio
 def test_without_maccamy_fuchs_and_the_end_plate_layer_c_wave_loads_are_model_bs():
     pl = Platform.preset("model2").replace(hydro=Hydro(keel_ca=0.0))
     case = load_case(2)
-    b, c = CompiledModel(pl, case), CompiledModel(pl, case, ModelOptions(layer="C"))
+    b, c = CompiledModel(pl, case), CompiledModel(pl, case, ModelOptions(layer="C", hydro="morison"))
     rng = np.random.default_rng(4)
     for _ in range(20):
         y, t = rng.uniform(-1, 1, 6) * [3, 0.3, 0.02, 1, 0.2, 0.01], rng.uniform(0, 60)
@@ -210,7 +211,7 @@ def test_without_maccamy_fuchs_and_the_end_plate_layer_c_wave_loads_are_model_bs
 
 def test_maccamy_fuchs_is_an_option_of_layer_c():
     with pytest.raises(InputError, match="layer C"):
-        ModelOptions(mcf=True)
+        ModelOptions(hydro="mcf")
 
 
 # -- tendons as engineers define them ---------------------------------------------------------

@@ -142,7 +142,7 @@ def test_the_runtimes_tether_stiffness_is_layer_cs_restoring_less_its_hydrostati
     from tlpgen.compiled import CompiledModel
     from tlpgen.options import ModelOptions
     pl = Platform.preset(name)
-    model = CompiledModel(pl, options=ModelOptions(layer="C"))
+    model = CompiledModel(pl, options=ModelOptions(layer="C", hydro="morison"))
     q0, h = np.array([1.5, -0.02, 0.004]), np.array([1e-4, 1e-6, 1e-7])
     K_fd = np.column_stack([(model.lib.call("restoring_c", q0 + e, model.p) - model.lib.call("restoring_c", q0 - e, model.p))
                             / (2 * e[j]) for j, e in enumerate(np.diag(h))])

@@ -111,7 +111,7 @@ def test_layers_b_and_c_heave_periods_differ_by_their_mass_and_stiffness_ratios(
     # heave is uncoupled in both layers: T = 2 pi sqrt(M33 / K33)
     pl = Platform.preset(name)
     heave = {mm["name"]: mm for mm in eigen_analysis(pl)["modes"]}["heave"]
-    b, c = CompiledModel(pl), CompiledModel(pl, options=ModelOptions(layer="C"))
+    b, c = CompiledModel(pl), CompiledModel(pl, options=ModelOptions(layer="C", hydro="morison"))
     mb, mc = b.mass(np.zeros(3))[1, 1], c.mass(np.zeros(3))[1, 1]
     kb = b.lib.call("stiffness_b", np.zeros(3), b.p).reshape(3, 3)[1, 1]
     kc = c.lib.call("stiffness_c", np.zeros(3), c.p).reshape(3, 3)[1, 1]

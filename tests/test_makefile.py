@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
-TESTED = {"setup", "derive", "sim", "paper", "model-tests", "bench", "clean"}
+TESTED = {"setup", "derive", "sim", "paper", "model-tests", "bench", "hydro", "clean"}
 
 
 def _make(tmp_path, *args, cwd=ROOT, timeout=900):
@@ -53,6 +53,14 @@ def test_make_model_tests_short(tmp_path):
     _make(tmp_path, "model-tests", "MODEL_TESTS_ARGS=--duration 300")
     text = (tmp_path / "out" / "model_tests" / "MODEL_TESTS.md").read_text()
     assert "## Table 10" in text and "| 12 |" in text
+
+
+@pytest.mark.skipif(not __import__("tlpgen.hydro.bem", fromlist=["available"]).available(), reason="the bem extra")
+def test_make_hydro_quick(tmp_path):
+    """`make hydro` solves a preset's hull (here at four frequencies, into a temporary folder, so
+    the shipped data is not touched) and writes its coefficients file."""
+    out = _make(tmp_path, "hydro", f"HYDRO_ARGS=--quick --into {tmp_path / 'hydro'} model1")
+    assert "model1:" in out and list((tmp_path / "hydro").glob("*.npz"))
 
 
 def test_make_bench_quick(tmp_path):

@@ -88,7 +88,7 @@ def test_elev_file_comes_back_as_its_components(tmp_path):
     t, eta = elevation_series(comps, dt, int(T / dt))
     path = tmp_path / "sea.Elev"
     np.savetxt(path, np.column_stack([t, eta]), header="Time Wave1Elev\n(s) (m)", comments="")
-    got = ElevationSeries(str(path)).components(SITE, 300.0)
+    got = ElevationSeries(path=str(path)).components(SITE, 300.0)
     assert len(got) == 3
     np.testing.assert_allclose(got[:, 0], [A for A, _, _ in known], rtol=1e-9)
     np.testing.assert_allclose(got[:, 1], [j * d_omega for _, j, _ in known], rtol=1e-12)
@@ -134,11 +134,11 @@ def test_bad_files_are_refused(tmp_path):
     uneven = tmp_path / "uneven.Elev"
     uneven.write_text("0 0\n0.25 0.1\n0.6 0.2\n0.85 0.1\n")
     with pytest.raises(InputError, match="increase by one step"):
-        ElevationSeries(str(uneven))
+        ElevationSeries(path=str(uneven))
     backwards = tmp_path / "backwards.Elev"
     backwards.write_text("0 0\n0.5 0.1\n0.25 0.2\n")
     with pytest.raises(InputError, match="increase by one step"):
-        ElevationSeries(str(backwards))
+        ElevationSeries(path=str(backwards))
     nan = tmp_path / "nan.txt"
     nan.write_text("omega S\n0.1 0.0\n0.5 nan\n1.0 0.2\n")
     with pytest.raises(InputError, match="line 3"):
@@ -160,7 +160,7 @@ def irregular():
     return pl, sea, sea.components(pl.site, 3600.0)
 
 
-@pytest.mark.parametrize("options", [ModelOptions(), ModelOptions(layer="C", mcf=True)], ids=["B", "C-mcf"])
+@pytest.mark.parametrize("options", [ModelOptions(), ModelOptions(layer="C", hydro="mcf")], ids=["B", "C-mcf"])
 def test_grid_kinematics_match_the_direct_sum(irregular, options):
     """Wave loads at random states and times: the grid's error within 1e-3 of the loads'
     standard deviation over them (the target of issue 12; make bench measures it on a run)."""
@@ -228,9 +228,9 @@ def test_one_component_through_the_irregular_path_is_the_regular_run(tmp_path):
     path = tmp_path / "one.Elev"
     np.savetxt(path, np.column_stack([t, H / 2 * np.cos(-2 * np.pi / T * t)]))
     regular = tlpgen.simulate(pl, tlpgen.LoadCase(wave_height=H, wave_period=T), duration=300.0)
-    one = tlpgen.simulate(pl, tlpgen.LoadCase(sea=ElevationSeries(str(path))), duration=300.0)
+    one = tlpgen.simulate(pl, tlpgen.LoadCase(sea=ElevationSeries(path=str(path))), duration=300.0)
     assert np.max(np.abs(one.y - regular.y) / np.abs(regular.y).max(0)) < 1e-9
-    grid = tlpgen.simulate(pl, tlpgen.LoadCase(sea=ElevationSeries(str(path))), duration=300.0, kinematics="grid")
+    grid = tlpgen.simulate(pl, tlpgen.LoadCase(sea=ElevationSeries(path=str(path))), duration=300.0, kinematics="grid")
     assert grid.kinematics["mode"] == "grid"
     assert np.max(np.abs(grid.q - regular.q) / regular.q.std(0)) < 1e-3
 

@@ -138,7 +138,7 @@ def test_added_mass_closed_forms_are_the_strip_integrals():
     zeta, top = sp.symbols("zeta top")
     Mq = m.mass_matrix(ns, [0, 0, 0], 0, P)
     ma = P.rho_w * (P.Cm - 1) * P.A_c
-    at_rest = {P.stretch: 0, P.freeze_lw: 0, P.eq17_keel: 0, P.eq18_printed: 0}
+    at_rest = {P.stretch: 0, P.freeze_lw: 0, P.eq17_keel: 0, P.eq18_printed: 0, P.pf: 0}   # the strips (no potential flow)
     top_rest = -P.z_G
     assert sp.simplify(Mq[0][2].subs(at_rest) - sp.integrate(ma * zeta, (zeta, -P.dh, top_rest))) == 0
     assert sp.simplify(Mq[2][2].subs(at_rest) - P.I55 - sp.integrate(ma * zeta ** 2, (zeta, -P.dh, top_rest))) == 0

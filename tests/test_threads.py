@@ -64,7 +64,7 @@ def test_a_two_worker_sweep_in_a_fresh_process(tmp_path):
     """The README's sweep command with 2 workers, three times over in new processes (each its first
     use of the library from two threads at once), on a short version of the example."""
     spec = {"name": "fresh", "platforms": ["model1"], "run": {"duration": 150.0, "dt": 0.1, "layer": "C"},
-            "grid": {"sea": [{"WaveMod": 2, "WaveHs": 2.0, "WaveTp": 8.0}, {"WaveMod": 1, "WaveHs": 3.0, "WaveTp": 9.0}],
+            "grid": {"sea": [{"WaveMod": 2, "WaveHs": 2.0, "WaveTp": 8.0}, {"WaveMod": 2, "WaveHs": 3.0, "WaveTp": 9.0}],
                      "seed": [1, 2]}}
     path = tmp_path / "fresh.yaml"
     path.write_text(json.dumps(spec))

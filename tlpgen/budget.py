@@ -66,7 +66,7 @@ def rhs_cost(handle) -> float:
     import numpy as np
     n, elapsed = 8, 0.0
     while True:
-        t, y = np.linspace(0.0, 1.0, n), np.zeros((n, 6))
+        t, y = np.linspace(0.0, 1.0, n), np.zeros((n, handle.n_state))
         t0 = time.perf_counter()
         handle.rhs_many(t, y)
         elapsed = time.perf_counter() - t0

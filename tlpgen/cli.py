@@ -16,7 +16,7 @@ import threading
 import time
 from pathlib import Path
 
-from .errors import BuildError, InputError, check_seed, finite
+from .errors import BuildError, InputError, SimulationError, check_seed, finite
 
 EXIT_OK, EXIT_FAILED_CASES, EXIT_INPUT, EXIT_RUN_STOPPED, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 EXIT_SYSTEM, EXIT_INTERNAL = 74, 70     # sysexits' EX_IOERR (the file system, the memory) and EX_SOFTWARE (a bug)
@@ -65,7 +65,10 @@ def cmd_sim(args):
     if args.wind_file:
         from .wind import from_csv
         mean, wind = from_csv(args.wind_file)
-        case = case.replace(wind_speed=mean)
+        try:        # the file's mean and intensity replace the load case's (its header says so)
+            case = case.replace(wind_speed=mean, turbulence_intensity=min(float(wind[1].std()) / max(mean, 1e-9), 0.99))
+        except InputError as exc:
+            raise InputError(f"--wind-file {args.wind_file}: {exc}") from None
     settings, options = resolve.settings_from_flags(args)
     out_dir = _out(args)
     sea = resolve.sea_from_flags(args, args.sea)
@@ -74,11 +77,14 @@ def cmd_sim(args):
     res = simulate(platform, case, settings, options, wind=wind, progress=not args.json)
     t_run = time.perf_counter()
     s = res.summary()
-    s.update(wall_time_s=res.wall_time, kinematics=res.kinematics, description=res.describe())
+    s.update(wall_time_s=res.wall_time, kinematics=res.kinematics, hydro=res.hydro, description=res.describe())
     phases = {"load and set up": t_run - t_start - res.wall_time, "integrate": res.wall_time}
     files = []
     if out_dir is not None:
         stem = out_dir / safe_name(f"{platform.name}_lc{case.number}" + (f"_{args.sea}" if args.sea else ""))
+        from .files import check_targets     # every file of the run checked before the first is written
+        check_targets([Path(f"{stem}{e}") for e in [f".{f}" for f in args.format or DEFAULT_FORMATS] + (
+            [] if args.no_plot else [".png", "_spectra.png"]) + ["_summary.json"]])
         t0 = time.perf_counter()
         files = res.write(stem, args.format or DEFAULT_FORMATS)
         phases["write"] = time.perf_counter() - t0
@@ -117,9 +123,13 @@ def cmd_spectral(args):
     from .spectral import compare
     _require("--duration", args.duration, "0 (no time-domain run) or >= 300 s (the statistics start after about "
              "100 s and the spectra need a window of many wave periods)", lambda v: v == 0 or v >= 300)
+    unused = [f for f in resolve.sea_flags_given(args) if f in ("--seed", "--nd-amp", "--wave-tmax", "--wave-dt")]
+    if args.duration == 0 and unused:
+        raise InputError(f"{', '.join(unused)}: of the seeded time-domain run, which --duration 0 leaves out")
     platform = resolve.platform(args.model)
     sea = resolve.sea_from_flags(args, "jonswap")
-    c = compare(platform, sea, duration=args.duration, drag=not args.no_drag)
+    options = resolve.options_from_flags(args)
+    c = compare(platform, sea, duration=args.duration, drag=not args.no_drag, options=options)
     lin = c["linear"]
     out = {"platform": platform.name, "sea": sea.describe(), "wave_band_rad_s": list(c["band"]),
            "drag_iterations": lin["iterations"], "sigma_eta_linear_m": lin["sigma_eta"],
@@ -139,7 +149,7 @@ def cmd_spectral(args):
 def cmd_sweep(args):
     from . import tables
     from .sweeps import sweep
-    _require("--workers", args.workers, "an integer >= 1", lambda v: v >= 1)
+    _require("--workers", args.workers, "an integer from 1 to 1024", lambda v: 1 <= v <= 1024)
     res = sweep(args.file, out=args.out, workers=args.workers, dask=args.dask, force=args.force)
     _print(tables.sweep(res))
     return EXIT_OK if all(r["status"] == "ok" for r in res["rows"]) else EXIT_FAILED_CASES
@@ -156,7 +166,9 @@ def cmd_eigen(args):
     from .linear import EQUILIBRIUM_TOL, eigen_analysis
     from .options import STATE_SCALE
     from .params import load_case
-    out = eigen_analysis(resolve.platform(args.model), load_case(args.load_case) if args.load_case is not None else None)
+    options = resolve.options_from_flags(args)
+    out = eigen_analysis(resolve.platform(args.model), load_case(args.load_case) if args.load_case is not None else None,
+                         options if options.layer == "C" else None)
     if args.json:
         print(json.dumps(out, indent=1))
         return EXIT_OK
@@ -172,14 +184,14 @@ def cmd_rao(args):
     _require("--n", args.n, "an integer from 2 to 2000 (frequencies)", lambda v: 2 <= v <= 2000)
     if args.linear_only and args.amplitude is not None:
         raise InputError("--amplitude: the wave amplitude of the time-domain runs, which --linear-only skips")
-    _require("--amplitude", args.amplitude, ">= 0.001 m (below, the response is lost in the integrator's tolerance)",
-             lambda v: v >= 1e-3)
+    _require("--amplitude", args.amplitude, ">= 0.001 m (below, the response is lost in the integrator's tolerance) "
+             "and <= 10 m (above, the response is not an RAO's)", lambda v: 1e-3 <= v <= 10)
     _require("--drag-amplitude", args.drag_amplitude, "> 0 m", lambda v: v > 0)
     out = _out(args)
     platform = resolve.platform(args.model)
     table = rao.rao_table(platform, n=args.n, amplitude=args.amplitude if args.amplitude is not None else RAO_AMPLITUDE,
-                          time_domain=not args.linear_only,
-                          progress=True, drag_amplitude=args.drag_amplitude)
+                          time_domain=not args.linear_only, progress=True, drag_amplitude=args.drag_amplitude,
+                          options=resolve.options_from_flags(args))
     name = safe_name(platform.name)
     csv = rao.write_csv(table, out / f"rao_{name}.csv")
     dense = rao.write_csv(table, out / f"rao_{name}_dense.csv", dense=True)
@@ -189,9 +201,30 @@ def cmd_rao(args):
     return EXIT_OK
 
 
+def cmd_hydro(args):
+    from . import resolve, tables
+    from .hydro import store
+    platform = resolve.platform(args.model)
+    if args.solve and platform.hydro.wamit:
+        raise InputError(f"--solve: {platform.name}'s coefficients are its WAMIT files ({platform.hydro.wamit}); "
+                         "remove hydro.wamit from the platform file to solve its hull")
+    if args.solve:
+        from .hydro.bem import solve
+        raw = solve(platform, args.mesh, progress=True)
+        raw.save(store.cache_path(platform, args.mesh))
+    coefficients = store.coefficients(platform, args.mesh, progress=True)
+    out = _out(args)
+    from .hydro.report import report
+    lines, files = report(platform, coefficients, out)
+    _print(lines)
+    if files:
+        print("wrote " + ", ".join(map(str, files)))
+    return EXIT_OK
+
+
 def cmd_paper(args):
     from .studies import paper
-    _require("--workers", args.workers, "an integer >= 1", lambda v: v >= 1)
+    _require("--workers", args.workers, "an integer from 1 to 1024", lambda v: 1 <= v <= 1024)
     _require("--duration", args.duration, ">= 300 s (the statistics start at 100 s or after the ramp, and need a "
              "window of wave periods after it)", lambda v: v >= 300)
     paper.main(str(_out(args)), workers=args.workers, duration=args.duration)
@@ -202,7 +235,7 @@ def cmd_wind(args):
     from .params import load_case
     from .studies import wind_series
     V = args.speed if args.speed is not None else load_case(3).wind_speed
-    _require("--speed", V, "> 0 and <= 80 m/s", lambda v: 0 < v <= 80)
+    _require("--speed", V, ">= 0.1 and <= 80 m/s", lambda v: 0.1 <= v <= 80)
     _require("--intensity", args.intensity, ">= 0 and < 1", lambda v: 0 <= v < 1)
     _require("--duration", args.duration, ">= 10 s", lambda v: v >= 10)
     check_seed("--seed", args.seed)
@@ -214,14 +247,14 @@ def cmd_wind(args):
 
 def cmd_scale(args):
     from .studies.model_tests import print_table7
-    _require("--lambda", args.lam, "> 1 (prototype over model)", lambda v: 1 < v < 1e6)
+    _require("--lambda", args.lam, "> 1 and < 1e6 (prototype over model)", lambda v: 1 < v < 1e6)
     print_table7(args.lam)
     return EXIT_OK
 
 
 def cmd_model_tests(args):
     from .studies import model_tests
-    _require("--workers", args.workers, "an integer >= 1", lambda v: v >= 1)
+    _require("--workers", args.workers, "an integer from 1 to 1024", lambda v: 1 <= v <= 1024)
     _require("--duration", args.duration, ">= 300 s (the statistics start after the wave ramp, about 110 s, and "
              "need a window of wave periods after it)", lambda v: v >= 300)
     model_tests.main(str(_out(args)), workers=args.workers, duration=args.duration)
@@ -287,6 +320,7 @@ def parser():
     spc.add_argument("--duration", type=float, default=3600.0, help="s of the seeded time-domain run (0: none; "
                                                                     "default 3600)")
     spc.add_argument("--no-drag", action="store_true", help="linear RAOs without the linearised drag")
+    resolve.add_option_flags(spc)
     spc.add_argument("--json", action="store_true")
     spc.set_defaults(func=cmd_spectral)
     swp = sub.add_parser("sweep", help="run a sweep of cases (a YAML file) into a table of results, resumable")
@@ -304,6 +338,7 @@ def parser():
     eig.add_argument("--model", default="1", help=MODEL_HELP)
     eig.add_argument("--load-case", type=int, default=None, help="linearise under this case's mean wind (1, 2 or 3)")
     eig.add_argument("--json", action="store_true")
+    resolve.add_option_flags(eig)
     eig.set_defaults(func=cmd_eigen)
     ra = sub.add_parser("rao", help="linear and time-domain RAOs over the paper's Figure 8 range")
     ra.add_argument("--model", default="1", help=MODEL_HELP)
@@ -314,7 +349,18 @@ def parser():
     ra.add_argument("--drag-amplitude", type=float, default=None,
                     help="also RAOs with the drag linearised about this wave amplitude, m (harmonic balance)")
     ra.add_argument("--out", default="out/rao", help="folder for the CSV and PNG (default out/rao)")
+    resolve.add_option_flags(ra)
     ra.set_defaults(func=cmd_rao)
+    hyd = sub.add_parser("hydro", help="the hull's potential-flow coefficients (BEM or WAMIT), at the natural "
+                                       "frequencies and against omega, and the radiation memory's fit")
+    hyd.add_argument("--model", default="1", help=MODEL_HELP)
+    hyd.add_argument("--mesh", default="default", choices=("coarse", "default", "fine"),
+                     help="the BEM mesh of a hull that has no coefficients yet (default: 4608 panels)")
+    hyd.add_argument("--solve", action="store_true", help="solve the hull with Capytaine even if coefficients exist "
+                                                          "(the bem extra), into the cache")
+    hyd.add_argument("--out", default=None, help="folder for the plot against omega and WAMIT files of the "
+                                                 "coefficients (.1, .3, .hst, about the still-water origin)")
+    hyd.set_defaults(func=cmd_hydro)
     return ap
 
 
@@ -338,7 +384,14 @@ def _settle():
 SEA_NAME_FLAGS = {"WaveHs": "--hs", "WaveTp": "--tp", "WavePkShp": "--gamma", "WaveSeed": "--seed",
                   "WvLowCOff": "--low-cutoff", "WvHiCOff": "--high-cutoff", "WaveTMax": "--wave-tmax",
                   "WaveDT": "--wave-dt", "WaveNDAmp": "--nd-amp"}
-CASE_FLAGS = {"load_case.heading": "--heading", "load_case.wind_speed": "--wind-file's mean"}
+CASE_FLAGS = {"load_case.heading": "--heading", "load_case.wind_speed": "its mean speed",
+              "load_case.turbulence_intensity": "its turbulence intensity", "load_case.wave_height": "the wave height",
+              "load_case.wave_period": "the wave period"}
+# a load case's fields as a sweep file names them (tlpgen.sweeps.spec: CASE_KEYS, SeaState's names)
+CASE_KEYS = {"load_case.wave_height": "sea.WaveHs", "load_case.wave_period": "sea.WaveTp",
+             "load_case.heading": "heading", "load_case.wind_speed": "wind_speed",
+             "load_case.turbulence_intensity": "turbulence_intensity", "load_case.roughness": "roughness",
+             "load_case.seed": "seed"}
 
 
 def in_words(message: str, sweep: bool = False) -> str:
@@ -362,6 +415,8 @@ def in_words(message: str, sweep: bool = False) -> str:
         return flag_name(m.group(1)) + ("" if value == "True" else f"{sep}false" if value == "False" else f"{sep}{value}")
     message = pattern.sub(setting, message)
     if sweep:
+        for name, key in CASE_KEYS.items():
+            message = message.replace(name, key)
         return message
     message = re.sub(r"\b(?:JONSWAP|Regular|spectrum)\.\w+ \((\w+)\)",
                      lambda m: f"{SEA_NAME_FLAGS.get(m.group(1), m.group(1))} ({m.group(1)})", message)
@@ -392,14 +447,19 @@ def _drop_stdout():
 
 def main(argv=None):
     import signal
-    args = parser().parse_args(argv)
     handlers = {}
-    if threading.current_thread() is threading.main_thread():
+    if threading.current_thread() is threading.main_thread():     # first: an interrupt may come at once
         handlers = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
         signal.signal(signal.SIGTERM, _terminate)
     import warnings
     formatwarning = warnings.formatwarning
     try:
+        try:
+            args = parser().parse_args(argv)
+        except KeyboardInterrupt:      # while the parser is built or reads the command line
+            _settle()
+            _say("interrupted")
+            return EXIT_INTERRUPTED
         return _run(args)
     finally:
         warnings.formatwarning = formatwarning     # as they were (main called from Python, a test)
@@ -422,6 +482,9 @@ def _run(args):
     except (InputError, BuildError) as exc:
         _say(in_words(str(exc), sweep))
         return EXIT_INPUT
+    except SimulationError as exc:   # a run the command needed stopped (a runaway in rao's time domain, ...)
+        _say(f"run stopped: {in_words(str(exc), sweep)}")
+        return EXIT_RUN_STOPPED
     except KeyboardInterrupt:
         _settle()
         _say("interrupted (the files written so far are whole; none is half-written)")

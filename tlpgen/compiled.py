@@ -41,28 +41,36 @@ class Handle:
                 raise MemoryError(f"{c.status_messages[status]} (a sea of {run.n_comp} wave components)")
             raise RuntimeError(c.status_messages[status])
         self._ptr = ptr.value
-        self._y, self._f, self._row = np.empty(6), np.empty(6), np.empty(len(c.channels))
+        self.n_state = 6 + int(run.n_rad)
+        self._y, self._f, self._row = np.zeros(self.n_state), np.empty(self.n_state), np.empty(len(c.channels))
         self._addr = [a.ctypes.data for a in (self._y, self._f, self._row)]
         self._rhs = lib.driver["tlp_rhs"].raw
         self._close = weakref.finalize(self, lib.driver["tlp_close"].raw, self._ptr)
 
     def rhs(self, t, y):
-        """(f(t, y) (6), the channel row (TLP_NCHAN)) at time t (s) and state y (6)."""
+        """(f(t, y), the channel row (TLP_NCHAN)) at time t (s) and state y: the body's 6 (the
+        radiation states, if the run has them, at rest: 0) or all n_state; f as long as y."""
+        n = np.size(y)
         try:
-            self._y[:] = y
+            if n not in (6, self.n_state) or np.ndim(y) != 1:
+                raise ValueError
+            if n == 6 and self.n_state > 6:
+                self._y[6:] = 0.0
+            self._y[:n] = y
         except (ValueError, TypeError):
-            raise ValueError(f"state y must be 6 numbers, got {np.shape(y)}") from None
-        status = self._rhs(self._ptr, float(t), *self._addr)
+            raise ValueError(f"state y must be {' or '.join(map(str, sorted({6, self.n_state})))} numbers, "
+                             f"got shape {np.shape(y)}") from None
+        status = self._rhs(self._ptr, float(t), self.n_state, *self._addr)
         if status:
             raise RuntimeError(contract().status_messages[status])
-        return self._f.copy(), self._row.copy()
+        return self._f[:n].copy(), self._row.copy()
 
     def rhs_many(self, t, y):
-        """f at n times and states (t: n, y: n x 6), n x 6 (the driver's tlp_rhs_many)."""
+        """f at n times and states (t: n, y: n x n_state), n x n_state (the driver's tlp_rhs_many)."""
         t = np.ascontiguousarray(t, float).ravel()
-        y = np.ascontiguousarray(y, float).reshape(len(t), 6)
-        f = np.empty((len(t), 6))
-        status = self.lib.driver["tlp_rhs_many"](self._ptr, len(t), t, y, f)
+        y = np.ascontiguousarray(y, float).reshape(len(t), self.n_state)
+        f = np.empty((len(t), self.n_state))
+        status = self.lib.driver["tlp_rhs_many"](self._ptr, len(t), self.n_state, t, y, f)
         if status:
             raise RuntimeError(contract().status_messages[status])
         return f
@@ -79,10 +87,22 @@ class CompiledModel:
 
     def __init__(self, platform: Platform, case: LoadCase | None = None, options: ModelOptions | None = None,
                  ramp: float = 0.0, backend: str = "sympy"):
+        if not isinstance(platform, Platform):
+            raise InputError(f"platform = {platform!r}: must be a tlpgen.Platform")
+        if case is not None and not isinstance(case, LoadCase):
+            raise InputError(f"case = {case!r}: must be a tlpgen.LoadCase or None")
+        if options is not None and not isinstance(options, ModelOptions):
+            raise InputError(f"options = {options!r}: must be a tlpgen.options.ModelOptions or None")
         self.platform, self.options = platform, options or ModelOptions()
         self.case = case or LoadCase(wave_height=0.0, wind_speed=0.0)
         self.lib = load(backend)
-        values = parameter_values(platform, self.case, self.options, ramp=ramp)
+        self.hydro = self.radiation = None
+        if self.options.hydro_model == "potential":     # the hull's coefficients about G, and its memory's states
+            from .hydro.radiation import fitted
+            from .hydro.store import coefficients
+            self.hydro = coefficients(platform)
+            self.radiation = fitted(self.hydro)
+        values = parameter_values(platform, self.case, self.options, ramp=ramp, hydro=self.hydro)
         missing = [n for n in self.lib.parameter_names if n not in values]
         if missing:
             raise InputError(f"parameters {missing} of the generated model have no value: run `make derive`")
@@ -92,7 +112,8 @@ class CompiledModel:
         self.p = np.array([float(values[n]) for n in self.lib.parameter_names])
         self.p[self.index("c11"):self.index("c55") + 1] = self.lib.call("damping", self.p)
         if not np.all(np.isfinite(self.p)):
-            raise InputError("the Rayleigh damping (Eq. 21) is not finite: check the damping frequencies")
+            raise InputError("the Rayleigh damping (Eq. 21) is not finite: check damping_omega (two different "
+                             "frequencies), or rayleigh_alpha and rayleigh_beta")
         self._handles, self._handles_lock = OrderedDict(), threading.Lock()
 
     def set_parameter(self, name, value):
@@ -123,7 +144,24 @@ class CompiledModel:
         wind_dt, wind_u = wind
         wind_u = np.ascontiguousarray(wind_u, float)
         return contract().struct("tlp_run", fill=True, p=self.p, n_comp=len(comps), comps=comps.ravel(),
-                                 n_wind=len(wind_u), wind_dt=float(wind_dt or 1.0), wind=wind_u, **fields)
+                                 n_wind=len(wind_u), wind_dt=float(wind_dt or 1.0), wind=wind_u,
+                                 **self.hydro_fields(comps), **fields)
+
+    @property
+    def n_state(self) -> int:
+        """The state's length: the body's 6 and the radiation memory's states."""
+        return 6 + (self.radiation.n_states if self.radiation is not None else 0)
+
+    def hydro_fields(self, comps) -> dict:
+        """The run's potential-flow fields (derivation/contract.py: hydro, exc, n_rad, rad_a, rad_b,
+        rad_c): each component's excitation per m at its frequency, and the radiation states;
+        none without potential flow."""
+        if self.hydro is None:
+            return {}
+        from .hydro.excitation import per_component
+        r = self.radiation
+        return dict(hydro=1, exc=per_component(self.hydro, comps).ravel() if len(comps) else None,
+                    n_rad=r.n_states, rad_a=r.Ar.ravel(), rad_b=r.Br.ravel(), rad_c=r.Cr.ravel())
 
     # -- the compiled pieces ----------------------------------------------------------------
     def restoring(self, q):

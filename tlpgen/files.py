@@ -64,6 +64,8 @@ def own_folder(path, what: str) -> Path:
 def read_bytes(path, what: str, limit: int = READ_LIMIT) -> bytes:
     """The bytes of a regular file of at most ``limit`` bytes, or one InputError naming ``what``
     and the file: missing, unreadable, not a regular file (a FIFO, a device, a folder), too large."""
+    if not isinstance(path, (str, os.PathLike)) or not str(path).strip():
+        raise InputError(f"{what} {path!r}: must be a file's path")
     path = Path(path)
     try:
         fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
@@ -111,9 +113,7 @@ def atomic(path, mode: str = "wb"):
     """Open ``path`` for writing through a temporary file beside it, created exclusively (O_EXCL,
     no link followed) and renamed over the target when the block ends; an interrupted or failed
     write leaves the old file (or none), never half of one, and removes its temporary."""
-    path = Path(path)
-    if path.is_dir() and not path.is_symlink():
-        raise InputError(f"{path}: is a folder where this file goes; remove or rename it")
+    path = check_target(path)
     remove_stale(path.parent, path.name)
     flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_NOFOLLOW", 0)
     tmp = path.with_name(_temporary(path))
@@ -131,6 +131,31 @@ def atomic(path, mode: str = "wb"):
         if isinstance(exc, OSError) and not isinstance(exc, InterruptedError):
             raise OSError(exc.errno, exc.strerror, str(path)) from None
         raise
+
+
+def check_target(path) -> Path:
+    """``path`` as a file tlpgen may write: a new name, a regular file, or a link (replaced, never
+    written through); a folder, a device, a FIFO or a socket there is refused (renaming over it
+    would destroy it: /dev/full is a device)."""
+    if not isinstance(path, (str, os.PathLike)) or not str(path).strip():
+        raise InputError(f"output file {path!r}: must be a path")
+    path = Path(path)
+    try:
+        info = os.lstat(path)
+    except FileNotFoundError:
+        return path
+    except OSError as exc:
+        raise InputError(f"{path}: cannot be written ({exc.strerror or exc})") from None
+    if stat.S_ISLNK(info.st_mode) or stat.S_ISREG(info.st_mode):
+        return path
+    kind = "a folder" if stat.S_ISDIR(info.st_mode) else "a FIFO" if stat.S_ISFIFO(info.st_mode) else "a device" if (
+        stat.S_ISCHR(info.st_mode) or stat.S_ISBLK(info.st_mode)) else "not a regular file"
+    raise InputError(f"{path}: is {kind} where this file goes; tlpgen does not write over it (remove or rename it)")
+
+
+def check_targets(paths):
+    """Every file a command will write checked before the first is written (:func:`check_target`)."""
+    return [check_target(p) for p in paths]
 
 
 def remove_stale(folder, name: str = "*"):
@@ -174,12 +199,20 @@ def atomic_write(path, data: bytes) -> Path:
     return Path(path)
 
 
+FIGURE_FORMATS = ("png", "pdf", "svg")
+
+
 def save_figure(fig, path, dpi: int = 100) -> Path:
-    """A matplotlib figure saved as PNG whole or not at all (:func:`atomic`), and closed."""
+    """A matplotlib figure saved whole or not at all (:func:`atomic`), as its name's suffix says
+    (FIGURE_FORMATS), and closed."""
     import matplotlib.pyplot as plt
     try:
+        path = check_target(path)
+        fmt = path.suffix.lower().lstrip(".")
+        if fmt not in FIGURE_FORMATS:
+            raise InputError(f"figure {path}: its name must end in .{', .'.join(FIGURE_FORMATS)}")
         with atomic(path) as fh:
-            fig.savefig(fh, format="png", dpi=dpi)
+            fig.savefig(fh, format=fmt, dpi=dpi)
     finally:
         plt.close(fig)
     return Path(path)

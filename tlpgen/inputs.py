@@ -13,10 +13,12 @@ from .params import LoadCase, Platform
 
 
 def parameter_values(platform: Platform, case: LoadCase | None = None, options: ModelOptions | None = None,
-                     ramp: float = 0.0) -> dict:
+                     ramp: float = 0.0, hydro=None) -> dict:
     """Every model parameter by name (SI): the platform's and the load case's here, the model
-    options' from their schema fields (tlpgen.schema.model_parameters). The damping entries c11,
-    c33, c55 are left at 0: they are filled from the generated ``rayleigh_damping`` of the same model."""
+    options' from their schema fields (tlpgen.schema.model_parameters), the hull's hydrodynamics
+    (options.hydro_model; ``hydro``: its potential-flow coefficients about G, whose A_inf the
+    mass matrix takes). The damping entries c11, c33, c55 are left at 0: they are filled from
+    the generated ``rayleigh_damping`` of the same model."""
     options = options or ModelOptions()
     case = case or LoadCase(wave_height=0.0, wind_speed=0.0)
     dv, t, hy, s = platform.derived, platform.turbine, platform.hydro, platform.site
@@ -34,4 +36,13 @@ def parameter_values(platform: Platform, case: LoadCase | None = None, options: 
         z_hub=t.hub_height, A_rn=t.rotor_drag_area, C_rn=t.rotor_cd,
         V_hub=case.wind_speed, z0=case.roughness,
         c11=0.0, c33=0.0, c55=0.0, ray_given=1.0 if given else 0.0, T_ramp=float(ramp),
-        L_u=dv.L_u, w_t=platform.tendon_weight, Ca_end=hy.keel_ca, **model_parameters(options))
+        L_u=dv.L_u, w_t=platform.tendon_weight, Ca_end=hy.keel_ca, mcf=float(options.hydro_model == "mcf"),
+        pf=float(hydro is not None), zeta1=float(options.rayleigh_zeta[0]), zeta2=float(options.rayleigh_zeta[1]),
+        **_added_mass(hydro), **model_parameters(options))
+
+
+def _added_mass(hydro) -> dict:
+    """A_inf's entries the mass matrix takes (0 without potential flow)."""
+    A = hydro.A_inf if hydro is not None else None
+    return {name: float(A[i, j]) if A is not None else 0.0
+            for name, (i, j) in dict(A11_inf=(0, 0), A15_inf=(0, 2), A33_inf=(1, 1), A55_inf=(2, 2)).items()}

@@ -64,7 +64,12 @@ def equilibrium(platform: Platform, case: LoadCase | None = None, force=(0.0, 0.
     turbulence) and an extra generalised force (N, N, N m); Newton on q'' = M^-1 (F - R) = 0
     with the generated Jacobian."""
     model = CompiledModel(platform, case, options, 0.0, backend)
-    force = np.asarray(force, float)
+    try:
+        force = np.asarray(force, dtype=float)
+    except (TypeError, ValueError, OverflowError):
+        force = None
+    if force is None or force.shape != (3,) or not np.all(np.isfinite(force)):
+        raise InputError(f"force = {force!r}: must be 3 finite numbers (N, N, N m)")
     y = np.zeros(6)
     scale = STATE_SCALE[:3]  # m, m, rad
     for _ in range(max_iter):
@@ -119,16 +124,26 @@ def _dominant(phi, M):
     return int(np.argmax(share))
 
 
+def _names(shapes, M):
+    """One DOF name per mode (surge, heave, pitch each once): the assignment of modes to DOFs
+    with the largest sum of kinetic-energy shares, so that two modes dominated by the same DOF
+    (coupled modes of an odd platform) are not both called after it."""
+    import itertools
+    share = np.array([np.abs(np.real(np.conj(p) * (M @ p))) / max(float(np.abs(np.real(np.conj(p) @ M @ p))), 1e-300)
+                      for p in shapes])
+    best = max(itertools.permutations(range(len(shapes))), key=lambda perm: sum(share[m, d] for m, d in enumerate(perm)))
+    return list(best)
+
+
 def undamped_modes(K, M):
     """Natural periods (s) and mode shapes of K phi = omega^2 M phi, sorted by period, descending."""
     w2, vec = scipy.linalg.eig(K, M)
-    w = np.sqrt(np.real(w2))
+    w = np.sqrt(np.abs(np.real(w2)))
     order = np.argsort(w)
     modes = []
-    for i in order:
+    for i, dom in zip(order, _names([np.real(vec[:, i]) for i in order], M)):
         phi = np.real(vec[:, i])
-        dom = _dominant(phi, M)
-        phi = phi / phi[dom]  # unit motion in the dominant DOF (m or rad)
+        phi = phi / phi[dom]  # unit motion in the DOF it is named after (m or rad)
         modes.append(dict(name=DOF[dom], omega=float(w[i]), period_s=float(2 * math.pi / w[i]),
                           shape=[float(v) for v in phi]))
     return modes
@@ -137,23 +152,59 @@ def undamped_modes(K, M):
 def damped_modes(A, M):
     """Damped natural frequencies and damping ratios from eig(A), one per conjugate pair."""
     lam, vec = np.linalg.eig(A)
+    pairs = [i for i in np.argsort(np.abs(lam)) if lam[i].imag > 0]
+    names = _names([vec[:3, i] for i in pairs], M) if len(pairs) <= 3 else [_dominant(vec[:3, i], M) for i in pairs]
     out = []
-    for i in np.argsort(np.abs(lam)):
-        if lam[i].imag <= 0:
-            continue
+    for i, dom in zip(pairs, names):
         wn = abs(lam[i])
-        out.append(dict(name=DOF[_dominant(vec[:3, i], M)], omega_n=float(wn), omega_d=float(lam[i].imag),
+        out.append(dict(name=DOF[dom], omega_n=float(wn), omega_d=float(lam[i].imag),
                         period_s=float(2 * math.pi / lam[i].imag), damping_ratio=float(-lam[i].real / wn)))
     return out
 
 
-def eigen_analysis(platform: Platform, case: LoadCase | None = None) -> dict:
+def natural_modes(lin: Linearization, hydro=None, tol: float = 1e-8, max_iter: int = 100) -> list:
+    """The natural modes of a linearisation whose hull has frequency-dependent coefficients
+    (``hydro``, tlpgen.hydro.HydroCoefficients about G; its mass has A_inf): each mode's omega
+    where omega^2 (M - A_inf + A(omega)) meets K, by a fixed point from the undamped mode of M,
+    and its damping ratio with B(omega) there: phi^T (C + B) phi / (2 omega phi^T M(omega) phi).
+    Without ``hydro``: :func:`undamped_modes` with the damping of C. Sorted by period, longest first."""
+    out = []
+    for mode in undamped_modes(lin.K, lin.M):
+        w, M = mode["omega"], lin.M
+        for _ in range(max_iter):
+            if hydro is None:
+                break
+            A, B, _ = hydro.at([w])
+            M = lin.M - hydro.A_inf + A[0]
+            match = [m for m in undamped_modes(lin.K, M) if m["name"] == mode["name"]]
+            if not match:
+                break
+            w_new, mode = match[0]["omega"], match[0]
+            done = abs(w_new - w) <= tol * w
+            w = w_new
+            if done:
+                break
+        phi = np.array(mode["shape"])
+        Bw = hydro.at([w])[1][0] if hydro is not None else 0.0
+        zeta = float(phi @ (lin.C + Bw) @ phi / (2 * w * (phi @ M @ phi)))
+        out.append(dict(name=mode["name"], omega=float(w), period_s=float(2 * math.pi / w), shape=mode["shape"],
+                        damping_ratio=zeta, radiation_damping_ratio=float(phi @ Bw @ phi / (2 * w * (phi @ M @ phi)))
+                        if hydro is not None else 0.0))
+    return out
+
+
+def eigen_analysis(platform: Platform, case: LoadCase | None = None, options: ModelOptions | None = None) -> dict:
     """Modes of layer B (undamped periods, shapes, damped periods, damping ratios), layer C's
-    undamped periods beside them (at layer C's own equilibrium), and the three Jacobians' agreement."""
+    undamped periods beside them (at layer C's own equilibrium), and the three Jacobians'
+    agreement; with ``options`` of layer C, that layer's modes with its hydrodynamics (with
+    potential flow the periods where omega^2 (M + A(omega)) meets K and the radiation damping
+    there: :func:`natural_modes`)."""
+    if options is not None and options.layer == "C":
+        return _eigen_c(platform, case, options)
     lin = linearize(platform, case)
     und = undamped_modes(lin.K, lin.M)
     damp = {m["name"]: m for m in damped_modes(lin.state_matrix(), lin.M)}
-    layer_c = ModelOptions(layer="C")              # exact tethers, keel heave added mass, at its own equilibrium
+    layer_c = ModelOptions(layer="C", hydro="morison")   # exact tethers, keel heave added mass, its own equilibrium
     model_c = CompiledModel(platform, case, layer_c)
     q_c = equilibrium(platform, case, options=layer_c)
     K_C = model_c.lib.call("stiffness_c", q_c, model_c.p).reshape(3, 3)
@@ -166,5 +217,21 @@ def eigen_analysis(platform: Platform, case: LoadCase | None = None) -> dict:
                           period_s_layer_c=c_periods.get(m["name"])))
     return {"platform": platform.name, "equilibrium": [float(v) for v in lin.y[:3]],
             "equilibrium_layer_c": [float(v) for v in q_c], "modes": modes,
+            "jacobian_max_rel_diff": {k: lin.differences[k] for k in ("sympy_vs_casadi", "sympy_vs_fd")},
+            "jacobian_default": lin.default}
+
+
+def _eigen_c(platform, case, options) -> dict:
+    """:func:`eigen_analysis` of layer C with its hydrodynamics (options.hydro_model)."""
+    lin = linearize(platform, case, options=options)
+    hydro = CompiledModel(platform, case, options).hydro
+    modes = [dict(name=m["name"], period_s=m["period_s"], damped_period_s=m["period_s"] / math.sqrt(
+        max(1 - m["damping_ratio"] ** 2, 1e-12)), damping_ratio=m["damping_ratio"],
+        radiation_damping_ratio=m["radiation_damping_ratio"], shape=m["shape"], period_s_layer_c=m["period_s"])
+        for m in natural_modes(lin, hydro)]
+    return {"platform": platform.name, "layer": "C", "hydro": options.hydro_model,
+            "hydro_source": hydro.source if hydro is not None else None,
+            "equilibrium": [float(v) for v in lin.y[:3]], "equilibrium_layer_c": [float(v) for v in lin.y[:3]],
+            "modes": modes,
             "jacobian_max_rel_diff": {k: lin.differences[k] for k in ("sympy_vs_casadi", "sympy_vs_fd")},
             "jacobian_default": lin.default}

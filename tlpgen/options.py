@@ -22,6 +22,9 @@ PRINTED_READINGS = {
     "eq18": "eq18_printed",   # Ma51 with d for d^2
     "eq35": "eq35_printed",   # drag on du/dt - dx/dt
 }
+HYDRO = ("morison", "mcf", "potential")   # the hull's hydrodynamics (layer C)
+RAYLEIGH_ZETA = (0.02, 0.02)               # the Rayleigh damping ratios' default (MODEL.md section 5)
+LAYER_C_HYDRO = "potential"                 # layer C's default (README, "Potential flow": its pitch response)
 METHODS = ("dopri5", "rk4")            # the driver's (derivation/contract.py: METHODS; a test checks)
 BACKENDS = ("sympy", "casadi")
 KINEMATICS = ("auto", "direct", "grid")
@@ -37,7 +40,11 @@ class ModelOptions:
     layer: str = param("B", "-", "B: the paper's model (the default, what make paper holds against Tables 4-6); C: "
                        "first principles, the engineering model (tethers that go slack and snap, hydrostatics about G, "
                        "the keel's added mass and its excitation)", choices=("B", "C"), model_param="layer_c")
-    mcf: bool = param(False, "-", "MacCamy-Fuchs inertia on the column (layer C)", model_param="mcf")
+    hydro: str | None = param(None, "-", "the hull's hydrodynamics in layer C: morison (strip theory, C_m), mcf "
+                              "(MacCamy-Fuchs inertia on the column) or potential (BEM coefficients: A_inf, the "
+                              "excitation X(omega) and the radiation memory as states, Morison drag kept on every "
+                              "member; MODEL.md section 7.2); none: the layer's default (morison for B, "
+                              f"{LAYER_C_HYDRO} for C)", choices=HYDRO, optional=True)
     stretch: str = param("wheeler", "-", "wave kinematics above the still-water level: Wheeler stretching, none "
                          "(wet to z = 0) or vertical extrapolation", choices=STRETCH_MODES, model_param="stretch")
     freeze_wetted: bool = param(False, "-", "the column's wetted length frozen at the still-water draft",
@@ -45,20 +52,24 @@ class ModelOptions:
     printed: tuple = param((), "-", "the paper's equations as printed instead of as repaired (MODEL.md); eq17 puts "
                            "layer C's keel added mass into model B", choices=tuple(PRINTED_READINGS), many=True,
                            model_param=PRINTED_READINGS)
-    damping_zeta: tuple = param((0.02, 0.02), "-", "Rayleigh damping ratios at the two frequencies damping_omega "
-                                "(Eq. 21; assumption: 2 %, MODEL.md section 5)", ge=0, lt=1, pair=True,
-                                model_param=("zeta1", "zeta2"))
+    damping_zeta: tuple | None = param(None, "-", "Rayleigh damping ratios at the two frequencies damping_omega "
+                                       "(Eq. 21); none: 2 % (assumption, MODEL.md section 5: the paper's stand-in "
+                                       "for the structure's and the water's damping), 0 with potential flow (its "
+                                       "radiation memory and the Morison drag are the water's damping)", ge=0, lt=1,
+                                       pair=True, optional=True)
     damping_omega: tuple = param((0.0, 0.0), "rad/s", "the two frequencies of damping_zeta (0: the uncoupled surge and "
                                  "heave natural frequencies)", ge=0, pair=True, model_param=("w1", "w2"))
     rayleigh_alpha: float | None = param(None, "1/s", "Rayleigh's alpha given directly, instead of damping_zeta (with "
-                                         "rayleigh_beta, whose absence is 0)", ge=0, optional=True, model_param="ray_alpha")
-    rayleigh_beta: float | None = param(None, "s", "Rayleigh's beta given directly (with rayleigh_alpha)", ge=0,
+                                         "rayleigh_beta, whose absence is 0)", ge=0, le=100, optional=True,
+                                         model_param="ray_alpha")
+    rayleigh_beta: float | None = param(None, "s", "Rayleigh's beta given directly (with rayleigh_alpha)", ge=0, le=100,
                                         optional=True, model_param="ray_beta")
 
     def __post_init__(self):
         check(self, "")
-        if self.mcf and self.layer != "C":
-            raise InputError("mcf = True: MacCamy-Fuchs is an option of layer C; use layer = 'C'")
+        if self.hydro not in (None, "morison") and self.layer != "C":
+            raise InputError(f"hydro = '{self.hydro}': an option of layer C (layer B is the paper's Morison model); "
+                             "use layer = 'C'")
         defaults = {f.name: f.default for f in fields(self)}
         ratios = [k for k in ("damping_zeta", "damping_omega") if getattr(self, k) != defaults[k]]
         if ratios and (self.rayleigh_alpha is not None or self.rayleigh_beta is not None):
@@ -69,6 +80,23 @@ class ModelOptions:
     def replace(self, **changes) -> "ModelOptions":
         return replace(self, **changes)
 
+    @property
+    def hydro_model(self) -> str:
+        """The hydrodynamics the run uses: ``hydro``, or the layer's default."""
+        return self.hydro or ("morison" if self.layer == "B" else LAYER_C_HYDRO)
+
+    @property
+    def mcf(self) -> bool:
+        return self.hydro_model == "mcf"
+
+    @property
+    def rayleigh_zeta(self) -> tuple:
+        """The Rayleigh damping ratios the run uses: damping_zeta, or its default (RAYLEIGH_ZETA;
+        0 with potential flow)."""
+        if self.damping_zeta is not None:
+            return self.damping_zeta
+        return (0.0, 0.0) if self.hydro_model == "potential" else RAYLEIGH_ZETA
+
 
 @dataclass(frozen=True)
 class RunSettings:
@@ -77,9 +105,10 @@ class RunSettings:
     dt: float = param(0.05, "s", "output step (and RK4's step over rk4_substeps)", gt=0)
     method: str = param("dopri5", "-", "the integrator: Dormand-Prince 5(4) with error control (ode45's) or classical "
                         "RK4 at a fixed step", choices=METHODS)
-    rtol: float = param(1e-6, "-", "relative tolerance (dopri5)", gt=0, lt=1)
+    rtol: float = param(1e-6, "-", "relative tolerance (dopri5; below 1e-12, past double precision, the step "
+                        "collapses)", ge=1e-12, lt=1)
     atol: float = param(1e-8, "-", "absolute tolerance (dopri5), times each state's scale: 1 m, 1 m, 0.01 rad and the "
-                        "same per s", gt=0, lt=1)
+                        "same per s", ge=1e-14, lt=1)
     rk4_substeps: int = param(1, "-", "RK4 steps per output step", ge=1, le=10000, integer=True)
     ramp: float | None = param(None, "s", "the waves' start-up ramp (half cosine; none: twice the longest natural "
                                "period; 0: the paper's sudden start)", ge=0, optional=True)

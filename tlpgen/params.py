@@ -88,6 +88,12 @@ class Hydro:
                                    "its volume 4 x 9 m x pi m^2 is 1 % of model 1's column", gt=0, le=100)
     keel_ca: float = param(1.0, "-", "layer C: the keel end plate's added-mass coefficient, its added mass and "
                             "its excitation rho Ca (2/3) pi R^3 (HydroDyn's axial Ca, RAFT's CaEnd; MODEL.md section 7)", ge=0, le=10)
+    wamit: str | None = param(None, "-", "layer C, hydro potential: the hull's WAMIT files (the path without .1, .3, "
+                              ".hst, relative to the platform file), about the still-water point on the column's "
+                              "axis; null: Capytaine's (shipped for the presets, else solved once and cached)",
+                              text=True, optional=True)
+    wamit_ulen: float = param(1.0, "m", "WAMIT's ULEN, the length the files are made dimensionless with", gt=0,
+                              le=1000, omit=True)
 
     def __post_init__(self):
         check(self, "hydro")
@@ -190,8 +196,8 @@ class Platform:
         """This platform Froude-scaled by ``scale`` (1/135: to model scale) in water of density
         ``rho`` kg/m^3 (default unchanged); see :mod:`tlpgen.scaling`."""
         from .scaling import scale_platform
-        return scale_platform(self, 1.0 / check_number("scale", scale, "> 0 (1/135: to model scale)", lambda v: v > 0),
-                              rho)
+        return scale_platform(self, 1.0 / check_number("scale", scale, ">= 1e-4 and <= 1e4 (1/135: to model scale)",
+                                                        lambda v: 1e-4 <= v <= 1e4), rho)
 
     @classmethod
     def from_dict(cls, data: dict, source: str = "platform") -> "Platform":
@@ -219,7 +225,12 @@ class Platform:
         """Load a user platform from a YAML file (the template is what :meth:`to_yaml` writes);
         numbers as engineers write them (1.5e9) are numbers (tlpgen.yamlio)."""
         from .yamlio import load_file
-        return cls.from_dict(load_file(path, "platform file"), source=str(path))
+        data = load_file(path, "platform file")
+        wamit = data.get("hydro", {}).get("wamit") if isinstance(data, dict) and isinstance(data.get("hydro"), dict) \
+            else None
+        if isinstance(wamit, str) and wamit.strip() and not Path(wamit).is_absolute():   # relative to the file
+            data = {**data, "hydro": {**data["hydro"], "wamit": str(Path(path).parent / wamit)}}
+        return cls.from_dict(data, source=str(path))
 
     def to_yaml(self, path) -> Path:
         """Write this platform as a commented YAML template (unit and source on every line)."""
@@ -252,10 +263,13 @@ def _check_tendons(pl, dv):
     the field and the numbers."""
     net = dv.buoyancy - dv.M * pl.site.g          # what the tendons must carry at rest, N
     if pl.pretension is None and not net > 0:
+        most = pl.site.rho_water * dv.V - pl.turbine.mass
+        fix = (f"allowed platform.mass < {most:.6g} kg" if most > 0 else
+               f"the column displaces {pl.site.rho_water * dv.V:.4g} kg, less than the turbine's {pl.turbine.mass:.4g} "
+               "kg alone: a larger diameter or draft")
         raise InputError(
             f"platform.mass = {pl.mass:g} kg: buoyancy {dv.buoyancy:.4g} N must exceed the weight "
-            f"{dv.M * pl.site.g:.4g} N (system mass {dv.M:.4g} kg), else the tethers are slack at "
-            f"rest; allowed platform.mass < {pl.site.rho_water * dv.V - pl.turbine.mass:.6g} kg")
+            f"{dv.M * pl.site.g:.4g} N (system mass {dv.M:.4g} kg), else the tethers are slack at rest; {fix}")
     if pl.tendon_length is not None and not pl.tendon_length < dv.L:
         raise InputError(f"platform.tendon_length = {pl.tendon_length:g} m: must be < the fairlead-to-anchor "
                          f"distance h - d = {dv.L:g} m, else the tendons are slack at rest")
@@ -476,7 +490,8 @@ class LoadCase:
     def scaled(self, scale: float) -> "LoadCase":
         """This load case Froude-scaled by ``scale`` (1/135: to model scale)."""
         from .scaling import scale_case
-        return scale_case(self, 1.0 / check_number("scale", scale, "> 0 (1/135: to model scale)", lambda v: v > 0))
+        return scale_case(self, 1.0 / check_number("scale", scale, ">= 1e-4 and <= 1e4 (1/135: to model scale)",
+                                                    lambda v: 1e-4 <= v <= 1e4))
 
     @property
     def amplitude(self):

@@ -15,7 +15,7 @@ import numpy as np
 
 from .compiled import CompiledModel
 from .contract import contract
-from .errors import InputError
+from .errors import InputError, check_number
 from .options import ModelOptions
 from .linear import Linearization, damped_modes, linearize
 from .params import LoadCase, Platform
@@ -28,24 +28,58 @@ FIGURE8_LENGTHS = (0.3 * 135, 3.0 * 135)   # m: 0.3 to 3 m wave lengths at model
 
 def wave_frequencies_from_lengths(lengths, depth, g=9.80665):
     """omega (rad/s) of waves of the given lengths (m): omega^2 = g k tanh(k h), k = 2 pi / L."""
-    k = 2 * np.pi / np.asarray(lengths, float)
+    lengths = _positive("lengths", lengths, "m")
+    check_number("depth", depth, "> 0 m", lambda v: v > 0, "m")
+    k = 2 * np.pi / lengths
     return np.sqrt(g * k * np.tanh(k * depth))
 
 
-def excitations(platform: Platform, omegas, amplitude: float = 1e-4, backend: str = "sympy") -> np.ndarray:
+def _positive(name, values, unit, most=1e6):
+    """A non-empty 1-D array of finite numbers > 0 and <= most, else one message naming it."""
+    try:
+        arr = np.atleast_1d(np.asarray(values, dtype=float))
+    except (TypeError, ValueError, OverflowError):
+        arr = None
+    if arr is None or arr.ndim != 1 or not arr.size or not np.all(np.isfinite(arr)) or np.any(arr <= 0) or \
+            np.any(arr > most):
+        raise InputError(f"{name} = {values!r}: must be one or more finite numbers > 0 and <= {most:g} {unit}")
+    return arr
+
+
+def excitations(platform: Platform, omegas, amplitude: float = 1e-4, backend: str = "sympy",
+                options: ModelOptions | None = None) -> np.ndarray:
     """Linear wave excitation F_hat (n x 3: N, N, N m per m of amplitude) on the body at rest at
-    each of ``omegas`` (rad/s): Morison inertia and keel pressure (drag off, no stretching),
-    F(t) = Re(F_hat e^(-i omega t)); one compiled model for them all."""
+    each of ``omegas`` (rad/s): the strips' (Morison inertia and keel pressure, drag off, no
+    stretching) of the options' layer and hydrodynamics, and with potential flow the hull's
+    X(omega); F(t) = Re(F_hat e^(-i omega t)); one compiled model for them all."""
     lin_platform = platform.replace(hydro=dataclasses.replace(platform.hydro, cd=0.0))
-    model = CompiledModel(lin_platform, LoadCase(wave_height=0.0), ModelOptions(stretch="none"), 0.0, backend)
-    omegas = np.atleast_1d(np.asarray(omegas, float))
+    model = CompiledModel(lin_platform, LoadCase(wave_height=0.0), (options or ModelOptions()).replace(stretch="none"),
+                          0.0, backend)
+    omegas = _positive("omegas", omegas, "rad/s", 100.0)
+    check_number("amplitude", amplitude, "> 0 and <= 10 m", lambda v: 0 < v <= 10, "m")
     out = []
     for w in omegas:
         sea = component(amplitude, w, platform.site)
         f0 = model.wave_loads(0.0, np.zeros(6), sea)
         f1 = model.wave_loads(0.5 * math.pi / w, np.zeros(6), sea)
         out.append((f0 + 1j * f1) / amplitude)
-    return np.array(out)
+    out = np.array(out)
+    return out + model.hydro.at(omegas)[2] if model.hydro is not None else out
+
+
+def hull_terms(model: CompiledModel, omegas):
+    """The hull's frequency-dependent terms beside the linearisation's (whose mass has A_inf):
+    (A(omega) - A_inf, B(omega)), n x 3 x 3 each; zeros without potential flow."""
+    omegas = np.atleast_1d(np.asarray(omegas, float))
+    if model.hydro is None:
+        return np.zeros((len(omegas), 3, 3)), np.zeros((len(omegas), 3, 3))
+    A, B, _ = model.hydro.at(omegas)
+    return A - model.hydro.A_inf, B
+
+
+def impedance(lin: Linearization, w: float, dA=0.0, B=0.0):
+    """-omega^2 (M + dA) + K - i omega (C + B): the linear system's at omega (rad/s)."""
+    return -w ** 2 * (lin.M + dA) + lin.K - 1j * w * (lin.C + B)
 
 
 def tension_gradient(platform: Platform, q) -> np.ndarray:
@@ -56,33 +90,44 @@ def tension_gradient(platform: Platform, q) -> np.ndarray:
     return model.lib.call("tensions_jacobian", q, model.p).reshape(len(legs), 3)[legs.index("tension_leg1")]
 
 
-def linear_rao(lin: Linearization, platform: Platform, omegas):
-    """H(omega) = [-omega^2 M + K - i omega C]^-1 F_hat(omega), n x 3 (m/m, m/m, rad/m), and the
-    forward-leg tension RAO (N/m) through the linearised tension."""
-    H = np.array([np.linalg.solve(-w ** 2 * lin.M + lin.K - 1j * w * lin.C, f)
-                  for w, f in zip(omegas, excitations(platform, omegas))])
+def linear_rao(lin: Linearization, platform: Platform, omegas, options: ModelOptions | None = None):
+    """H(omega) = [-omega^2 (M + dA) + K - i omega (C + B)]^-1 F_hat(omega), n x 3 (m/m, m/m,
+    rad/m; dA, B the hull's with potential flow: :func:`hull_terms`), and the forward-leg
+    tension RAO (N/m) through the linearised tension."""
+    if not isinstance(lin, Linearization):
+        raise InputError(f"lin = {lin!r}: must be a tlpgen.linear.Linearization (tlpgen.linear.linearize)")
+    omegas = _positive("omegas", omegas, "rad/s", 100.0)
+    dA, B = hull_terms(CompiledModel(platform, None, options), omegas)
+    H = np.array([np.linalg.solve(impedance(lin, w, a, b), f)
+                  for w, a, b, f in zip(omegas, dA, B, excitations(platform, omegas, options=options))])
     return H, H @ tension_gradient(platform, lin.y[:3])
 
 
 def drag_linearised_rao(lin: Linearization, platform: Platform, omegas, amplitude: float, n_samples: int = 32,
-                        tol: float = 1e-8, max_iter: int = 200):
+                        tol: float = 1e-8, max_iter: int = 200, options: ModelOptions | None = None):
     """RAOs with the Morison drag linearised about a wave amplitude (m), by harmonic balance:
     the body moves as q(t) = Re(Q e^(-i omega t)); the compiled wave loads (relative-velocity
     drag, inertia, keel pressure at the moving body) are sampled over one period; their first
     harmonic F_1 gives Q = [-omega^2 M + K - i omega C]^-1 F_1, iterated to a fixed point.
     Returns (n x 3 complex per m of amplitude, forward-leg tension n complex)."""
-    model = CompiledModel(platform, LoadCase(wave_height=0.0))
+    omegas = _positive("omegas", omegas, "rad/s", 100.0)
+    check_number("amplitude", amplitude, "> 0 and <= 10 m", lambda v: 0 < v <= 10, "m")
+    if isinstance(n_samples, bool) or not isinstance(n_samples, int) or not 8 <= n_samples <= 4096:
+        raise InputError(f"n_samples = {n_samples!r}: must be an integer from 8 to 4096 (samples per period)")
+    model = CompiledModel(platform, LoadCase(wave_height=0.0), options)
+    dA, B = hull_terms(model, omegas)
+    X = model.hydro.at(omegas)[2] if model.hydro is not None else np.zeros((len(omegas), 3))
     H = []
-    for w, f_lin in zip(omegas, excitations(platform, omegas)):
+    for w, f_lin, a, b, x in zip(omegas, excitations(platform, omegas, options=options), dA, B, X):
         sea = component(amplitude, w, platform.site)
-        Z = -w ** 2 * lin.M + lin.K - 1j * w * lin.C
+        Z = impedance(lin, w, a, b)
         t = np.arange(n_samples) / n_samples * 2 * math.pi / w
         phase = np.exp(-1j * w * t)
         Q = np.linalg.solve(Z, f_lin) * amplitude
         for _ in range(max_iter):
             q, qd = np.real(np.outer(phase, Q)), np.real(np.outer(-1j * w * phase, Q))
             F = np.array([model.wave_loads(ti, np.concatenate([qi, qdi]), sea) for ti, qi, qdi in zip(t, q, qd)])
-            Q_new = np.linalg.solve(Z, 2 / n_samples * (np.conj(phase) @ F))
+            Q_new = np.linalg.solve(Z, 2 / n_samples * (np.conj(phase) @ F) + x * amplitude)
             done = np.max(np.abs(Q_new - Q)) <= tol * np.max(np.abs(Q_new))
             Q = 0.5 * (Q + Q_new)
             if done:
@@ -95,7 +140,7 @@ def drag_linearised_rao(lin: Linearization, platform: Platform, omegas, amplitud
 
 
 def time_domain_rao(platform: Platform, omegas, amplitude: float = 0.05, workers: int | None = None,
-                    progress: bool = False):
+                    progress: bool = False, options: ModelOptions | None = None):
     """RAOs from regular-wave runs of the nonlinear model at small amplitude, in parallel threads.
 
     Each run ramps the wave over twice the longest natural period, then waits two more such
@@ -106,8 +151,10 @@ def time_domain_rao(platform: Platform, omegas, amplitude: float = 0.05, workers
     (tlpgen.progress). Returns (n x 3 complex, forward-leg tension n complex)."""
     from .progress import Progress
     from .sim import simulate
+    omegas = _positive("omegas", omegas, "rad/s", 100.0)
+    check_number("amplitude", amplitude, ">= 0.001 and <= 10 m", lambda v: 1e-3 <= v <= 10, "m")
     bar = Progress(len(omegas), "time-domain RAO runs", quiet=not progress)
-    lin = linearize(platform)
+    lin = linearize(platform, options=options)
     modes = damped_modes(lin.state_matrix(), lin.M)
     T_long = max(m["period_s"] for m in modes)
 
@@ -117,10 +164,11 @@ def time_domain_rao(platform: Platform, omegas, amplitude: float = 0.05, workers
                                   if abs(m["omega_d"] - w) < 0.1 * w)
         ramp = 2 * T_long
         sea = component(amplitude, w, platform.site)
-        res = simulate(platform, LoadCase(wave_height=2 * amplitude, wave_period=T), duration=ramp + settle + 40 * T,
-                       dt=min(0.05, T / 40), ramp=ramp, sea=sea, rtol=1e-8, atol=1e-10)
+        res = simulate(platform, LoadCase(wave_height=2 * amplitude, wave_period=T), None, options,
+                       duration=ramp + settle + 40 * T, dt=min(0.05, T / 40), ramp=ramp, sea=sea, rtol=1e-8, atol=1e-10)
         if not res.ok:
-            raise InputError(f"time-domain RAO at omega = {w:.4f} rad/s: {res.message}")
+            from .errors import SimulationError
+            raise SimulationError(f"time-domain RAO at omega = {w:.4f} rad/s: {res.message}", result=res)
         sel = res.t >= ramp + settle
         t = res.t[sel]
         cols = [np.ones_like(t), np.cos(w * t), np.sin(w * t)]
@@ -141,6 +189,10 @@ def frequency_grid(lin: Linearization, lo: float, hi: float, n: int = 400, spaci
     """Frequencies (rad/s) for a curve through |H|: n points from lo to hi (log- or linearly
     spaced) and 41 more across each damped natural frequency inside (+-20 half-power widths),
     where the resonances are narrow."""
+    check_number("lo", lo, "> 0 rad/s", lambda v: v > 0, "rad/s")
+    check_number("hi", hi, f"> lo ({lo:g} rad/s) and <= 100 rad/s", lambda v: lo < v <= 100, "rad/s")
+    if isinstance(n, bool) or not isinstance(n, int) or not 2 <= n <= 100_000 or spacing not in ("log", "linear"):
+        raise InputError(f"n = {n!r}, spacing = {spacing!r}: n an integer from 2 to 100000, spacing 'log' or 'linear'")
     w = [np.geomspace(lo, hi, n) if spacing == "log" else np.linspace(lo, hi, n)]
     for m in damped_modes(lin.state_matrix(), lin.M):
         dense = m["omega_d"] * (1 + max(m["damping_ratio"], 1e-3) * np.linspace(-20, 20, 41))
@@ -149,29 +201,29 @@ def frequency_grid(lin: Linearization, lo: float, hi: float, n: int = 400, spaci
 
 
 def rao_table(platform: Platform, n: int = 30, amplitude: float = 0.05, time_domain: bool = True, progress: bool = False,
-              drag_amplitude: float | None = None, n_dense: int = 400):
+              drag_amplitude: float | None = None, n_dense: int = 400, options: ModelOptions | None = None):
     """Linear and time-domain RAOs at n frequencies over Figure 8's wave lengths plus the
-    undamped natural frequencies (and, with ``drag_amplitude``, RAOs with the drag linearised
-    about that wave amplitude), and the linear RAOs on a dense grid (:func:`frequency_grid`, for
-    the curve). Returns a dict of arrays."""
-    if n < 2:
-        raise InputError(f"n = {n}: must be >= 2 frequencies")
-    lin = linearize(platform)
-    from .linear import undamped_modes
-    nat = [m["omega"] for m in undamped_modes(lin.K, lin.M)]
+    natural frequencies (and, with ``drag_amplitude``, RAOs with the drag linearised about that
+    wave amplitude), and the linear RAOs on a dense grid (:func:`frequency_grid`, for the
+    curve), of the options' layer and hydrodynamics (default layer B). Returns a dict of arrays."""
+    if isinstance(n, bool) or not isinstance(n, int) or not 2 <= n <= 2000:
+        raise InputError(f"n = {n!r}: must be an integer from 2 to 2000 (frequencies)")
+    lin = linearize(platform, options=options)
+    from .linear import natural_modes
+    nat = [m["omega"] for m in natural_modes(lin, CompiledModel(platform, None, options).hydro)]
     lengths = np.geomspace(*FIGURE8_LENGTHS, n)
     omegas = np.sort(np.concatenate([wave_frequencies_from_lengths(lengths, platform.site.water_depth), nat]))
-    H, HT = linear_rao(lin, platform, omegas)
+    H, HT = linear_rao(lin, platform, omegas, options)
     dense = frequency_grid(lin, omegas[0], omegas[-1], n_dense)
-    Hd, HTd = linear_rao(lin, platform, dense)
+    Hd, HTd = linear_rao(lin, platform, dense, options)
     table = {"omega": omegas, "linear": H, "linear_tension": HT, "natural_omegas": np.array(nat),
              "dense_omega": dense, "linear_dense": Hd, "linear_dense_tension": HTd}
     if drag_amplitude:
-        table["drag_linearised"], table["drag_linearised_tension"] = drag_linearised_rao(lin, platform, omegas,
-                                                                                       drag_amplitude)
+        table["drag_linearised"], table["drag_linearised_tension"] = drag_linearised_rao(
+            lin, platform, omegas, drag_amplitude, options=options)
     if time_domain:
         table["time_domain"], table["time_domain_tension"] = time_domain_rao(platform, omegas, amplitude,
-                                                                             progress=progress)
+                                                                             progress=progress, options=options)
     return table
 
 

@@ -26,6 +26,9 @@ def platform(spec, base: Path | None = None) -> Platform:
     if is_platform_file(spec):
         path = Path(spec)
         return Platform.from_yaml(path if base is None or path.is_absolute() else base / path)
+    if "/" in spec or "\\" in spec or Path(spec).exists():
+        raise InputError(f"--model {spec}: a platform file's name must end in .yaml or .yml (presets: "
+                         "model1, model2, model3, mit_nrel_tlp)")
     return Platform.preset(spec)
 
 
@@ -46,6 +49,16 @@ def add_setting_flags(parser, skip=()):
     """Every run setting's and model option's flag (tlpgen.schema.add_arguments)."""
     add_arguments(parser, RunSettings, skip)
     add_arguments(parser, ModelOptions, skip)
+
+
+def add_option_flags(parser):
+    """The model options' flags alone (a command with no run: eigen, rao, spectral)."""
+    add_arguments(parser, ModelOptions)
+
+
+def options_from_flags(args) -> ModelOptions:
+    """The model options from their flags (:func:`add_option_flags`)."""
+    return from_arguments(ModelOptions, args)
 
 
 def settings_from_flags(args, **run_defaults):

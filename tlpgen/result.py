@@ -33,6 +33,7 @@ class Result:
     omega: float = 0.0                   # the regular wave's frequency, rad/s (0: none, or an irregular sea)
     sea: object = None                   # the sea state run (tlpgen.sea; None: raw components)
     kinematics: dict | None = None       # how the wave field was evaluated: mode, grid, its cost
+    hydro: dict | None = None            # the hull's hydrodynamics: model, and with potential flow its source and memory
 
     @property
     def ok(self):
@@ -72,8 +73,9 @@ class Result:
         else:
             sea = self.case.describe_sea() if self.case is not None and self.sea == self.case.sea_state else self.sea.describe()
         wind = f", {self.case.describe_wind()}" if self.case is not None and self.case.wind_speed > 0 else ""
-        return (f"{getattr(self.platform, 'name', '')}: {sea}{wind}, {self.settings.duration:g} s, layer {self.layer}, "
-                f"{self.method}, backend {self.backend}; status: {self.message}")
+        hydro = f" ({self.hydro['model']} hydrodynamics)" if self.hydro and self.layer == "C" else ""
+        return (f"{getattr(self.platform, 'name', '')}: {sea}{wind}, {self.settings.duration:g} s, layer {self.layer}"
+                f"{hydro}, {self.method}, backend {self.backend}; status: {self.message}")
 
     # -- the time histories --------------------------------------------------------------------
     @property
@@ -86,7 +88,11 @@ class Result:
 
     def state(self, name):
         """One state by its slot name (contract().states: surge, ..., pitch_rate), (n,)."""
-        return contract().states.get(self.y, name)
+        slots = contract().states
+        if not isinstance(name, str) or name not in slots.index:
+            from .errors import InputError
+            raise InputError(f"state {name!r}: must be one of {', '.join(slots.names)}")
+        return slots.get(self.y, name)
 
     @property
     def has_channels(self):
@@ -151,7 +157,7 @@ class Result:
     def summary(self, t_cut: float | None = None) -> dict:
         """tlpgen.statistics.summary of this run."""
         from .statistics import summary
-        return summary(self, t_cut)
+        return summary(self, _cut(t_cut))
 
     def slack_episodes(self, snap_window: float = 1.0):
         """tlpgen.statistics.slack_episodes of this run."""
@@ -161,7 +167,7 @@ class Result:
     def spectra(self, t_cut: float | None = None, segment: float | None = None) -> dict:
         """tlpgen.statistics.spectra of this run."""
         from .statistics import spectra
-        return spectra(self, t_cut, segment)
+        return spectra(self, _cut(t_cut), segment)
 
     def write(self, stem, formats=("out", "csv")) -> list:
         """The files of ``formats`` (tlpgen.writers.FORMATS) at ``stem`` plus each extension."""
@@ -177,3 +183,11 @@ class Result:
         """tlpgen.plots.spectra of this run, as a PNG."""
         from .plots import spectra
         return spectra(self, path, t_cut)
+
+
+def _cut(t_cut):
+    """A statistics window's start: None (the default) or a finite time >= 0, s."""
+    if t_cut is None:
+        return None
+    from .errors import check_number
+    return check_number("t_cut", t_cut, "a time >= 0 s (or None: the later of 100 s and the ramp)", lambda v: v >= 0, "s")

@@ -15,7 +15,7 @@ import numpy as np
 
 from typing import TYPE_CHECKING
 
-from .errors import InputError
+from .errors import InputError, check_number
 
 if TYPE_CHECKING:
     from .params import LoadCase, Platform
@@ -79,9 +79,9 @@ def _scaled_values(obj, lam, ratio, skip=()):
 def scale_platform(platform: Platform, lam: float, rho_water: float | None = None) -> Platform:
     """The platform at model scale 1/lam (lam > 1) or back (lam < 1), in water of density
     rho_water (default: the same). Densities follow the water: air scales by the same ratio."""
-    if not lam > 0:
-        raise InputError(f"lambda = {lam!r}: must be > 0 (prototype length / model length)")
-    rho_m = platform.site.rho_water if rho_water is None else float(rho_water)
+    check_number("lambda", lam, ">= 1e-4 and <= 1e4 (prototype length / model length)", lambda v: 1e-4 <= v <= 1e4)
+    rho_m = platform.site.rho_water if rho_water is None else check_number(
+        "rho", rho_water, ">= 500 and <= 2000 kg/m^3 (a basin's water)", lambda v: 500 <= v <= 2000, "kg/m^3")
     ratio = platform.site.rho_water / rho_m
     site = dataclasses.replace(platform.site, rho_water=rho_m, rho_air=platform.site.rho_air / ratio,
                                **_scaled_values(platform.site, lam, ratio, skip=("rho_water", "rho_air", "g")))

@@ -19,20 +19,20 @@ _BOOL_WORDS = {"true": True, "false": False, "yes": True, "no": False, "1": True
 
 
 def param(default, unit, source, *, gt=None, ge=None, lt=None, le=None, integer=False, optional=False, omit=False,
-          choices=None, many=False, pair=False, flag=True, model_param=None):
+          choices=None, many=False, pair=False, text=False, flag=True, model_param=None):
     """A dataclass field whose metadata carries its unit, its source or meaning and what it may be:
 
     - a number in the range ``gt``/``ge``/``lt``/``le`` (``integer``: a whole number);
     - a bool, when the default is one;
     - one of ``choices`` (strings), or with ``many`` a tuple of them (each at most once);
-    - with ``pair``, two numbers, each in the range;
+    - with ``pair``, two numbers, each in the range; with ``text``, a file's path (or None);
     - ``optional``: None allowed (derived from the others, or "not given"); ``omit``: may be left
       out of a platform file (its default holds);
     - ``flag``: offered on the command line (as --name-with-dashes);
     - ``model_param``: the model parameter (derivation/model.py: PARAMETERS) it sets, by
       :func:`model_parameters` (a pair's: two names; a list of choices': a switch per choice).
     """
-    kind = ("choices" if many else "choice") if choices is not None else "pair" if pair else \
+    kind = ("choices" if many else "choice") if choices is not None else "pair" if pair else "text" if text else \
         "bool" if isinstance(default, bool) else "number"
     return dataclasses.field(default=default, metadata=dict(
         unit=unit, source=source, gt=gt, ge=ge, lt=lt, le=le, integer=integer, optional=optional,
@@ -72,6 +72,8 @@ def range_text(meta) -> str:
         return text + (" (or null)" if meta.get("optional") else "")
     if meta["kind"] == "bool":
         return "true or false"
+    if meta["kind"] == "text":
+        return "a file's path" + (" (or null)" if meta.get("optional") else "")
     parts = [f"{sym} {int(meta[key]) if meta.get('integer') else format(meta[key], 'g')}"
              for key, sym in (("gt", ">"), ("ge", ">="), ("lt", "<"), ("le", "<=")) if meta.get(key) is not None]
     text = " and ".join(parts) if parts else "any finite number"
@@ -110,6 +112,10 @@ def checked(name, value, meta):
         return None
     if kind == "number":
         return _number(name, value, meta)
+    if kind == "text":
+        if not isinstance(value, str) or not value.strip() or len(value) > 4096:
+            raise InputError(f"{name} = {shown(value)}: must be {range_text(meta)}")
+        return value
     if kind == "bool":
         if not isinstance(value, bool):
             raise InputError(f"{name} = {shown(value)}: must be true or false")

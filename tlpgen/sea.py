@@ -33,6 +33,7 @@ BAND_WARN = 0.9              # ... and with less than this, warned of
 RESOLUTION_REFUSE = 2.0      # a spectral sea whose bins hold more than this times (or less than 1/this) its variance
 RESOLUTION_WARN = 0.1        # ... and one whose bins miss it by more than this share, warned of
 BIN_BYTES = 112              # bytes a spectral sea's frequency bin takes while its components are drawn
+MAX_SPECTRUM = 1e6           # m^2 s/rad: the largest S a spectrum file may hold
 AMPLITUDE_FLOOR = 1e-9       # an .Elev record's Fourier amplitudes below this share of the largest are dropped (rounding)
 
 
@@ -106,8 +107,8 @@ class Regular(SeaState):
     wave_mod = 1
 
     def __post_init__(self):
-        check_number("Regular.height (WaveHs)", self.height, "> 0 m", lambda v: v > 0, "m")
-        check_number("Regular.period (WaveTp)", self.period, "> 0 s", lambda v: v > 0, "s")
+        check_number("Regular.height (WaveHs)", self.height, ">= 1e-6 m and <= 1000 m", lambda v: 1e-6 <= v <= 1000, "m")
+        check_number("Regular.period (WaveTp)", self.period, ">= 0.1 s and <= 1e4 s", lambda v: 0.1 <= v <= 1e4, "s")
         check_number("Regular.phase", self.phase, "finite (deg)", lambda v: True)
 
     def components(self, site, duration=None):
@@ -142,7 +143,7 @@ def _steepness(what, height, period, site, force):
                          "the wave breaks in this depth (give force=True to run it anyway)")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class _Spectral(SeaState):
     """A spectral sea (WaveMod 2 or 4) on d omega = 2 pi / WaveTMax. low_cutoff, high_cutoff
     (rad/s, WvLowCOff, WvHiCOff): the spectrum is zero outside; tmax (s, WaveTMax; None: the run's
@@ -158,11 +159,12 @@ class _Spectral(SeaState):
     def _check_common(self, name):
         if isinstance(self.seed, numbers.Integral) and not isinstance(self.seed, bool):
             object.__setattr__(self, "seed", (int(self.seed),))
-        check_number(f"{name}.low_cutoff (WvLowCOff)", self.low_cutoff, "> 0 rad/s", lambda v: v > 0, "rad/s")
-        check_number(f"{name}.high_cutoff (WvHiCOff)", self.high_cutoff, f"> low_cutoff ({self.low_cutoff:g} rad/s)",
-                     lambda v: v > self.low_cutoff, "rad/s")
+        check_number(f"{name}.low_cutoff (WvLowCOff)", self.low_cutoff, ">= 0.001 rad/s", lambda v: v >= 1e-3, "rad/s")
+        check_number(f"{name}.high_cutoff (WvHiCOff)", self.high_cutoff,
+                     f"> low_cutoff ({self.low_cutoff:g} rad/s) and <= 1000 rad/s", lambda v: self.low_cutoff < v <= 1e3,
+                     "rad/s")
         if self.tmax is not None:
-            check_number(f"{name}.tmax (WaveTMax)", self.tmax, "> 0 s", lambda v: v > 0, "s")
+            check_number(f"{name}.tmax (WaveTMax)", self.tmax, ">= 1 s", lambda v: v >= 1, "s")
         check_number(f"{name}.dt (WaveDT)", self.dt, ">= 0.001 s and <= 1 s", lambda v: 1e-3 <= v <= 1, "s")
         if not isinstance(self.seed, (tuple, list)) or not 1 <= len(self.seed) <= 2:
             raise InputError(f"{name}.seed (WaveSeed) = {self.seed!r}: must be one or two integers")
@@ -173,6 +175,10 @@ class _Spectral(SeaState):
     def _support(self):
         """(lo, hi) rad/s outside which the spectrum is (practically) zero."""
         raise NotImplementedError
+
+    def _nodes(self):
+        """Frequencies (rad/s) the spectrum is given at (a table's), which its integrals include."""
+        return np.zeros(0)
 
     @property
     def band(self):
@@ -187,8 +193,9 @@ class _Spectral(SeaState):
         if not hi > lo:
             return 0.0
         s_lo, s_hi = self._support()
-        om = np.geomspace(max(min(s_lo, lo), 1e-12), max(s_hi, hi), 4001)
+        om = np.union1d(np.geomspace(max(min(s_lo, lo), 1e-12), max(s_hi, hi), 4001), self._nodes())
         band = np.geomspace(lo, hi, 4001)
+        band = np.union1d(band, [w for w in self._nodes() if lo <= w <= hi])
         with np.errstate(over="ignore", invalid="ignore"):
             total = float(trapezoid(self.spectrum(om), om))
             inside = float(trapezoid(self.spectrum(band), band))
@@ -218,7 +225,8 @@ class _Spectral(SeaState):
         record too short for the spectrum's peak is refused past a factor RESOLUTION_REFUSE, and
         warned of past RESOLUTION_WARN."""
         from numpy import trapezoid
-        band = np.geomspace(*self.band, 4001)
+        lo, hi = self.band
+        band = np.union1d(np.geomspace(lo, hi, 4001), [w for w in self._nodes() if lo <= w <= hi])
         target = float(trapezoid(self.spectrum(band), band))
         ratio = binned / target if target > 0 else 0.0
         what = (f"{type(self).__name__}: its bins every {d_omega:.3g} rad/s (2 pi / WaveTMax) hold {ratio:.3g} times "
@@ -240,6 +248,8 @@ class _Spectral(SeaState):
     def _frequencies(self, duration):
         """The frequency bins up to Nyquist and their spacing; a record shorter than the run
         repeats, and a warning says so."""
+        if duration is not None:
+            check_number("duration", duration, "> 0 s", lambda v: v > 0, "s")
         T = self.record_length(duration)
         if duration is not None and T < duration - 1e-9:
             warnings.warn(f"WaveTMax = {T:g} s is shorter than the run ({duration:g} s): the wave record "
@@ -277,7 +287,7 @@ class _Spectral(SeaState):
         return np.column_stack([amp[amp > 0], om, wave_numbers(om, site.water_depth, site.g), phase[keep][amp > 0]])
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class Jonswap(_Spectral):
     """WaveMod 2: JONSWAP (IEC 61400-3) of significant height ``hs`` m (WaveHs) and peak period
     ``tp`` s (WaveTp); ``gamma`` (WavePkShp): a number >= 1, 1 for Pierson-Moskowitz, or "DEFAULT"."""
@@ -287,8 +297,8 @@ class Jonswap(_Spectral):
     wave_mod = 2
 
     def __post_init__(self):
-        check_number("JONSWAP.hs (WaveHs)", self.hs, "> 0 m", lambda v: v > 0, "m")
-        check_number("JONSWAP.tp (WaveTp)", self.tp, "> 0 s", lambda v: v > 0, "s")
+        check_number("JONSWAP.hs (WaveHs)", self.hs, "> 0 m and <= 1000 m", lambda v: 0 < v <= 1000, "m")
+        check_number("JONSWAP.tp (WaveTp)", self.tp, ">= 0.1 s", lambda v: v >= 0.1, "s")
         if not (isinstance(self.gamma, str) and self.gamma.upper() == "DEFAULT"):
             check_number("JONSWAP.gamma (WavePkShp)", self.gamma, '>= 1 and <= 7, or "DEFAULT"', lambda v: 1 <= v <= 7)
         self._check_common("JONSWAP")
@@ -329,12 +339,12 @@ def _read_columns(path, what, names):
         if not parts:
             continue
         try:
-            vals = [float(v) for v in parts[:len(names)]]
+            vals = [float(v) for v in parts]
         except ValueError:
             if started:
                 raise InputError(f"{what} {path}, line {i}: expected {len(names)} numbers ({', '.join(names)})") from None
             continue
-        if len(vals) < len(names) or not all(math.isfinite(v) for v in vals):
+        if len(vals) != len(names) or not all(math.isfinite(v) for v in vals):
             raise InputError(f"{what} {path}, line {i}: expected {len(names)} finite numbers ({', '.join(names)})")
         started = True
         rows.append(vals)
@@ -343,7 +353,7 @@ def _read_columns(path, what, names):
     return np.array(rows)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class UserSpectrum(_Spectral):
     """WaveMod 4: a user spectrum, a text file ``path`` of omega (rad/s, increasing) and S
     (m^2 s/rad, >= 0), linearly interpolated and zero outside its range."""
@@ -353,9 +363,15 @@ class UserSpectrum(_Spectral):
     def __post_init__(self):
         self._check_common("spectrum")
         data = _read_columns(self.path, "spectrum file", ("omega rad/s", "S m^2 s/rad"))
-        if np.any(np.diff(data[:, 0]) <= 0) or data[0, 0] < 0 or np.any(data[:, 1] < 0):
-            raise InputError(f"spectrum file {self.path}: omega must be >= 0 and increasing, S >= 0")
+        if np.any(np.diff(data[:, 0]) <= 0) or data[0, 0] < 0 or np.any(data[:, 1] < 0) or data[-1, 0] > 1e3:
+            raise InputError(f"spectrum file {self.path}: omega must be >= 0, increasing and at most 1000 rad/s, S >= 0")
+        if data[:, 1].max() > MAX_SPECTRUM:
+            raise InputError(f"spectrum file {self.path}: S reaches {data[:, 1].max():.4g} m^2 s/rad, past the "
+                             f"{MAX_SPECTRUM:g} a sea's spectrum has (Hs of tens of metres peaks near 1e3)")
         object.__setattr__(self, "_table", data)
+
+    def _nodes(self):
+        return self._table[:, 0]
 
     def spectrum(self, omega):
         om, S = self._table.T
@@ -376,7 +392,7 @@ class UserSpectrum(_Spectral):
         _spectral_steepness(f"spectrum file {self.path}", om, self.spectrum(om), site, force)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class ElevationSeries(SeaState):
     """WaveMod 5: the wave elevation at (0, 0), a text file ``path`` of time (s, from 0, one step)
     and elevation (m), OpenFAST's .Elev. Its discrete Fourier transform gives the components; the
@@ -388,9 +404,17 @@ class ElevationSeries(SeaState):
         data = _read_columns(self.path, "wave elevation file", ("time s", "elevation m"))
         t = data[:, 0]
         dt = np.diff(t)
-        if t[0] != 0 or np.any(dt <= 0) or np.max(np.abs(dt - dt[0])) > 1e-6 * dt[0]:
-            raise InputError(f"wave elevation file {self.path}: times must start at 0 and increase by one step "
+        if t[0] != 0:
+            raise InputError(f"wave elevation file {self.path}: times must start at 0 (the first is {t[0]:g} s)")
+        if np.any(dt <= 0) or np.max(np.abs(dt - dt[0])) > 1e-6 * dt[0]:
+            raise InputError(f"wave elevation file {self.path}: times must increase by one step "
                              f"(found steps from {dt.min():g} to {dt.max():g} s)")
+        if not 1e-3 <= dt[0] <= 1:
+            raise InputError(f"wave elevation file {self.path}: its step {dt[0]:g} s must be >= 0.001 s and <= 1 s "
+                             "(WaveDT's range: a wave record samples its waves)")
+        if np.max(np.abs(data[:, 1])) > 1000:
+            raise InputError(f"wave elevation file {self.path}: its elevation reaches {np.max(np.abs(data[:, 1])):.4g} "
+                             "m, past the 1000 m a sea has")
         object.__setattr__(self, "_series", data)
 
     @property

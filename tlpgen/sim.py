@@ -71,10 +71,12 @@ def simulate(platform: Platform, case: LoadCase, settings: RunSettings | None = 
     out_chan = np.empty((n, len(c.channels))) if s.channels else None
     info = np.zeros(len(c.info))
     h_max = float(largest_step(components, periods))
-    run = model.run_config(components, (wind_dt, wind_u), y0=y0, n_out=n, dt_out=s.dt, method=c.methods[s.method],
-                           channels=int(s.channels), rtol=s.rtol, atol=s.atol * STATE_SCALE, h_max=h_max,
-                           n_sub=s.rk4_substeps, max_steps=int(s.duration / 1e-4) + 10000, event_tol=s.event_tol,
-                           **(kin_grid.run_fields() if kin_grid else {}))
+    run = model.run_config(components, (wind_dt, wind_u), y0=_with_memory(y0, model), n_out=n, dt_out=s.dt,
+                           method=c.methods[s.method], channels=int(s.channels), rtol=s.rtol,
+                           atol=_with_memory(s.atol * STATE_SCALE, model, s.atol), h_max=h_max, n_sub=s.rk4_substeps,
+                           max_steps=int(s.duration / 1e-4) + 10000, event_tol=s.event_tol,
+                           **(kin_grid.run_fields() if kin_grid else {}),
+                           **_excitation_history(model, components, sea_state, record, kin_grid))
     from .budget import rhs_cost, run_work
     from .compiled import Handle
     run_work(rhs_count(s, n, h_max), rhs_cost(Handle(model.lib, run)), f"a run of {s.duration:g} s at dt = {s.dt:g} s"
@@ -110,7 +112,39 @@ def simulate(platform: Platform, case: LoadCase, settings: RunSettings | None = 
                   events=events[:min(n_events, len(events))], events_lost=max(0, n_events - len(events)),
                   status=status, message=message, stats=stats, wall_time=wall, platform=platform, case=case,
                   settings=s.replace(ramp=float(ramp)), options=options,
-                  omega=float(components[0, 1]) if len(components) == 1 else 0.0, sea=sea_state, kinematics=kin_info)
+                  omega=float(components[0, 1]) if len(components) == 1 else 0.0, sea=sea_state, kinematics=kin_info,
+                  hydro=hydro_info(model, kin_grid))
+
+
+def hydro_info(model, kin_grid) -> dict:
+    """The hull's hydrodynamics of a run, for its summary: the model, and with potential flow
+    where the coefficients come from, the radiation memory's states and fits, and how the
+    excitation was evaluated."""
+    info = {"model": model.options.hydro_model}
+    if model.hydro is not None:
+        info.update(coefficients=model.hydro.source, radiation=model.radiation.describe(),
+                    excitation="a history over the record (quintic B-spline)" if kin_grid else "summed per component")
+    return info
+
+
+def _with_memory(body, model, atol=None):
+    """A 6-state vector of the body with the radiation memory's states after it: 0 (at rest), or
+    with ``atol`` the tolerance times the scale of the position whose rate drives each state."""
+    if model.radiation is None:
+        return body
+    extra = np.zeros(model.radiation.n_states) if atol is None else atol * STATE_SCALE[model.radiation.state_dof]
+    return np.concatenate([body, extra])
+
+
+def _excitation_history(model, components, sea_state, record, kin_grid):
+    """The run's excitation history fields (tlpgen.hydro.excitation.history) for a potential-flow
+    run whose sea is on the bins of a record and uses the kinematics grid (the same many
+    components); none otherwise (the driver sums the components)."""
+    if model.hydro is None or kin_grid is None:
+        return {}
+    from .hydro.excitation import history
+    coef, n_t, step = history(model.hydro, components, record, kin_grid.dt)
+    return dict(exc_n_t=n_t, exc_dt=step, exc_coef=coef.ravel())
 
 
 def _given_state(y0, platform):
@@ -128,6 +162,9 @@ def _given_state(y0, platform):
     return y0
 
 
+MAX_GUST = 100.0     # m/s: the largest turbulent fluctuation a wind series may hold
+
+
 def _given_wind(wind, duration):
     """A user's turbulence (dt s, u'(t) m/s) checked: finite, and covering the run (the driver
     would hold its last value past its end)."""
@@ -139,6 +176,9 @@ def _given_wind(wind, duration):
         raise InputError(f"wind: u'(t) must be one series of speeds, got shape {wind_u.shape}")
     if not (wind_dt > 0 and math.isfinite(wind_dt) and wind_u.size and np.all(np.isfinite(wind_u))):
         raise InputError("wind: must be (dt > 0 s, finite speeds m/s)")
+    if np.max(np.abs(wind_u)) > MAX_GUST:
+        raise InputError(f"wind: u'(t) reaches {np.max(np.abs(wind_u)):.4g} m/s, past the {MAX_GUST:g} m/s a "
+                         "fluctuation may be (the load case's mean is at most 80 m/s)")
     covered = (wind_u.size - 1) * wind_dt
     if covered < duration - 1e-9 * duration:
         raise InputError(f"wind: the series covers {covered:g} s, shorter than the run ({duration:g} s), whose end "
@@ -196,6 +236,18 @@ def check_run(model: CompiledModel, case: LoadCase, settings: RunSettings, sea=N
         raise InputError(f"dt = {s.dt:g} s: must be <= a tenth of the shortest natural period, i.e. <= "
                          f"{periods.min() / 10:.4g} s; {_shortest_mode(model, periods)}")
     components, sea_state, record = run_components(model.platform.site, case, s.duration, sea, s.force)
+    if not np.all(np.isfinite(components[:, 0] ** 2)) or (len(components) and not np.sum(components[:, 0] ** 2) > 0):
+        raise InputError("sea: its amplitudes are at the edge of the floating-point range (their squares are 0 or "
+                         "overflow): not a sea")
+    if not len(components) and case.heading != 0:
+        raise InputError(f"heading = {case.heading:g} deg: the waves' direction to the forward leg; still water has none")
+    if model.hydro is not None and len(components):
+        top = model.hydro.band[1]
+        above = float(np.sum(components[components[:, 1] > top, 0] ** 2) / np.sum(components[:, 0] ** 2))
+        if above > WAVE_SHARE:
+            warnings.warn(f"{100 * above:.2g} % of the sea's variance lies above {top:.3g} rad/s, where the hull's "
+                          f"coefficients end ({model.hydro.source}): those components get the strips' drag and no "
+                          "potential-flow excitation", stacklevel=3)
     shortest = shortest_wave_period(components)
     if s.dt > shortest / 10:
         raise InputError(f"dt = {s.dt:g} s: must be <= a tenth of the shortest wave period, {shortest:.4g} s, i.e. <= "
@@ -208,8 +260,20 @@ def check_run(model: CompiledModel, case: LoadCase, settings: RunSettings, sea=N
                          "series), whose components lie on the bins of its record; use kinematics = 'direct'")
     if uses_grid(s.kinematics, components, record):      # its size does not depend on where it is centred
         comps = model_components(components, model.platform.diameter / 2, model.platform.hydro.cm, model.options.mcf)
-        check_memory(kin.memory_need(kin.memory_estimate(model, comps, record, sea_state.dt, grid_spec(s, grid))))
+        need = kin.memory_need(kin.memory_estimate(model, comps, record, sea_state.dt, grid_spec(s, grid)))
+        check_memory(need)
+        if need.nbytes > GRID_NOTE:
+            import sys
+            print(f"tlpgen: building a kinematics grid of {need.nbytes / 2 ** 30:.2g} GiB first (grid_dt, grid_reach "
+                  "make it smaller)", file=sys.stderr, flush=True)
+    elif s.grid_dt is not None or s.grid_reach is not None:
+        warnings.warn(f"{'grid_dt' if s.grid_dt is not None else 'grid_reach'} = "
+                      f"{s.grid_dt if s.grid_dt is not None else s.grid_reach:g}: the kinematics grid's, which this run "
+                      "does not use (its sea is summed directly: a regular wave or few components)", stacklevel=3)
     return n, periods, (components, sea_state, record)
+
+
+GRID_NOTE = 2 ** 30    # bytes: a kinematics grid larger than this is announced before it is built
 
 
 WAVE_SHARE = 1e-3    # the share of a sea's variance its shortest components may carry unresolved by dt
@@ -224,7 +288,7 @@ def shortest_wave_period(components) -> float:
     order = np.argsort(components[:, 1])
     var = np.cumsum((components[order, 0] ** 2)[::-1])[::-1]       # variance at and above each frequency
     keep = var > WAVE_SHARE * var[0]
-    return 2 * math.pi / float(components[order, 1][keep].max())
+    return 2 * math.pi / float(components[order, 1][keep].max()) if np.any(keep) else math.inf
 
 
 def _shortest_mode(model, periods):

@@ -20,11 +20,11 @@ import numpy as np
 
 from .compiled import CompiledModel
 from .contract import manifest
-from .errors import InputError
+from .errors import InputError, check_number
 from .kinematics import airy_profiles, phasor
 from .linear import damped_modes, linearize
 from .params import LoadCase, Platform
-from .rao import excitations, frequency_grid
+from .rao import excitations, frequency_grid, hull_terms, impedance
 from .sea import SeaState
 from .waves import wave_numbers
 
@@ -56,21 +56,27 @@ def drag_strips(platform: Platform):
 
 
 def spectral_response(platform: Platform, sea: SeaState, drag: bool = True, n: int = 400, tol: float = 1e-4,
-                      max_iter: int = 100) -> dict:
+                      max_iter: int = 100, options=None) -> dict:
     """The linear response to ``sea`` (its target spectrum): omega (rad/s), S (m^2 s/rad), H
     (n x 3 per m), the response spectra (m^2 s/rad, rad^2 s/rad), sigma per DOF (m, m, rad) and
-    the drag linearisation's iterations; ``drag=False``: the plain linear RAOs."""
+    the drag linearisation's iterations; ``drag=False``: the plain linear RAOs. ``options``: the
+    layer and hydrodynamics (default layer B; with potential flow the hull's A(omega), B(omega)
+    and X(omega), tlpgen.rao.hull_terms)."""
+    if isinstance(n, bool) or not isinstance(n, int) or not 20 <= n <= 100_000:
+        raise InputError(f"n = {n!r}: must be an integer from 20 to 100000 (frequencies)")
+    check_number("tol", tol, "> 0 and < 1", lambda v: 0 < v < 1)
     if not isinstance(sea, SeaState) or sea.spectrum(np.ones(1)) is None:
         raise InputError(f"spectral: sea = {sea!r}: needs a sea with a spectrum (a JONSWAP, a user spectrum or a "
                          "wave record)")
     sea.check(platform.site)         # its steepness, and its energy between the cut-offs
-    lin = linearize(platform)
+    lin = linearize(platform, options=options)
     omegas = frequencies(sea, lin, n)
     S = sea.spectrum(omegas)
     if not np.any(np.asarray(S) > 0):
         raise InputError(f"spectral: {sea.describe()}: its spectrum is zero between its cut-offs")
     S = np.asarray(S, float)
-    F = excitations(platform, omegas)
+    F = excitations(platform, omegas, options=options)
+    dA, B_hull = hull_terms(CompiledModel(platform, None, options), omegas)
     k = wave_numbers(omegas, platform.site.water_depth, platform.site.g)
     h = platform.site.water_depth
     st = drag_strips(platform)
@@ -93,8 +99,8 @@ def spectral_response(platform: Platform, sea: SeaState, drag: bool = True, n: i
     for it in range(max_iter if drag else 1):
         Cd = (Jx.T * Bx) @ Jx + (Jz.T * Bz) @ Jz
         Fd = (u_hat * (Bx * st["pxx"])) @ Jx + (w_hat * (Bz * st["pzz"])) @ Jz
-        H = np.array([np.linalg.solve(-w ** 2 * lin.M + lin.K - 1j * w * (lin.C + Cd), f + fd)
-                      for w, f, fd in zip(omegas, F, Fd)])
+        H = np.array([np.linalg.solve(impedance(lin, w, a, b + Cd), f + fd)
+                      for w, f, fd, a, b in zip(omegas, F, Fd, dA, B_hull)])
         if not drag:
             break
         vx = -1j * omegas[:, None] * (H[:, [0]] + H[:, [2]] * st["z"])        # body velocity at the strips
@@ -135,15 +141,21 @@ def band_sigma(omega, spectrum, band):
                           np.asarray(spectrum)[sel] * dw[sel], axis=0))
 
 
-def compare(platform: Platform, sea: SeaState, duration: float = 3600.0, drag: bool = True) -> dict:
+def compare(platform: Platform, sea: SeaState, duration: float = 3600.0, drag: bool = True, options=None) -> dict:
     """sigma per DOF of the linear answer and of a seeded time-domain run of ``duration`` s
-    (0: none): over all frequencies and over the wave band (:func:`wave_band`)."""
+    (0: none), of the options' layer and hydrodynamics: over all frequencies and over the wave
+    band (:func:`wave_band`)."""
     from .sim import simulate
-    lin = spectral_response(platform, sea, drag=drag)
+    check_number("duration", duration, "0 (no time-domain run) or > 0 s", lambda v: v >= 0, "s")
+    lin = spectral_response(platform, sea, drag=drag, options=options)
     band = wave_band(sea, lin)
+    if not band[0] < band[1]:
+        raise InputError(f"spectral: {platform.name}'s surge resonance puts the wave band's start at {band[0]:.4g} "
+                         f"rad/s (1.5 times its frequency), above the sea's high cut-off {band[1]:g} rad/s: this "
+                         "platform's surge is not a slow drift (check its tendons)")
     out = dict(linear=lin, band=band, sigma_linear=lin["sigma"], sigma_linear_band=band_sigma(lin["omega"], lin["response"], band))
     if duration > 0:
-        res = simulate(platform, LoadCase(wave_height=0.0, sea=sea), duration=duration).check()
+        res = simulate(platform, LoadCase(wave_height=0.0, sea=sea), None, options, duration=duration).check()
         sp = res.spectra()
         s = res.summary()
         out.update(result=res, sigma_time=np.array([s[n]["std"] for n in ("surge", "heave", "pitch")]),

@@ -8,9 +8,10 @@ import math
 import numpy as np
 
 from .contract import contract
-from .errors import InputError
+from .errors import InputError, check_number
 from .params import DOF
 
+HARMONIC_PERIODS = 2.0      # periods of the regular wave a harmonic fit needs
 STATISTICS_START = 100.0    # s: the paper's statistics start (its time histories settle by then)
 
 
@@ -123,6 +124,9 @@ def spectra(res, t_cut: float | None = None, segment: float | None = None) -> di
         raise InputError(f"spectra: too few output rows after t_cut = {t_cut:g} s")
     dt = float(res.t[1] - res.t[0])
     window = float(res.t[sel][-1] - res.t[sel][0])
+    if segment is not None:
+        check_number("segment", segment, f"> 16 output steps and <= the window ({window:g} s)",
+                     lambda v: 16 * dt <= v <= window, "s")
     segment = segment or min(600.0, window / 4)
     nper = max(16, min(int(segment / dt), int(np.count_nonzero(sel))))
     series = {name: res.q[sel, i] for i, name in enumerate(DOF)}
@@ -147,8 +151,9 @@ def zero_upcrossing_period(t, x):
 
 def harmonic_amplitude(t, x, omega):
     """Amplitude of the omega component of x(t) by least squares on (1, cos, sin), same units as x
-    (None without a regular wave's omega)."""
-    if omega <= 0 or len(t) < 4:
+    (None without a regular wave's omega, or over less than HARMONIC_PERIODS of its periods, where
+    the fit is no amplitude)."""
+    if omega <= 0 or len(t) < 4 or (t[-1] - t[0]) * omega / (2 * math.pi) < HARMONIC_PERIODS:
         return None
     A = np.column_stack([np.ones_like(t), np.cos(omega * t), np.sin(omega * t)])
     coef, *_ = np.linalg.lstsq(A, x, rcond=None)

@@ -17,6 +17,9 @@ def run_summary(s: dict, res) -> list:
     kin = res.kinematics or {}
     if kin.get("mode") == "grid":
         lines.append(kin["description"])
+    if res.hydro and "coefficients" in res.hydro:
+        lines.append(f"potential flow: {res.hydro['coefficients']}; {res.hydro['radiation']}; excitation "
+                     f"{res.hydro['excitation']}")
     if "wave_elevation" in s:
         e = s["wave_elevation"]
         tz = f"{e['tz']:.2f} s" if e["tz"] else "-"
@@ -94,8 +97,16 @@ def eigen(out: dict, equilibrium_shown) -> list:
         shown_shape = np.array([m["shape"][0], m["shape"][1], np.degrees(m["shape"][2])])
         shown_shape /= shown_shape[("surge", "heave", "pitch").index(m["name"])]
         shape = ", ".join(f"{v:.4g}" for v in shown_shape)
-        lines.append(f"{m['name']:7}{m['period_s']:12.4f}{m['damped_period_s']:12.4f}{100 * m['damping_ratio']:9.2f}%"
-                     f"{m['period_s_layer_c']:13.4f}   ({shape})")
+        num = lambda v, w, f, scale=1.0: f"{scale * v:{w}.{f}f}" if v is not None else f"{'-':>{w}}"
+        lines.append(f"{m['name']:7}{num(m['period_s'], 12, 4)}{num(m['damped_period_s'], 12, 4)}"
+                     f"{num(m['damping_ratio'], 9, 2, 100)}%{num(m['period_s_layer_c'], 13, 4)}   ({shape})")
+    unstable = [m["name"] for m in out["modes"] if m["damping_ratio"] is not None and m["damping_ratio"] < 0]
+    if unstable:
+        lines.append(f"warning: the {', '.join(unstable)} mode{'s' if len(unstable) > 1 else ''} have negative damping: "
+                     "the linearised platform is unstable there (check its tendons and damping)")
+    if out.get("hydro") == "potential":
+        lines.append(f"layer C with potential flow ({out['hydro_source']}): the periods where omega^2 (M + A(omega)) "
+                     "meets K; the damping the radiation's there and Rayleigh's; the layer C column repeats the period")
     d = out["jacobian_max_rel_diff"]
     lines.append(f"Jacobians (default {out['jacobian_default']}): SymPy vs CasADi {d['sympy_vs_casadi']:.2e}, "
                  f"SymPy vs finite differences {d['sympy_vs_fd']:.2e} (largest difference relative to its row)")

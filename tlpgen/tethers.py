@@ -33,20 +33,23 @@ def tether_stiffness(platform=None, about=(0.0, None), at=(0.0, 0.0, 0.0), *, n_
         raise InputError(f"tether_stiffness: platform = {platform!r}: must be a tlpgen.Platform or None")
     dv = platform.derived if platform is not None else None
 
-    def pick(name, value, default):
+    def pick(name, value, default, allowed="a finite number", ok=lambda v: True):
         if value is None:
             if dv is None:
                 raise InputError(f"tether_stiffness: {name}: give a platform or every tether value")
             return float(default())
-        return check_number(f"tether_stiffness: {name}", value, "a finite number")
+        return check_number(f"tether_stiffness: {name}", value, allowed, ok)
+    positive = dict(allowed="a finite number > 0", ok=lambda v: v > 0)
 
-    n_t = pick("n_tethers", n_tethers, lambda: platform.n_tethers)
-    EA = pick("ea", ea, lambda: platform.tether_ea)
-    L = pick("length", length, lambda: dv.L)
-    w = pick("weight", weight, lambda: platform.tendon_weight)
+    n_t = pick("n_tethers", n_tethers, lambda: platform.n_tethers, "a whole multiple of 4 (four legs), > 0",
+               lambda v: v > 0 and v % 4 == 0)
+    EA = pick("ea", ea, lambda: platform.tether_ea, **positive)
+    L = pick("length", length, lambda: dv.L, **positive)
+    w = pick("weight", weight, lambda: platform.tendon_weight, "a finite number >= 0", lambda v: v >= 0)
     if unstretched_length is None and pretension is not None:
-        unstretched_length = from_pretension(pick("pretension", pretension, None), EA, L, w)
-    L_u = pick("unstretched_length", unstretched_length, lambda: dv.L_u)
+        unstretched_length = from_pretension(pick("pretension", pretension, None, **positive), EA, L, w)
+    L_u = pick("unstretched_length", unstretched_length, lambda: dv.L_u, f"> 0 and < length ({L:g} m)",
+               lambda v: 0 < v < L)
     z_f = pick("fairlead_z", fairlead_z, lambda: -platform.draft)
     if not isinstance(about, (tuple, list)) or len(about) != 2:
         raise InputError(f"tether_stiffness: about = {about!r}: must be (x m, z m or None)")

@@ -12,6 +12,7 @@ import numpy as np
 from .errors import InputError
 from .files import save_figure
 
+MIN_TURBULENT_SPEED = 0.1   # m/s: the mean a turbulent wind needs (Kaimal's length over it)
 SAMPLE_BYTES = 96     # bytes a turbulence sample takes while it is drawn (its spectrum, phases, transform)
 
 
@@ -33,8 +34,9 @@ def turbulence(mean_speed, intensity, duration, hub_height=90.0, dt=0.25, seed=1
     default); amplitudes sqrt(2 S(f_j) df), uniform random phases from ``seed``. The band
     resolved misses the spectrum's tails (about 5 % of the variance for 1 h at 23 m/s), so the
     amplitudes are scaled to give the requested sigma exactly. Returns (dt, samples)."""
-    if mean_speed <= 0:
-        raise InputError(f"wind_speed = {mean_speed:g} m/s: must be > 0 for turbulence")
+    if not mean_speed >= MIN_TURBULENT_SPEED:
+        raise InputError(f"wind_speed = {mean_speed:g} m/s: must be >= {MIN_TURBULENT_SPEED:g} m/s for turbulence "
+                         "(Kaimal's spectrum is of a wind that blows)")
     if not (0 <= intensity < 1):
         raise InputError(f"turbulence_intensity = {intensity:g}: must be >= 0 and < 1")
     samples = duration / dt
@@ -72,8 +74,9 @@ def from_csv(path):
         raise InputError(f"wind file {path}: needs at least two rows of 'time,speed'")
     t, v = np.array(data).T
     if (not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0) or t[0] != 0 or not np.all(np.isfinite(v))
-            or np.any(v < 0)):
-        raise InputError(f"wind file {path}: time must be finite, start at 0 and increase; speeds finite and >= 0 m/s")
+            or np.any(np.abs(v) > 150)):
+        raise InputError(f"wind file {path}: time must be finite, start at 0 and increase; speeds finite, at most "
+                         "150 m/s either way (a strong gust may reverse the flow)")
     dt = float(np.min(np.diff(t)))
     from .budget import Need, check_memory
     check_memory(Need(f"wind file {path}: resampled to its smallest step {dt:g} s over {t[-1]:g} s "

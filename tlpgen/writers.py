@@ -124,12 +124,16 @@ def columns(res):
 def write_result(res, stem, formats=("out", "csv")) -> list:
     """A run's files of ``formats`` (FORMATS) at ``stem`` plus each extension."""
     from .errors import InputError
+    from .files import check_targets
     formats = (formats,) if isinstance(formats, str) else tuple(formats)
     bad = [f for f in formats if f not in FORMATS]
     if bad:
         raise InputError(f"format {bad[0]!r}: must be among {', '.join(FORMATS)}")
+    if not isinstance(stem, (str, Path)) or not Path(stem).name or str(stem).endswith(("/", "\\")):
+        raise InputError(f"stem = {stem!r}: must be a path and a file name (the extensions are added)")
+    paths = check_targets([Path(f"{stem}.{f}") for f in dict.fromkeys(formats)])   # all of them before the first
     cols, writer = columns(res), {"out": write_out, "outb": write_outb, "csv": lambda c, p, d: write_csv(c, p)}
-    return [writer[f](cols, Path(f"{stem}.{f}"), res.describe()) for f in dict.fromkeys(formats)]
+    return [writer[p.suffix[1:]](cols, p, res.describe()) for p in paths]
 
 
 def write_out(channels, path, description: str) -> Path:

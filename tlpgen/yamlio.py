@@ -58,8 +58,12 @@ def _loader():
     resolvers = {k: [r for r in v if r[0] != "tag:yaml.org,2002:float"] for k, v in Loader.yaml_implicit_resolvers.items()}
     Loader.yaml_implicit_resolvers = resolvers
     Loader.add_implicit_resolver("tag:yaml.org,2002:float", float_re, list("-+0123456789."))
-    # integers stay integers: the int resolver comes first for digit-only scalars
-    for first in "-+0123456789":
+    # integers as YAML 1.2's core schema has them: decimal digits (017 is 17; no octal, no 2:30 base 60)
+    resolvers = {k: [r for r in v if r[0] != "tag:yaml.org,2002:int"] for k, v in Loader.yaml_implicit_resolvers.items()}
+    Loader.yaml_implicit_resolvers = resolvers
+    Loader.add_implicit_resolver("tag:yaml.org,2002:int", re.compile(r"^[-+]?[0-9]+$"), list("-+0123456789"))
+    Loader.add_constructor("tag:yaml.org,2002:int", lambda loader, node: int(loader.construct_scalar(node), 10))
+    for first in "-+0123456789":      # digits alone are an integer, not a float
         items = Loader.yaml_implicit_resolvers.get(first, [])
         items.sort(key=lambda r: 0 if r[0] == "tag:yaml.org,2002:int" else 1)
     Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG,

@@ -28,6 +28,8 @@ __attribute__((simd("notinbranch"))) double log(double);
 #include TLP_BACKEND_SOURCE
 #include "tlp_model_stages.h"
 
+#define TLP_NSTATE_MAX (6 + TLP_MAX_RAD)   /* the body's 6 states and the radiation states */
+
 #if TLP_BOX_FIELDS != 4
 #error "box_gather reads a wet-point box's node as 4 floats (TLP_BOX_FIELDS, derivation/contract.py)"
 #endif
@@ -56,6 +58,13 @@ typedef struct {
     const tlp_box *eta_box, *boxes;
     long n_boxes;
     const long *point_box;
+    int hydro;             /* 1: the hull's potential-flow loads */
+    const double *exc;     /* n_comp x 6: each component's excitation per m, (Re, Im) x (surge, heave, pitch) */
+    long exc_n_t;          /* the excitation history's samples per record (0: summed over the components) */
+    double exc_dt;         /* s between them */
+    const double *exc_coef;/* (exc_n_t + 5) x 3 quintic B-spline coefficients, periodic */
+    long n_rad, n_state;   /* radiation states; the whole state's length, 6 + n_rad */
+    const double *rad_a, *rad_b, *rad_c;   /* z' = rad_a z + rad_b q', load -rad_c z */
     tlp_grid_box gb[TLP_MAX_BOXES + 1];   /* 0: the surface box, 1 + b: wet-point box b */
     /* The boxes' slabs: each box's coefficients at one time, interpolated from the record only
      * over the x rows that this right-hand side's points need (windows grow on demand). Slab k:
@@ -121,12 +130,17 @@ static int sea_open(tlp_sea *s, const tlp_run *run)
     long n = run->n_comp > 0 ? run->n_comp : 1;
     memset(s, 0, sizeof *s);
     if (!run->p || run->n_comp < 0 || (run->n_comp && !run->comps) || run->n_wind < 0 || (run->n_wind && !run->wind)
-        || run->kin_n_t < 0)
+        || run->kin_n_t < 0 || run->n_rad < 0 || run->n_rad > TLP_MAX_RAD
+        || (run->n_rad && (!run->rad_a || !run->rad_b || !run->rad_c)) || (run->hydro && run->n_comp && !run->exc)
+        || run->exc_n_t < 0 || (run->exc_n_t && (run->exc_n_t < 6 || !(run->exc_dt > 0) || !run->exc_coef)))
         return TLP_STATUS_BAD_RUN;
     s->p = run->p; s->n_comp = run->n_comp; s->comps = run->comps;
     s->n_wind = run->n_wind; s->wind_dt = run->wind_dt; s->wind = run->wind;
     s->kin_n_t = run->kin_n_t; s->kin_dt = run->kin_dt; s->eta_box = run->eta_box; s->boxes = run->boxes;
     s->n_boxes = run->n_boxes; s->point_box = run->point_box; s->slab_t = NAN;
+    s->hydro = run->hydro; s->exc = run->exc; s->exc_n_t = run->exc_n_t; s->exc_dt = run->exc_dt;
+    s->exc_coef = run->exc_coef; s->n_rad = run->n_rad; s->n_state = 6 + run->n_rad;
+    s->rad_a = run->rad_a; s->rad_b = run->rad_b; s->rad_c = run->rad_c;
     for (long b = 0; b < TLP_MAX_BOXES; b++) s->box_t[b] = NAN;
     if (s->kin_n_t) {
         if (!grid_ok(s)) return TLP_STATUS_BAD_GRID;
@@ -486,22 +500,65 @@ static double turbulence_at(const tlp_sea *s, double t)
     return (1 - f) * s->wind[i] + f * s->wind[i + 1];
 }
 
-/* f = (q', q'') at (t, y); acc (TLP_NACC) and eta_c (may be NULL) receive the loads and the free surface. */
-static void rhs(tlp_sea *s, double t, const double *y, double *f, double *acc, double *eta_c)
+/* The hull's potential-flow loads at (t, y) (MODEL.md section 7.2): the first-order excitation,
+ * ramped with the waves, from its history (a quintic B-spline in time over the periodic record)
+ * or summed over the components, Re(A X e^(i (phase - omega t))) at x = 0; and the radiation
+ * memory's -rad_c z. exc and rad (3 each) receive them; 0 without potential flow. */
+static void hydro_loads(const tlp_sea *s, double t, const double *y, double *exc, double *rad)
 {
-    tlp_model_rhs_stages(s->p, s->body, s->tower, s, t, y, turbulence_at(s, t), acc, eta_c);
+    for (int d = 0; d < 3; d++) exc[d] = rad[d] = 0.0;
+    if (!s->hydro) return;
+    double tt = t, r;
+    tlp_model_ramp(&tt, s->p, &r);
+    if (s->exc_n_t) {
+        double n = (double)s->exc_n_t, u = t / s->exc_dt;
+        u -= n * floor(u / n);
+        long m = (long)u;
+        if (m > s->exc_n_t - 1) m = s->exc_n_t - 1;
+        float w[6];
+        bspline5((float)(u - (double)m), w, 1);
+        for (int k = 0; k < 6; k++)
+            for (int d = 0; d < 3; d++) exc[d] += (double)w[k] * s->exc_coef[3 * (m + k) + d];
+    } else {
+        for (long c = 0; c < s->n_comp; c++) {
+            const double *cp = s->comps + TLP_NWAVE * c, *x = s->exc + 6 * c;
+            const double th = cp[3] - cp[1] * t, cs = cos(th), sn = sin(th);
+            for (int d = 0; d < 3; d++) exc[d] += cp[0] * (x[2 * d] * cs - x[2 * d + 1] * sn);
+        }
+    }
+    for (int d = 0; d < 3; d++) exc[d] *= r;
+    for (long k = 0; k < s->n_rad; k++)
+        for (int d = 0; d < 3; d++) rad[d] -= s->rad_c[s->n_rad * d + k] * y[6 + k];
+}
+
+/* f = (q', q'', z') at (t, y) (n_state values); acc (TLP_NACC) and eta_c (may be NULL) receive the
+ * loads and the free surface, hl (may be NULL) the potential-flow loads (excitation 3, radiation 3). */
+static void rhs(tlp_sea *s, double t, const double *y, double *f, double *acc, double *eta_c, double *hl)
+{
+    double loads[6], hydro[3];
+    hydro_loads(s, t, y, loads, loads + 3);
+    for (int d = 0; d < 3; d++) hydro[d] = loads[d] + loads[3 + d];
+    tlp_model_rhs_stages(s->p, s->body, s->tower, s, t, y, turbulence_at(s, t), hydro, acc, eta_c);
     f[0] = y[3]; f[1] = y[4]; f[2] = y[5];
     f[3] = acc[TLP_ACC_QDD_SURGE]; f[4] = acc[TLP_ACC_QDD_HEAVE]; f[5] = acc[TLP_ACC_QDD_PITCH];
+    for (long k = 0; k < s->n_rad; k++) {
+        double v = 0.0;
+        for (long j = 0; j < s->n_rad; j++) v += s->rad_a[s->n_rad * k + j] * y[6 + j];
+        for (int d = 0; d < 3; d++) v += s->rad_b[3 * k + d] * y[3 + d];
+        f[6 + k] = v;
+    }
+    if (hl) memcpy(hl, loads, sizeof loads);
     s->n_rhs++;
 }
 
 /* One output row of channels (TLP_NCHAN) at (t, y), in the contract's order: q'' and the loads,
- * the free surface at the column and at the reference point x = 0 (the sea hooks), and the
- * algebraic outputs of the state (the generated outputs piece: tensions, hub wind, ...). */
-static void channel_row(tlp_sea *s, double t, const double *y, double *row)
+ * the free surface at the column and at the reference point x = 0 (the sea hooks), the
+ * potential-flow loads, and the algebraic outputs of the state (the generated outputs piece:
+ * tensions, hub wind, ...); f (n_state) receives f(t, y). */
+static void channel_row(tlp_sea *s, double t, const double *y, double *row, double *f)
 {
-    double f[6], tr[2] = {t, 0.0}, x_ref = 0.0, u_turb = turbulence_at(s, t);
-    rhs(s, t, y, f, row + TLP_CH_ACC, row + TLP_CH_ETA_COLUMN);
+    double tr[2] = {t, 0.0}, x_ref = 0.0, u_turb = turbulence_at(s, t);
+    rhs(s, t, y, f, row + TLP_CH_ACC, row + TLP_CH_ETA_COLUMN, row + TLP_CH_HYDRO);
     tlp_model_ramp(&t, s->p, tr + 1);
     row[TLP_CH_ETA_REF] = 0.0;
     tlp_sea_surface(s, tr, 1, &x_ref, row + TLP_CH_ETA_REF);
@@ -531,28 +588,26 @@ void tlp_close(void *handle)
     free(handle);
 }
 
-/* One right-hand side: f (6) and its channel row (TLP_NCHAN). */
-int tlp_rhs(void *handle, double t, const double *y, double *f, double *row)
+/* One right-hand side: f (n_state, which must be the run's 6 + n_rad) and its channel row (TLP_NCHAN). */
+int tlp_rhs(void *handle, double t, long n_state, const double *y, double *f, double *row)
 {
-    if (!handle) return TLP_STATUS_BAD_RUN;
-    channel_row(handle, t, y, row);
-    f[0] = y[3]; f[1] = y[4]; f[2] = y[5];
-    f[3] = row[TLP_CH_QDD_SURGE]; f[4] = row[TLP_CH_QDD_HEAVE]; f[5] = row[TLP_CH_QDD_PITCH];
+    if (!handle || n_state != ((tlp_sea *)handle)->n_state) return TLP_STATUS_BAD_RUN;
+    channel_row(handle, t, y, row, f);
     return TLP_STATUS_OK;
 }
 
-/* Many right-hand sides at once (finite differences, benchmarks): y, f are n x 6. */
-int tlp_rhs_many(void *handle, long n, const double *t, const double *y, double *f)
+/* Many right-hand sides at once (finite differences, benchmarks): y, f are n x n_state. */
+int tlp_rhs_many(void *handle, long n, long n_state, const double *t, const double *y, double *f)
 {
-    if (!handle || n < 0) return TLP_STATUS_BAD_RUN;
+    if (!handle || n < 0 || n_state != ((tlp_sea *)handle)->n_state) return TLP_STATUS_BAD_RUN;
     double acc[TLP_NACC];
-    for (long i = 0; i < n; i++) rhs(handle, t[i], y + 6 * i, f + 6 * i, acc, NULL);
+    for (long i = 0; i < n; i++) rhs(handle, t[i], y + n_state * i, f + n_state * i, acc, NULL, NULL);
     return TLP_STATUS_OK;
 }
 
-static int finite6(const double *y)
+static int finite_n(const double *y, long n)
 {
-    for (int i = 0; i < 6; i++) if (!isfinite(y[i])) return 0;
+    for (long i = 0; i < n; i++) if (!isfinite(y[i])) return 0;
     return 1;
 }
 
@@ -570,19 +625,20 @@ static int runaway(const double *y)
 /* Write output row k at (t, y): the state, and with run->channels every channel. */
 static void write_row(tlp_sea *s, const tlp_run *run, const tlp_out *out, long k, double t, const double *y)
 {
+    double f[TLP_NSTATE_MAX];
     memcpy(out->y + 6 * k, y, 6 * sizeof(double));
-    if (run->channels) channel_row(s, t, y, out->chan + TLP_NCHAN * k);
+    if (run->channels) channel_row(s, t, y, out->chan + TLP_NCHAN * k, f);
 }
 
-static double err_norm(const double *e, const double *y0, const double *y1, double rtol, const double *atol)
+static double err_norm(const double *e, const double *y0, const double *y1, double rtol, const double *atol, long n)
 {
     double sum = 0.0;
-    for (int i = 0; i < 6; i++) {
+    for (long i = 0; i < n; i++) {
         double sk = atol[i] + rtol * fmax(fabs(y0[i]), fabs(y1[i]));
         double r = e[i] / sk;
         sum += r * r;
     }
-    return sqrt(sum / 6.0);
+    return sqrt(sum / (double)n);
 }
 
 static void fail(double *info, int status, double t, const double *y)
@@ -595,14 +651,16 @@ static void fail(double *info, int status, double t, const double *y)
 /* A step's continuous extension: the state at t0 + th h, th in [0, 1] (Dormand-Prince's 4th-order
  * dense output, or linear between the ends for RK4). */
 typedef struct {
-    double t0, h, y0[6], ydiff[6], bspl[6], r4[6], r5[6];
+    double t0, h, y0[TLP_NSTATE_MAX], ydiff[TLP_NSTATE_MAX], bspl[TLP_NSTATE_MAX], r4[TLP_NSTATE_MAX],
+        r5[TLP_NSTATE_MAX];
+    long n;
     int linear;
 } tlp_dense;
 
 static void dense_at(const tlp_dense *d, double th, double *yk)
 {
     double th1 = 1 - th;
-    for (int i = 0; i < 6; i++)
+    for (long i = 0; i < d->n; i++)
         yk[i] = d->linear ? d->y0[i] + th * d->ydiff[i]
                           : d->y0[i] + th * (d->ydiff[i] + th1 * (d->bspl[i] + th * (d->r4[i] + th1 * d->r5[i])));
 }
@@ -624,7 +682,7 @@ static void record_event(tlp_out *out, long *n_events, double t, int leg, int ki
 
 static void find_events(tlp_sea *s, const tlp_run *run, tlp_out *out, const tlp_dense *d, double *margin, long *n_events)
 {
-    double th_prev = 0.0, prev[TLP_NLEGS], now[TLP_NLEGS], yk[6];
+    double th_prev = 0.0, prev[TLP_NLEGS], now[TLP_NLEGS], yk[TLP_NSTATE_MAX];
     memcpy(prev, margin, sizeof prev);
     for (int j = 1; j <= TLP_EVENT_SAMPLES; j++) {
         double th = (double)j / TLP_EVENT_SAMPLES;
@@ -684,12 +742,15 @@ int tlp_simulate(const tlp_run *run, tlp_out *out)
     if (opened) { fail(info, opened, 0.0, run->y0); return opened; }
     const long n_out = run->n_out;
     const double dt_out = run->dt_out, rtol = run->rtol, h_max = run->h_max, *atol = run->atol;
-    double y[6], y1[6], yt[6], k1[6], k2[6], k3[6], k4[6], k5[6], k6[6], k7[6], acc[TLP_NACC];
+    const long N = s.n_state;   /* the body's 6 states, then the radiation states */
+    double y[TLP_NSTATE_MAX], y1[TLP_NSTATE_MAX], yt[TLP_NSTATE_MAX], k1[TLP_NSTATE_MAX], k2[TLP_NSTATE_MAX],
+        k3[TLP_NSTATE_MAX], k4[TLP_NSTATE_MAX], k5[TLP_NSTATE_MAX], k6[TLP_NSTATE_MAX], k7[TLP_NSTATE_MAX], acc[TLP_NACC];
     long steps = 0, rejected = 0, k = 0, n_events = 0;
     double t = 0.0, t_end = (n_out - 1) * dt_out, margin[TLP_NLEGS];
     tlp_dense dense = {0};
-    memcpy(y, run->y0, sizeof y);
-    if (!finite6(y)) { fail(info, TLP_STATUS_NONFINITE, t, y); goto done; }
+    dense.n = N;
+    memcpy(y, run->y0, sizeof(double) * (size_t)N);
+    if (!finite_n(y, N)) { fail(info, TLP_STATUS_NONFINITE, t, y); goto done; }
     write_row(&s, run, out, k++, t, y);
     tlp_model_slack_margins(y, s.p, margin);
     for (int leg = 0; leg < TLP_NLEGS; leg++)
@@ -700,17 +761,17 @@ int tlp_simulate(const tlp_run *run, tlp_out *out)
         for (; k < n_out; k++) {
             for (long j = 0; j < run->n_sub; j++) {
                 double tj = (k - 1) * dt_out + j * h;
-                rhs(&s, tj, y, k1, acc, NULL);
-                for (int i = 0; i < 6; i++) yt[i] = y[i] + 0.5 * h * k1[i];
-                rhs(&s, tj + 0.5 * h, yt, k2, acc, NULL);
-                for (int i = 0; i < 6; i++) yt[i] = y[i] + 0.5 * h * k2[i];
-                rhs(&s, tj + 0.5 * h, yt, k3, acc, NULL);
-                for (int i = 0; i < 6; i++) yt[i] = y[i] + h * k3[i];
-                rhs(&s, tj + h, yt, k4, acc, NULL);
-                for (int i = 0; i < 6; i++) y1[i] = y[i] + h / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+                rhs(&s, tj, y, k1, acc, NULL, NULL);
+                for (long i = 0; i < N; i++) yt[i] = y[i] + 0.5 * h * k1[i];
+                rhs(&s, tj + 0.5 * h, yt, k2, acc, NULL, NULL);
+                for (long i = 0; i < N; i++) yt[i] = y[i] + 0.5 * h * k2[i];
+                rhs(&s, tj + 0.5 * h, yt, k3, acc, NULL, NULL);
+                for (long i = 0; i < N; i++) yt[i] = y[i] + h * k3[i];
+                rhs(&s, tj + h, yt, k4, acc, NULL, NULL);
+                for (long i = 0; i < N; i++) y1[i] = y[i] + h / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
                 steps++;
                 if (stopped(out)) { fail(info, TLP_STATUS_INTERRUPTED, tj, y); goto done; }
-                if (!finite6(y1)) {
+                if (!finite_n(y1, N)) {
                     fail(info, TLP_STATUS_NONFINITE, tj + h, y);
                     goto done;
                 }
@@ -719,9 +780,9 @@ int tlp_simulate(const tlp_run *run, tlp_out *out)
                     goto done;
                 }
                 dense.t0 = tj; dense.h = h; dense.linear = 1;
-                for (int i = 0; i < 6; i++) { dense.y0[i] = y[i]; dense.ydiff[i] = y1[i] - y[i]; }
+                for (long i = 0; i < N; i++) { dense.y0[i] = y[i]; dense.ydiff[i] = y1[i] - y[i]; }
                 find_events(&s, run, out, &dense, margin, &n_events);
-                memcpy(y, y1, sizeof y);
+                memcpy(y, y1, sizeof(double) * (size_t)N);
                 if (out->progress) *out->progress = tj + h;
             }
             write_row(&s, run, out, k, k * dt_out, y);
@@ -730,26 +791,26 @@ int tlp_simulate(const tlp_run *run, tlp_out *out)
     }
 
     /* Dormand-Prince 5(4) */
-    rhs(&s, t, y, k1, acc, NULL);
+    rhs(&s, t, y, k1, acc, NULL, NULL);
     double h;
     {   /* initial step (Hairer's hinit) */
         double d0 = 0, d1 = 0, d2 = 0;
-        for (int i = 0; i < 6; i++) {
+        for (long i = 0; i < N; i++) {
             double sk = atol[i] + rtol * fabs(y[i]);
             d0 += (y[i] / sk) * (y[i] / sk);
             d1 += (k1[i] / sk) * (k1[i] / sk);
         }
-        d0 = sqrt(d0 / 6); d1 = sqrt(d1 / 6);
+        d0 = sqrt(d0 / (double)N); d1 = sqrt(d1 / (double)N);
         double h0 = (d0 < 1e-5 || d1 < 1e-5) ? 1e-6 : 0.01 * d0 / d1;
         h0 = fmin(h0, h_max);
-        for (int i = 0; i < 6; i++) yt[i] = y[i] + h0 * k1[i];
-        rhs(&s, t + h0, yt, k2, acc, NULL);
-        for (int i = 0; i < 6; i++) {
+        for (long i = 0; i < N; i++) yt[i] = y[i] + h0 * k1[i];
+        rhs(&s, t + h0, yt, k2, acc, NULL, NULL);
+        for (long i = 0; i < N; i++) {
             double sk = atol[i] + rtol * fabs(y[i]);
             double r = (k2[i] - k1[i]) / sk;
             d2 += r * r;
         }
-        d2 = sqrt(d2 / 6) / h0;
+        d2 = sqrt(d2 / (double)N) / h0;
         double dm = fmax(d1, d2);
         double h1 = dm <= 1e-15 ? fmax(1e-6, h0 * 1e-3) : pow(0.01 / dm, 0.2);
         h = fmin(fmin(100 * h0, h1), h_max);
@@ -760,27 +821,27 @@ int tlp_simulate(const tlp_run *run, tlp_out *out)
         if (steps >= run->max_steps) { fail(info, TLP_STATUS_MAX_STEPS, t, y); goto done; }
         if (h < 1e-12 * fmax(1.0, fabs(t))) { fail(info, TLP_STATUS_STEP_COLLAPSE, t, y); goto done; }
         if (t + h > t_end) h = fmax(t_end - t, 1e-12);
-        for (int i = 0; i < 6; i++) yt[i] = y[i] + h * A21 * k1[i];
-        rhs(&s, t + C2 * h, yt, k2, acc, NULL);
-        for (int i = 0; i < 6; i++) yt[i] = y[i] + h * (A31 * k1[i] + A32 * k2[i]);
-        rhs(&s, t + C3 * h, yt, k3, acc, NULL);
-        for (int i = 0; i < 6; i++) yt[i] = y[i] + h * (A41 * k1[i] + A42 * k2[i] + A43 * k3[i]);
-        rhs(&s, t + C4 * h, yt, k4, acc, NULL);
-        for (int i = 0; i < 6; i++) yt[i] = y[i] + h * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i]);
-        rhs(&s, t + C5 * h, yt, k5, acc, NULL);
-        for (int i = 0; i < 6; i++)
+        for (long i = 0; i < N; i++) yt[i] = y[i] + h * A21 * k1[i];
+        rhs(&s, t + C2 * h, yt, k2, acc, NULL, NULL);
+        for (long i = 0; i < N; i++) yt[i] = y[i] + h * (A31 * k1[i] + A32 * k2[i]);
+        rhs(&s, t + C3 * h, yt, k3, acc, NULL, NULL);
+        for (long i = 0; i < N; i++) yt[i] = y[i] + h * (A41 * k1[i] + A42 * k2[i] + A43 * k3[i]);
+        rhs(&s, t + C4 * h, yt, k4, acc, NULL, NULL);
+        for (long i = 0; i < N; i++) yt[i] = y[i] + h * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i]);
+        rhs(&s, t + C5 * h, yt, k5, acc, NULL, NULL);
+        for (long i = 0; i < N; i++)
             yt[i] = y[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
-        rhs(&s, t + h, yt, k6, acc, NULL);
-        for (int i = 0; i < 6; i++)
+        rhs(&s, t + h, yt, k6, acc, NULL, NULL);
+        for (long i = 0; i < N; i++)
             y1[i] = y[i] + h * (A71 * k1[i] + A73 * k3[i] + A74 * k4[i] + A75 * k5[i] + A76 * k6[i]);
-        rhs(&s, t + h, y1, k7, acc, NULL);
+        rhs(&s, t + h, y1, k7, acc, NULL, NULL);
         steps++;
-        double e[6];
-        for (int i = 0; i < 6; i++)
+        double e[TLP_NSTATE_MAX];
+        for (long i = 0; i < N; i++)
             e[i] = h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
-        double err = err_norm(e, y, y1, rtol, atol);
+        double err = err_norm(e, y, y1, rtol, atol, N);
         if (!isfinite(err)) {           /* a non-finite trial: shrink hard, give up if it persists */
-            if (!finite6(y1) && h < 1e-9 * fmax(1.0, fabs(t))) { fail(info, TLP_STATUS_NONFINITE, t, y); goto done; }
+            if (!finite_n(y1, N) && h < 1e-9 * fmax(1.0, fabs(t))) { fail(info, TLP_STATUS_NONFINITE, t, y); goto done; }
             h *= 0.1; rejected++; last_rejected = 1;
             continue;
         }
@@ -793,7 +854,7 @@ int tlp_simulate(const tlp_run *run, tlp_out *out)
         /* accepted: its continuous extension, the slack events in it, and the output rows in (t, t + h] */
         double t1 = t + h;
         dense.t0 = t; dense.h = h; dense.linear = 0;
-        for (int i = 0; i < 6; i++) {
+        for (long i = 0; i < N; i++) {
             dense.y0[i] = y[i];
             dense.ydiff[i] = y1[i] - y[i];
             dense.bspl[i] = h * k1[i] - dense.ydiff[i];
@@ -802,14 +863,14 @@ int tlp_simulate(const tlp_run *run, tlp_out *out)
         }
         find_events(&s, run, out, &dense, margin, &n_events);
         while (k < n_out && k * dt_out <= t1 + 1e-12 * fmax(1.0, t1)) {
-            double yk[6];
+            double yk[TLP_NSTATE_MAX];
             dense_at(&dense, (k * dt_out - t) / h, yk);
             write_row(&s, run, out, k, k * dt_out, yk);
             k++;
         }
         t = t1;
-        memcpy(y, y1, sizeof y);
-        memcpy(k1, k7, sizeof k1);
+        memcpy(y, y1, sizeof(double) * (size_t)N);
+        memcpy(k1, k7, sizeof(double) * (size_t)N);
         if (out->progress) *out->progress = t;
         if (runaway(y)) { fail(info, TLP_STATUS_RUNAWAY, t, y); goto done; }
         fac = fmin(10.0, fac);

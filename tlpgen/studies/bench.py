@@ -325,8 +325,32 @@ def irregular_seas(pl, duration, dt, rows, rounds=5, memory_run=10800.0):
     rows["irregular_memory_run_s"] = memory_run
 
 
+def potential_flow(rows, duration, rounds=5):
+    """Issue 24's cost: the MIT/NREL TLP in layer C under a JONSWAP sea (Hs 6 m, Tp 10 s), the
+    hull by potential flow (A_inf, the excitation history, the radiation memory's states) against
+    Morison's strips, whole simulate() calls in interleaved rounds; and the answers' pitch std."""
+    from ..sea import Jonswap
+    pl = Platform.preset("mit_nrel_tlp")
+    case = load_case(2).replace(sea=Jonswap(hs=6.0, tp=10.0, seed=(1,)))
+    times, res = {"morison": [], "potential": []}, {}
+    for hydro in times:
+        simulate(pl, case, duration=20.0, layer="C", hydro=hydro)     # coefficients loaded, fitted, compiled
+    for _ in range(rounds):
+        for hydro in times:
+            t0 = time.perf_counter()
+            res[hydro] = simulate(pl, case, duration=duration, layer="C", hydro=hydro)
+            times[hydro].append(time.perf_counter() - t0)
+    ratios = np.array(times["potential"]) / np.array(times["morison"])
+    rows.update(potential_run_s_morison=float(np.median(times["morison"])),
+                potential_run_s_potential=float(np.median(times["potential"])),
+                potential_ratio_median=float(np.median(ratios)), potential_ratio_min=float(ratios.min()),
+                potential_ratio_max=float(ratios.max()), potential_rounds=rounds, potential_duration_s=duration,
+                potential_pitch_std_rad={k: r.summary()["pitch"]["std"] for k, r in res.items()},
+                potential_radiation_states=int(res["potential"].hydro["radiation"].split()[2]))
+
+
 SWEEP_32 = {"name": "bench", "platforms": ["model1"], "run": {"duration": 300.0, "dt": 0.1},
-            "grid": {"sea": [{"WaveMod": 2, "WaveHs": 2.0, "WaveTp": 8.0}, {"WaveMod": 1, "WaveHs": 4.0, "WaveTp": 10.0}],
+            "grid": {"sea": [{"WaveMod": 2, "WaveHs": 2.0, "WaveTp": 8.0}, {"WaveMod": 2, "WaveHs": 4.0, "WaveTp": 10.0}],
                      "wind_speed": [0.0, 8.0, 11.4, 18.0], "heading": [0.0, 45.0], "seed": [1, 2]},
             "outputs": ["summary"]}
 
@@ -408,6 +432,9 @@ def main(argv=None):
     keep()
     print("  irregular seas timed", flush=True)
     writers(pl, rows, duration=10800.0 if big else 120.0)
+    potential_flow(rows, args.duration if big else 300.0, args.rounds if big else 1)
+    keep()
+    print("  potential flow timed", flush=True)
     sweep_throughput(rows, 3 if big else 1, SWEEP_32 if big else {
         **SWEEP_32, "run": {"duration": 110.0, "dt": 0.1, "ramp": 0.0}, "grid": {**SWEEP_32["grid"], "wind_speed": [0.0]}})
     keep()
@@ -480,6 +507,12 @@ def main(argv=None):
          f"({(r['write_bytes_out'] + r['write_bytes_csv']) / 2 ** 20:.0f} MiB)",
          f"{r['write_s_out'] + r['write_s_csv']:.2f} s", ""),
         (f"  and as OpenFAST's binary .outb ({r['write_bytes_outb'] / 2 ** 20:.0f} MiB)", f"{r['write_s_outb']:.2f} s", ""),
+        (f"{r['potential_duration_s']:g} s MIT/NREL TLP layer C, JONSWAP Hs 6 m Tp 10 s: potential flow "
+         f"({r['potential_radiation_states']} radiation states, excitation history) over Morison, whole runs, median of "
+         f"{r['potential_rounds']} interleaved rounds (min {r['potential_ratio_min']:.2f}, max "
+         f"{r['potential_ratio_max']:.2f}); pitch std {r['potential_pitch_std_rad']['potential']:.4f} rad vs "
+         f"{r['potential_pitch_std_rad']['morison']:.4f}",
+         f"{r['potential_run_s_potential']:.2f} s", f"{r['potential_ratio_median']:.2f}"),
         (f"wave-load quadrature error, grid {r['grid']['n_column']}/{r['grid']['n_spoke']}/{r['grid']['n_keel']} "
          f"vs 64/32/32, worst of 3 platforms x 3 load cases ({r['wave_load_quadrature_worst_case']})",
          f"{r['wave_load_quadrature_rel_err']:.1e}", "relative"),

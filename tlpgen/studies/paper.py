@@ -282,7 +282,8 @@ def report(results, out_dir: Path, duration: float) -> str:
               "## Layer B against layer C", "",
               "Model B keeps the paper's linear tethers, which push (tension < 0) where the geometry says so; layer C "
               "(`--layer C`, the engineering model: MODEL.md section 3.2) has tethers that go slack and snap taut again, "
-              "EA/L_u over their unstretched length, the keel's added mass and its added-mass excitation. Statistics "
+              "EA/L_u over their unstretched length, and the hull by potential flow (its default: the BEM's added "
+              "mass, excitation and radiation memory, Morison's drag kept; MODEL.md section 7.2). Statistics "
               "after the ramp; a leg's episodes are counted once (its tethers go slack together); the slack fraction is "
               "the largest leg's; the snap is the peak tension in the first second after a leg is taut again.", "",
               "| model | LC | surge peak B (m) | C | pitch peak B (rad) | C | min tension B (kN) | C | B pushing (% of time) "

@@ -48,16 +48,19 @@ def run_case(cid: str, case: dict, record: dict, settings, options, timeseries: 
     return {"row": row, "out": out}
 
 
-def check_cases(sweep: dict):
+def check_cases(sweep: dict) -> float:
     """Every case of a sweep checked as :func:`tlpgen.simulate` checks a run (tlpgen.sim.check_run:
     the output's memory, dt against the natural and the wave periods, the sea's steepness and
     band), before any case runs: one it would refuse is refused now, naming the case. Cases that
-    differ only in their seeds or wind share one check."""
-    from ..compiled import CompiledModel
+    differ only in their seeds or wind share one check. Returns the work of all the cases, s on
+    one core, at least (tlpgen.budget: their right-hand sides at each sea's measured cost)."""
+    from ..budget import rhs_cost
+    from ..compiled import CompiledModel, Handle
     from ..params import Platform
-    from ..sim import check_run, default_ramp
+    from ..kinematics import GRID_MIN_COMPONENTS
+    from ..sim import check_run, default_ramp, largest_step, rhs_count, uses_grid
     from ..statistics import statistics_start
-    models, checked = {}, set()
+    models, checked, work = {}, {}, 0.0
     for i, case in enumerate(sweep["cases"]):
         where = f"{sweep['name']} case {i + 1}"
         try:
@@ -71,16 +74,22 @@ def check_cases(sweep: dict):
             key = json.dumps([case["platform"], sea, load_case.wave_height, load_case.wave_period], sort_keys=True,
                              default=str)
             if key not in checked:
-                _, periods, _ = check_run(model, load_case, sweep["settings"])
-                checked.add(key)
+                n, periods, (components, _, record) = check_run(model, load_case, sweep["settings"])
+                # a grid's right-hand side costs about what a few components summed directly do
+                sample = components[:GRID_MIN_COMPONENTS] if uses_grid(sweep["settings"].kinematics, components,
+                                                                       record) else components
+                cost = rhs_cost(Handle(model.lib, model.run_config(sample)))
+                checked[key] = rhs_count(sweep["settings"], n, largest_step(components, periods)) * cost
                 ramp = default_ramp(periods) if sweep["settings"].ramp is None else sweep["settings"].ramp
                 if not sweep["settings"].duration > statistics_start(ramp):
                     raise InputError(f"duration = {sweep['settings'].duration:g} s: the statistics of "
                                      f"{model.platform.name} start at {statistics_start(ramp):g} s (the later of "
                                      "100 s and the wave ramp), so the case would have none: a longer duration, or "
                                      "a shorter ramp")
+            work += checked[key]
         except InputError as exc:
             raise InputError(f"{where}: {exc}") from None
+    return work
 
 
 def run_cases(jobs: list, settings, options, timeseries: bool = False) -> list:
@@ -172,7 +181,7 @@ def run_sweep(sweep: dict, out, executor: Executor | None = None, workers: int |
     a setting or the model changed), table paths)."""
     from ..progress import Progress
     out = Path(out)
-    check_cases(sweep)
+    work = check_cases(sweep)
     done, before = store.prepare(out, sweep, force)
     timeseries, ids = "timeseries" in sweep["outputs"], sweep["ids"]
     todo = [(cid, c, sweep["records"][c["platform"]]) for cid, c in zip(ids, sweep["cases"]) if cid not in done]
@@ -184,8 +193,11 @@ def run_sweep(sweep: dict, out, executor: Executor | None = None, workers: int |
     k = cases_per_task(len(todo), workers)
     if progress:
         import sys
+        from ..budget import duration_text
+        left = work * len(todo) / max(len(ids), 1) / (workers or 1)
         print(f"tlpgen: sweep {sweep['name']}: {len(ids)} cases, {len(ids) - len(todo)} finished before, {len(todo)} "
-              f"to run on {workers or 'the cluster'}{' workers' if workers else ''}", file=sys.stderr, flush=True)
+              f"to run on {workers or 'the cluster'}{' workers' if workers else ''}: at least {duration_text(left)} "
+              "of integration", file=sys.stderr, flush=True)
     bar = Progress(len(ids), "cases", done=len(ids) - len(todo), quiet=not progress)
     try:
         with interrupt.stopping():       # Ctrl-C: the running cases stop at their next step
@@ -212,8 +224,8 @@ def sweep(definition, out=None, workers: int | None = None, dask: str | None = N
     """Run a sweep from Python: ``definition`` a sweep file's path or its mapping; ``out`` the
     folder (None: out/sweeps/<name>); ``dask``: a scheduler's address or "local". See
     :func:`run_sweep` for what it returns."""
-    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
-        raise InputError(f"workers = {workers!r}: must be an integer >= 1 (or None: the CPUs)")
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or not 1 <= workers <= 1024):
+        raise InputError(f"workers = {workers!r}: must be an integer from 1 to 1024 (or None: the CPUs)")
     spec = load(definition) if isinstance(definition, (str, Path)) else parse(definition)
     from ..files import output_dir
     out = output_dir(out) if out is not None else Path("out") / "sweeps" / safe_name(spec["name"])

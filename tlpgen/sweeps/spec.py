@@ -11,15 +11,19 @@ Cartesian ``grid`` and an explicit ``list``, and each case's id (:func:`case_key
       seed: [1, 2]
     list:                               # and these cases (any of the case keys)
       - {sea: {WaveMod: 1, WaveHs: 3.3, WaveTp: 9.5}, wind_speed: 23.0}
+    dlc: {metocean: table.yaml, cases: [{dlc: "1.2", seeds: 2}]}   # and IEC DLCs (tlpgen.sweeps.dlc)
+    design: {grid: {pretension: [3.0e6, 3.5e6]}}                  # each case on each design (tlpgen.sweeps.design)
+    criteria: {tendon_strength: {mbl: 1.5e7}}                     # the verdict's (tlpgen.verdict.criteria)
     outputs: [summary, timeseries]      # the table always; timeseries: an OpenFAST .out per case
 
 A case's keys: ``platform`` (when the sweep has several), ``sea`` (SeaState's names: WaveMod,
 WaveHs, WaveTp, ...; tlpgen.sea.from_hydrodyn), ``wind_speed`` (m/s), ``turbulence_intensity``,
 ``roughness`` (m), ``heading`` (deg; WaveDir in a sea is the same), ``seed`` (the turbulence's and,
-unless the sea gives WaveSeed, the waves').
+unless the sea gives WaveSeed, the waves'), ``window`` (s of statistics after the ramp: the case's
+duration is then the statistics start plus the window; DLC cases have one).
 
 Each case's id is a hash of everything its numbers depend on: the resolved platform (every field,
-not its name or path), the case's inputs and the contents of any file they name, every run
+not its name or path, after its design values), the design values, the case's inputs and the contents of any file they name, every run
 setting and model option with its default filled in, and the generated model and driver
 (tlpgen.build.model_identity).
 """
@@ -34,8 +38,9 @@ from pathlib import Path
 
 from ..errors import InputError, check_number, check_seed
 
-TOP_KEYS = {"name", "platforms", "run", "grid", "list", "outputs"}
-CASE_KEYS = {"platform", "sea", "wind_speed", "turbulence_intensity", "roughness", "heading", "seed"}
+TOP_KEYS = {"name", "platforms", "run", "grid", "list", "dlc", "design", "criteria", "outputs"}
+CASE_KEYS = {"platform", "sea", "wind_speed", "turbulence_intensity", "roughness", "heading", "seed", "window"}
+GENERATED_KEYS = {"dlc", "design"}     # what the dlc and design sections add to a case
 OUTPUTS = {"summary", "timeseries"}
 DEFAULT_DURATION = 600.0   # s, a case's run when the sweep file gives no duration
 MAX_CASES = 100_000        # cases a sweep may have (assumption: a day's work of 1-s cases on a few cores; split beyond)
@@ -86,6 +91,8 @@ def parse(data, source="sweep", base=Path(".")) -> dict:
                 _fail(f"{source}.grid: unknown key {key!r}; allowed: {', '.join(sorted(CASE_KEYS))}")
             if not isinstance(values, list) or not values:
                 _fail(f"{source}.grid.{key}: must be a non-empty list")
+        if len(platforms) > 1 and "platform" not in grid:      # every platform of the sweep, crossed with the rest
+            grid = {"platform": list(platforms), **grid}
         keys = list(grid)
         count = math.prod(len(grid[k]) for k in keys)
         if count > MAX_CASES:
@@ -96,16 +103,52 @@ def parse(data, source="sweep", base=Path(".")) -> dict:
     if listed is not None:
         if not isinstance(listed, list) or not all(isinstance(c, dict) for c in listed):
             _fail(f"{source}.list: must be a list of cases (mappings of case keys)")
+        for i, c in enumerate(listed):
+            for key in c:
+                if key not in CASE_KEYS:
+                    _fail(f"{source}.list case {i + 1}: unknown key {key!r}; allowed: {', '.join(sorted(CASE_KEYS))}")
+            if len(platforms) > 1 and "platform" not in c:
+                _fail(f"{source}.list case {i + 1}: the sweep has {len(platforms)} platforms; name this case's "
+                      "(platform: ...)")
         cases += [dict(c) for c in listed]
+    if data.get("dlc") is not None:
+        from .dlc import expand
+        generated = expand(data["dlc"], f"{source}.dlc", base)
+        if len(platforms) > 1:
+            generated = [{**c, "platform": p} for p in platforms for c in generated]
+        cases += generated
     if not cases:
-        _fail(f"{source}: no cases: give a grid or a list")
+        _fail(f"{source}: no cases: give a grid, a list or a dlc section")
+    from . import design as designs
+    plan = designs.parse(data.get("design"), f"{source}.design")
+    if plan != [{}]:
+        cases = [{**c, "design": d} for d in plan for c in cases]
+    from ..verdict.criteria import parse as parse_criteria
+    criteria = parse_criteria(data.get("criteria"), f"{source}.criteria")
     if len(cases) > MAX_CASES:
         _fail(f"{source}: {len(cases)} cases, more than the {MAX_CASES} a sweep may have: split it into several files")
     resolved = [_check_case(case, f"{source} case {i + 1}", platforms, base) for i, case in enumerate(cases)]
     from ..resolve import platform
-    records = {spec: platform_record(platform(spec)) for spec in dict.fromkeys([*platforms, *(c["platform"] for c in resolved)])}
+    given = {spec: platform_record(platform(spec)) for spec in dict.fromkeys([*platforms, *(c["platform"] for c in resolved)])}
+    records, infeasible, built = {}, {}, {}
+    for c in resolved:
+        key = record_key(c)
+        if key not in records and key not in infeasible:
+            designed, why = designs.apply(given[c["platform"]], c.get("design") or {},
+                                          f"platform {c['platform']}, design {designs.label(c.get('design') or {})}")
+            if designed is None:
+                infeasible[key] = why
+            else:
+                records[key], built[key] = platform_record(designed), designed
     run_key, model = {**dataclasses.asdict(settings), **dataclasses.asdict(options)}, model_identity()
-    ids = [key_id(case_key(c, records[c["platform"]], run_key, model)) for c in resolved]
+    ids = []
+    for i, c in enumerate(resolved):
+        key = record_key(c)
+        try:
+            ids.append(key_id(infeasible_key(c, given[c["platform"]], run_key, model) if key in infeasible else
+                              case_key(c, records[key], run_key, model, built[key])))
+        except InputError as exc:     # the load case's ranges, named for the case
+            raise InputError(f"{source} case {i + 1}: {exc}") from None
     first = {}
     for i, cid in enumerate(ids):
         if cid in first:
@@ -115,7 +158,22 @@ def parse(data, source="sweep", base=Path(".")) -> dict:
     name = str(data.get("name", Path(source).stem))
     definition = json.dumps([name, resolved, run, sorted(outputs)], sort_keys=True, default=str)
     return dict(name=name, platforms=platforms, run=run, settings=settings, options=options, cases=resolved,
-                outputs=outputs, records=records, ids=ids, hash=hashlib.sha256(definition.encode()).hexdigest()[:16])
+                outputs=outputs, records=records, infeasible=infeasible, criteria=criteria, ids=ids,
+                hash=hashlib.sha256(definition.encode()).hexdigest()[:16])
+
+
+def record_key(case: dict) -> str:
+    """The key of a case's platform record in a sweep's ``records``: its platform's spec, and its
+    design values when it has some."""
+    design = case.get("design")
+    return case["platform"] if not design else f"{case['platform']} {json.dumps(design, sort_keys=True)}"
+
+
+def infeasible_key(case: dict, record: dict, settings: dict, model: str) -> dict:
+    """An infeasible design's case id: the platform as given, the design values and the case."""
+    return {"infeasible": True, "platform": record, "design": case.get("design"),
+            "case": json.loads(json.dumps({k: v for k, v in case.items() if k != "platform"}, default=str)),
+            "run": settings, "model": model}
 
 
 def platform_record(platform) -> dict:
@@ -130,16 +188,42 @@ def model_identity() -> str:
     return identity()
 
 
-def case_key(case: dict, record: dict, settings: dict, model: str) -> dict:
-    """What a case's numbers depend on: its inputs (the platform by its fields, not its name or
-    path), the contents of a sea file it names, every setting, and the model's identity."""
+def case_key(case: dict, record: dict, settings: dict, model: str, platform=None) -> dict:
+    """What a case's numbers depend on: its load case as the run resolves it (every field with
+    its default filled in, numbers as numbers: 6 and 6.0, 0 and -0.0 are the same; the
+    turbulence's seed, intensity and roughness only with wind), the platform by its fields (not
+    its name or path), the contents of the files it names (a sea file, the hull's WAMIT files),
+    every setting, and the model's identity."""
+    from ..files import read_bytes
     files = {}
     path = (case.get("sea") or {}).get("WvKinFile")
     if path:
-        from ..files import read_bytes
         files["WvKinFile"] = hashlib.sha256(read_bytes(path, "sea file")).hexdigest()
-    return {"case": {k: v for k, v in case.items() if k != "platform"}, "platform": record, "files": files,
-            "run": settings, "model": model}
+    wamit = (record.get("hydro") or {}).get("wamit")
+    if wamit:
+        for ext in (".1", ".3", ".hst"):
+            files[f"wamit{ext}"] = hashlib.sha256(read_bytes(wamit + ext, f"WAMIT {ext} file")).hexdigest()
+    _, load = build_case(case, record, platform)
+    extra = {k: case[k] for k in ("window", "design", "dlc") if k in case}
+    return {"case": _canonical(load), **json.loads(json.dumps(extra, default=float), parse_int=float), "platform": record,
+            "files": files, "run": settings, "model": model}
+
+
+def _canonical(load) -> dict:
+    """A load case as plain data for its id: every field that changes the run, floats for numbers."""
+    out = {}
+    for f in dataclasses.fields(load):
+        value = getattr(load, f.name)
+        if f.name == "number":
+            continue
+        if f.name == "sea":
+            value = None if value is None else {"kind": type(value).__name__, **{
+                k: v for k, v in dataclasses.asdict(value).items()}}
+        out[f.name] = value
+    if not load.wind_speed > 0:           # without wind the turbulence's inputs change nothing
+        for name in ("seed", "turbulence_intensity", "roughness"):
+            out.pop(name)
+    return json.loads(json.dumps(out, default=list), parse_float=lambda v: float(v) + 0.0, parse_int=float)   # -0 is 0
 
 
 def key_id(key: dict) -> str:
@@ -153,9 +237,12 @@ def _check_case(case, where, platforms, base):
     named relative to the sweep file."""
     from ..resolve import is_platform_file
     for key in case:
-        if key not in CASE_KEYS:
+        if key not in CASE_KEYS | GENERATED_KEYS:
             _fail(f"{where}: unknown key {key!r}; allowed: {', '.join(sorted(CASE_KEYS))}")
     out = dict(case)
+    if "window" in out:
+        out["window"] = check_number(f"{where}.window", out["window"], "from 60 s to 36000 s (10 h)",
+                                     lambda v: 60 <= v <= 36000, "s")
     out.setdefault("platform", platforms[0])
     if out["platform"] not in platforms and not is_platform_file(out["platform"]):
         _fail(f"{where}.platform = {out['platform']!r}: must be one of the sweep's platforms ({', '.join(platforms)})")

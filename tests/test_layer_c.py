@@ -309,3 +309,36 @@ def test_mit_nrel_tlp_natural_periods_against_its_sources():
     K_heave = 79090000.0 + pl.site.rho_water * pl.site.g * math.pi * 9.0 ** 2
     assert periods["heave"] == pytest.approx(2 * math.pi * math.sqrt(M[1, 1] / K_heave), rel=5e-3)
     assert periods["surge"] == pytest.approx(2 * math.pi * math.sqrt(M[0, 0] / 197700.0), rel=1e-2)
+
+
+def test_the_snap_peak_is_the_pulse_peak_not_a_window_edge():
+    """A snap pulse's peak is where the tension stops rising after re-tautening (tlpgen.statistics.
+    snap_peak): on a made-up pulse that peaks 1.7 s after, the peak and its rise time are found,
+    not the value 1 s in (the old window's edge, the tension still rising), and a pulse that
+    rises to the end of the search says it is incomplete."""
+    from tlpgen.statistics import snap_peak
+    t = np.arange(0.0, 20.0, 0.01)
+    x = np.where(t < 5.0, 0.0, 1e6 * np.sin(np.pi * (t - 5.0) / 3.4).clip(0))    # taut at 5 s, peak at 6.7 s
+    peak, at, rise, complete = snap_peak(t, x, 5.0)
+    assert peak == pytest.approx(1e6, rel=1e-4) and at == pytest.approx(6.7, abs=0.011) and complete
+    assert rise == pytest.approx(1.7, abs=0.011) and peak > x[np.searchsorted(t, 6.0)] * 1.1
+    ramp = np.where(t < 5.0, 0.0, (t - 5.0) * 1e5)
+    assert snap_peak(t, ramp, 5.0)[3] is False          # still rising at the search's end: said so
+
+
+def test_snap_peaks_in_a_jonswap_sea_are_pulse_peaks():
+    """In a sea that slackens model 1's tethers (layer C, Morison, JONSWAP Hs 6.6 m, Tp 9.5 s), every
+    complete snap peak is a local maximum of its leg's tension (the samples either side are lower),
+    and some come later than 1 s after re-tautening, where the old 1-s window cut the pulse."""
+    from tlpgen.sea import Jonswap
+    from tlpgen.contract import contract
+    pl = Platform.preset("model1")
+    res = tlpgen.simulate(pl, LoadCase(wave_height=0.0, sea=Jonswap(hs=6.6, tp=9.5, seed=(3,))), duration=400.0,
+                          dt=0.05, options=ModelOptions(layer="C", hydro="morison"))
+    snaps = [e for e in res.slack_episodes() if e["snap_complete"]]
+    assert len(snaps) >= 10
+    for e in snaps:
+        x = res.channel(contract().leg_channels[e["leg"] - 1])
+        i = int(np.searchsorted(res.t, e["snap_t_s"]))
+        assert x[i] >= x[i - 1] and x[i] >= x[i + 1]
+    assert any(e["snap_rise_s"] > 1.0 for e in snaps)

@@ -21,7 +21,7 @@ SIX = {"name": "six", "platforms": ["model1"], "run": {"duration": 150.0, "dt": 
 
 
 def _without_wall(rows):
-    return [{k: v for k, v in r.items() if k != "wall_time_s"} for r in rows]
+    return [{k: v for k, v in r.items() if k not in ("wall_time_s", "post_time_s")} for r in rows]
 
 
 def test_thread_pool_and_dask_give_the_same_table(tmp_path):

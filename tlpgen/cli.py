@@ -20,6 +20,7 @@ from .errors import BuildError, InputError, SimulationError, check_seed, finite
 
 EXIT_OK, EXIT_FAILED_CASES, EXIT_INPUT, EXIT_RUN_STOPPED, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 EXIT_SYSTEM, EXIT_INTERNAL = 74, 70     # sysexits' EX_IOERR (the file system, the memory) and EX_SOFTWARE (a bug)
+EXIT_DESIGN_FAILS = 4                   # design-check: a criterion fails (or a design is infeasible)
 
 
 def _require(name, value, allowed, ok):
@@ -152,7 +153,20 @@ def cmd_sweep(args):
     _require("--workers", args.workers, "an integer from 1 to 1024", lambda v: 1 <= v <= 1024)
     res = sweep(args.file, out=args.out, workers=args.workers, dask=args.dask, force=args.force)
     _print(tables.sweep(res))
-    return EXIT_OK if all(r["status"] == "ok" for r in res["rows"]) else EXIT_FAILED_CASES
+    # an infeasible design is an answer (its row says why), not a case that failed
+    return EXIT_OK if all(r["status"] in ("ok", "infeasible") for r in res["rows"]) else EXIT_FAILED_CASES
+
+
+def cmd_design_check(args):
+    from . import tables
+    from .verdict import check, report
+    verdict = check.check(args.dir)
+    files = report.write(verdict, args.dir)
+    if args.json:
+        print(json.dumps(verdict, indent=1, default=report._json))
+    else:
+        _print(tables.design_check(verdict) + ["wrote " + ", ".join(str(p) for p in files)])
+    return EXIT_OK if verdict["passed"] else EXIT_DESIGN_FAILS
 
 
 def cmd_sweep_report(args):
@@ -334,6 +348,11 @@ def parser():
     srp = sub.add_parser("sweep-report", help="REPORT.md and plots of a sweep's results")
     srp.add_argument("dir", help="the sweep's output folder")
     srp.set_defaults(func=cmd_sweep_report)
+    dck = sub.add_parser("design-check", help="the design verdict on a finished sweep: every criterion per DLC, "
+                         "DESIGN_CHECK.md, JSON and plots; exit 0 if every criterion passes, 4 if any fails")
+    dck.add_argument("dir", help="the sweep's output folder")
+    dck.add_argument("--json", action="store_true", help="print the verdict as JSON")
+    dck.set_defaults(func=cmd_design_check)
     eig = sub.add_parser("eigen", help="natural periods, mode shapes and damping from the linearised model")
     eig.add_argument("--model", default="1", help=MODEL_HELP)
     eig.add_argument("--load-case", type=int, default=None, help="linearise under this case's mean wind (1, 2 or 3)")

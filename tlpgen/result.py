@@ -159,10 +159,10 @@ class Result:
         from .statistics import summary
         return summary(self, _cut(t_cut))
 
-    def slack_episodes(self, snap_window: float = 1.0):
+    def slack_episodes(self):
         """tlpgen.statistics.slack_episodes of this run."""
         from .statistics import slack_episodes
-        return slack_episodes(self, snap_window)
+        return slack_episodes(self)
 
     def spectra(self, t_cut: float | None = None, segment: float | None = None) -> dict:
         """tlpgen.statistics.spectra of this run."""

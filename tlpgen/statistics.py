@@ -51,12 +51,32 @@ def summary(res, t_cut: float | None = None) -> dict:
     return out
 
 
-def slack_episodes(res, snap_window: float = 1.0):
+SNAP_SEARCH = 10.0   # s after re-tautening within which a snap pulse's peak is looked for
+
+
+def snap_peak(t, x, t_taut: float, t_next: float | None = None):
+    """The snap pulse after a leg is taut again at ``t_taut``: the first local maximum of its
+    tension x(t) after t_taut (where the tension stops rising), looked for up to the leg's next
+    slack start ``t_next`` or SNAP_SEARCH s. Returns (peak N, its time s, rise s, complete: False
+    when the search ended with the tension still rising), or None without output there."""
+    lo = int(np.searchsorted(t, t_taut, side="left"))
+    end = t_taut + SNAP_SEARCH if t_next is None else min(t_next, t_taut + SNAP_SEARCH)
+    hi = int(np.searchsorted(t, end, side="right"))
+    if hi <= lo:
+        return None
+    seg = x[lo:hi]
+    falls = np.nonzero(np.diff(seg) < 0)[0]
+    i = int(falls[0]) if falls.size else len(seg) - 1
+    return float(seg[i]), float(t[lo + i]), float(t[lo + i] - t_taut), bool(falls.size)
+
+
+def slack_episodes(res):
     """Each leg's slack episodes (layer C: tethers slack; model B: tethers pushing), from the
     driver's events: dicts of leg (1 to the contract's n_legs), tethers (their numbers),
-    start_s, end_s (None if it lasts to the end), duration_s, and the snap: the peak tension of the
-    leg's tethers in the first ``snap_window`` s after it is taut again (snap_peak_N, snap_t_s;
-    None without channels or an end)."""
+    start_s, end_s (None if it lasts to the end), duration_s, and the snap (:func:`snap_peak`):
+    snap_peak_N, snap_t_s, snap_rise_s, snap_complete (None without channels or an end). The
+    tendons' own dynamics are not modelled (MODEL.md section 3), so the pulse is the tension of
+    the platform's motion as the tendon takes load again."""
     names = contract().leg_channels
     per_leg = res.platform.n_tethers // len(names)
     open_, episodes = {}, []
@@ -67,16 +87,19 @@ def slack_episodes(res, snap_window: float = 1.0):
             episodes.append((int(leg), open_.pop(int(leg)), float(t)))
     episodes += [(leg, t0, None) for leg, t0 in open_.items()]
     legs = {k + 1: res.channel(n) for k, n in enumerate(names)} if res.has_channels else {}
+    starts = {}
+    for leg, t0, _ in episodes:
+        starts.setdefault(leg, []).append(t0)
     out = []
     for leg, t0, t1 in sorted(episodes, key=lambda e: e[1]):
         e = dict(leg=leg, tethers=list(range((leg - 1) * per_leg + 1, leg * per_leg + 1)), start_s=t0, end_s=t1,
-                 duration_s=(t1 if t1 is not None else float(res.t[-1])) - t0, snap_peak_N=None, snap_t_s=None)
+                 duration_s=(t1 if t1 is not None else float(res.t[-1])) - t0, snap_peak_N=None, snap_t_s=None,
+                 snap_rise_s=None, snap_complete=None)
         if t1 is not None and legs:
-            lo = int(np.searchsorted(res.t, t1, side="left"))
-            hi = int(np.searchsorted(res.t, t1 + snap_window, side="right"))
-            if hi > lo:
-                i = lo + int(np.argmax(legs[leg][lo:hi]))
-                e.update(snap_peak_N=float(legs[leg][i]), snap_t_s=float(res.t[i]))
+            later = [s for s in starts[leg] if s > t1]
+            peak = snap_peak(res.t, legs[leg], t1, min(later) if later else None)
+            if peak is not None:
+                e.update(zip(("snap_peak_N", "snap_t_s", "snap_rise_s", "snap_complete"), peak))
         out.append(e)
     return out
 

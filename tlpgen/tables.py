@@ -87,11 +87,12 @@ def spectral(out: dict, c: dict) -> list:
 
 def eigen(out: dict, equilibrium_shown) -> list:
     """The lines of `tlpgen eigen`: per mode the undamped and damped periods, the damping ratio,
-    layer C's period and the mode shape in m, m and deg, 1 in its dominant DOF (1 deg of pitch
+    layer C's period with Morison hydrodynamics (the strips' added mass; `--layer C` gives layer
+    C's modes with its own, potential flow by default) and the mode shape in m, m and deg, 1 in its dominant DOF (1 deg of pitch
     for the pitch mode)."""
     eq = equilibrium_shown
     lines = [f"{out['platform']}: linearised at surge {eq[0]:.4g} m, heave {eq[1]:.4g} m, pitch {np.degrees(eq[2]):.4g} deg",
-             f"{'mode':7}{'period (s)':>12}{'damped (s)':>12}{'damping':>10}{'layer C (s)':>13}   "
+             f"{'mode':7}{'period (s)':>12}{'damped (s)':>12}{'damping':>10}{'C Morison (s)':>14}   "
              "shape (x1 m, x3 m, x5 deg)"]
     for m in out["modes"]:
         shown_shape = np.array([m["shape"][0], m["shape"][1], np.degrees(m["shape"][2])])
@@ -99,10 +100,12 @@ def eigen(out: dict, equilibrium_shown) -> list:
         shape = ", ".join(f"{v:.4g}" for v in shown_shape)
         num = lambda v, w, f, scale=1.0: f"{scale * v:{w}.{f}f}" if v is not None else f"{'-':>{w}}"
         lines.append(f"{m['name']:7}{num(m['period_s'], 12, 4)}{num(m['damped_period_s'], 12, 4)}"
-                     f"{num(m['damping_ratio'], 9, 2, 100)}%{num(m['period_s_layer_c'], 13, 4)}   ({shape})")
-    unstable = [m["name"] for m in out["modes"] if m["damping_ratio"] is not None and m["damping_ratio"] < 0]
+                     f"{num(m['damping_ratio'], 9, 2, 100)}%{num(m['period_s_layer_c'], 14, 4)}   ({shape})")
+    # below -1e-4 of critical: past the noise of a BEM's damping at its band's edge (heave's, -1e-6 there)
+    unstable = [m["name"] for m in out["modes"] if m["damping_ratio"] is not None and m["damping_ratio"] < -1e-4]
     if unstable:
-        lines.append(f"warning: the {', '.join(unstable)} mode{'s' if len(unstable) > 1 else ''} have negative damping: "
+        lines.append(f"warning: the {', '.join(unstable)} mode{'s' if len(unstable) > 1 else ''} "
+                     f"{'have' if len(unstable) > 1 else 'has'} negative damping: "
                      "the linearised platform is unstable there (check its tendons and damping)")
     if out.get("hydro") == "potential":
         lines.append(f"layer C with potential flow ({out['hydro_source']}): the periods where omega^2 (M + A(omega)) "
@@ -125,15 +128,39 @@ def rao(table: dict) -> list:
 def sweep(res: dict) -> list:
     """The lines of `tlpgen sweep`: how many cases ran, changed, finished before, failed."""
     rows = res["rows"]
-    failed = [r for r in rows if r["status"] != "ok"]
+    failed = [r for r in rows if r["status"] not in ("ok", "infeasible")]
     ok = [r for r in rows if r["status"] == "ok"]
+    infeasible = [r for r in rows if r["status"] == "infeasible"]
     changed = (f" ({res['changed']} changed since the last run into this folder: a platform, a sea file, a run "
                "setting or the model)") if res["changed"] else ""
     lines = [f"{len(rows)} cases: {res['ran']} run now{changed}, {res['skipped']} finished before; {len(ok)} ok, "
-             f"{len(failed)} failed"]
+             f"{len(failed)} failed" + (f", {len(infeasible)} of infeasible designs" if infeasible else "")]
+    seen = set()
+    for r in infeasible:
+        if r["message"] not in seen and len(seen) < 5:
+            seen.add(r["message"])
+            lines.append(f"infeasible: {r['message']}")
     if ok:
         slow = max(ok, key=lambda r: r["wall_time_s"])
         lines.append(f"slowest: case {slow['case']} ({slow['wall_time_s']:.2f} s); total wall of the cases "
                      f"{sum(r['wall_time_s'] for r in rows):.1f} s")
     lines += [f"failed: case {r['case']}: {r['message']}" for r in failed[:10]]
     return lines + ["wrote " + ", ".join(str(p) for p in res["tables"])]
+
+
+def design_check(v: dict) -> list:
+    """The lines of `tlpgen design-check`: the verdict, and per design its governing criterion."""
+    lines = [f"design check of {v['sweep']} ({v['cases']} cases): {'PASS' if v['passed'] else 'FAIL'}, "
+             f"{sum(d['passed'] for d in v['designs'])} of {len(v['designs'])} designs pass"]
+    for d in v["designs"]:
+        if d.get("infeasible"):
+            lines.append(f"  {d['design']}: infeasible: {d['infeasible']}")
+            continue
+        g = d.get("governing")
+        why = "no criterion assessed" if g is None else (
+            f"governing {g['criterion']} u = {'-' if g['utilisation'] is None else format(g['utilisation'], '.3f')}"
+            f"{' in DLC ' + g['dlc'] if g.get('dlc') not in (None, 'sweep') else ''} ({g['what']} {g['value']:.4g} {g['unit']}, limit "
+            f"{'-' if g['limit'] is None else format(g['limit'], '.4g')})")
+        extra = f"; {len(d['problems'])} cases did not finish" if d["problems"] else ""
+        lines.append(f"  {d['design']}: {'PASS' if d['passed'] else 'FAIL'}: {why}{extra}")
+    return lines

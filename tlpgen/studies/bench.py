@@ -355,6 +355,38 @@ SWEEP_32 = {"name": "bench", "platforms": ["model1"], "run": {"duration": 300.0,
             "outputs": ["summary"]}
 
 
+def verdict_share(rows, quick=False):
+    """The verdict's post-processing against a sweep's time, on the example DLC set
+    (tlpgen/examples/dlc_mit_nrel_tlp.yaml; quick: two bins, one seed, 2 min): the cases'
+    statistics, extremes and rainflow (their post_time_s over their wall time) and
+    `tlpgen design-check` (in process, over the sweep's wall time)."""
+    import tempfile
+    from importlib.resources import files
+    from ..sweeps import load, run_sweep
+    from ..verdict import check, report
+    from ..yamlio import load_file
+    example = Path(str(files("tlpgen.examples") / "dlc_mit_nrel_tlp.yaml"))
+    spec = load(example)
+    if quick:
+        data = load_file(example, "sweep file")
+        data["dlc"] = {**data["dlc"], "metocean": str(example.parent / data["dlc"]["metocean"]), "window": 120,
+                       "cases": [{"dlc": "1.2", "seeds": 1, "wind_speeds": [11.0, 25.0]}]}
+        from ..sweeps import parse
+        spec = parse(data, source=str(example), base=example.parent)
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        res = run_sweep(spec, Path(tmp), workers=2, progress=False)
+        sweep_s = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        report.write(check.check(tmp), tmp)
+        check_s = time.perf_counter() - t0
+    ok = [r for r in res["rows"] if r["status"] == "ok"]
+    post, wall = sum(r["post_time_s"] for r in ok), sum(r["wall_time_s"] for r in ok)
+    rows.update(verdict_cases=len(ok), verdict_sweep_s=sweep_s, verdict_check_s=check_s,
+                verdict_case_post_share=post / wall, verdict_check_share=check_s / sweep_s,
+                verdict_share=post / wall + check_s / sweep_s)
+
+
 def sweep_throughput(rows, rounds=3, definition=SWEEP_32):
     """Cases per second of the same sweep (32 cases of 300 s) on 1 and 2 local threads and on a
     2-worker Dask LocalCluster (started before the clock), in interleaved rounds, each into a
@@ -439,6 +471,9 @@ def main(argv=None):
         **SWEEP_32, "run": {"duration": 110.0, "dt": 0.1, "ramp": 0.0}, "grid": {**SWEEP_32["grid"], "wind_speed": [0.0]}})
     keep()
     print("  sweeps timed", flush=True)
+    verdict_share(rows, quick=not big)
+    keep()
+    print("  verdict timed", flush=True)
     rows["wave_load_quadrature_rel_err"], rows["wave_load_quadrature_worst_case"] = \
         quadrature_error(n_states=20 if big else 1)
     r = rows
@@ -513,6 +548,10 @@ def main(argv=None):
          f"{r['potential_ratio_max']:.2f}); pitch std {r['potential_pitch_std_rad']['potential']:.4f} rad vs "
          f"{r['potential_pitch_std_rad']['morison']:.4f}",
          f"{r['potential_run_s_potential']:.2f} s", f"{r['potential_ratio_median']:.2f}"),
+        (f"design verdict's post-processing, DLC example ({r['verdict_cases']} cases, 2 workers): per case (statistics, "
+         f"extremes, rainflow) over the case's run / design-check ({r['verdict_check_s']:.1f} s) over the sweep "
+         f"({r['verdict_sweep_s']:.0f} s)", f"{100 * r['verdict_share']:.1f} %",
+         f"{100 * r['verdict_case_post_share']:.1f} % + {100 * r['verdict_check_share']:.1f} %"),
         (f"wave-load quadrature error, grid {r['grid']['n_column']}/{r['grid']['n_spoke']}/{r['grid']['n_keel']} "
          f"vs 64/32/32, worst of 3 platforms x 3 load cases ({r['wave_load_quadrature_worst_case']})",
          f"{r['wave_load_quadrature_rel_err']:.1e}", "relative"),

@@ -14,38 +14,63 @@ from .. import interrupt
 from ..errors import InputError
 from ..files import safe_name
 from . import store
-from .spec import build_case, load, parse
+from .spec import build_case, load, parse, record_key
 
 DASK_TIMEOUT = 10.0   # s a Dask scheduler has to answer
 # The statistics of a row (tlpgen.statistics.summary) and their columns' units
 DOF_STATS = ("max", "min", "mean", "std", "significant", "harmonic")
 
 
-def run_case(cid: str, case: dict, record: dict, settings, options, timeseries: bool = False) -> dict:
+def run_case(cid: str, case: dict, record: dict | None, settings, options, timeseries: bool = False,
+             criteria: dict | None = None, infeasible: str | None = None) -> dict:
     """Run one case, ``cid`` its id (a pure function of its definition, its platform's record and
     the settings: the same numbers on any worker). Returns {"row": the table row, "out": the .out
-    text (bytes) or None}; a failure is a row with its status and message."""
+    text (bytes) or None, "detail": the verdict's cluster peaks or None}; a failure is a row with
+    its status and message; an infeasible design (``record`` None, ``infeasible`` the reason) a
+    row with status infeasible."""
+    import dataclasses
     from ..kinematics import GridSpec
     from ..sim import simulate
     row = {"case": cid, "platform": str(case.get("platform"))}
+    row.update(labels(case))
     t0 = time.perf_counter()
+    if record is None:
+        row.update(status="infeasible", message=infeasible, wall_time_s=0.0)
+        return {"row": row, "out": None, "detail": None}
     try:
         platform, load_case = build_case(case, record)
         row.update(inputs(case, load_case))
+        if "run_duration" in case:         # a window of statistics after the ramp (check_cases)
+            settings = dataclasses.replace(settings, duration=case["run_duration"])
         # one FFT thread for a grid's set-up: the sweep runs its cases side by side
         res = simulate(platform, load_case, settings, options, grid=GridSpec(threads=1))
     except InputError as exc:
         row.update(status="error", message=str(exc), wall_time_s=time.perf_counter() - t0)
-        return {"row": row, "out": None}
+        return {"row": row, "out": None, "detail": None}
     row.update(status="ok" if res.ok else "failed", message=res.message, wall_time_s=time.perf_counter() - t0)
-    row.update(statistics(res))
+    t1 = time.perf_counter()
+    stats, detail = statistics(res, criteria)
+    row.update(stats, post_time_s=time.perf_counter() - t1)
     out = None
     if timeseries and len(res.t):
         import tempfile
         with tempfile.TemporaryDirectory() as tmp:
             path = res.write(Path(tmp) / cid, ["out"])[0]
             out = path.read_bytes()
-    return {"row": row, "out": out}
+    return {"row": row, "out": out, "detail": detail}
+
+
+def labels(case: dict) -> dict:
+    """A case's design values (``design_<field>``) and DLC (dlc, dlc_kind, dlc_group,
+    safety_factor, probability) as columns, and its statistics window (window_s)."""
+    row = {f"design_{k}": v for k, v in (case.get("design") or {}).items()}
+    if case.get("dlc"):
+        d = case["dlc"]
+        row.update(dlc=d["label"], dlc_kind=d["kind"], dlc_group=d["group"], safety_factor=d["safety_factor"],
+                   probability=d["probability"])
+    if "window" in case:
+        row["window_s"] = case["window"]
+    return row
 
 
 def check_cases(sweep: dict) -> float:
@@ -60,29 +85,37 @@ def check_cases(sweep: dict) -> float:
     from ..kinematics import GRID_MIN_COMPONENTS
     from ..sim import check_run, default_ramp, largest_step, rhs_count, uses_grid
     from ..statistics import statistics_start
+    import dataclasses
     models, checked, work = {}, {}, 0.0
     for i, case in enumerate(sweep["cases"]):
         where = f"{sweep['name']} case {i + 1}"
+        rkey = record_key(case)
+        if rkey in sweep["infeasible"]:
+            continue
         try:
-            if case["platform"] not in models:
-                platform = Platform.from_dict(sweep["records"][case["platform"]], source=f"platform {case['platform']}")
-                models[case["platform"]] = CompiledModel(platform, None, sweep["options"], 0.0,
-                                                         sweep["settings"].backend)
-            model = models[case["platform"]]
-            _, load_case = build_case(case, sweep["records"][case["platform"]], model.platform)
+            if rkey not in models:
+                platform = Platform.from_dict(sweep["records"][rkey], source=f"platform {rkey}")
+                models[rkey] = CompiledModel(platform, None, sweep["options"], 0.0, sweep["settings"].backend)
+            model = models[rkey]
+            settings = sweep["settings"]
+            if "window" in case:            # the run: the statistics start and the window after it
+                ramp = default_ramp(model.natural_periods()) if settings.ramp is None else settings.ramp
+                case["run_duration"] = statistics_start(ramp) + case["window"]
+                settings = dataclasses.replace(settings, duration=case["run_duration"])
+            _, load_case = build_case(case, sweep["records"][rkey], model.platform)
             sea = {k: v for k, v in (case.get("sea") or {}).items() if k != "WaveSeed"}
-            key = json.dumps([case["platform"], sea, load_case.wave_height, load_case.wave_period], sort_keys=True,
-                             default=str)
+            key = json.dumps([rkey, sea, load_case.wave_height, load_case.wave_period, settings.duration],
+                             sort_keys=True, default=str)
             if key not in checked:
-                n, periods, (components, _, record) = check_run(model, load_case, sweep["settings"])
+                n, periods, (components, _, record) = check_run(model, load_case, settings)
                 # a grid's right-hand side costs about what a few components summed directly do
-                sample = components[:GRID_MIN_COMPONENTS] if uses_grid(sweep["settings"].kinematics, components,
+                sample = components[:GRID_MIN_COMPONENTS] if uses_grid(settings.kinematics, components,
                                                                        record) else components
                 cost = rhs_cost(Handle(model.lib, model.run_config(sample)))
-                checked[key] = rhs_count(sweep["settings"], n, largest_step(components, periods)) * cost
-                ramp = default_ramp(periods) if sweep["settings"].ramp is None else sweep["settings"].ramp
-                if not sweep["settings"].duration > statistics_start(ramp):
-                    raise InputError(f"duration = {sweep['settings'].duration:g} s: the statistics of "
+                checked[key] = rhs_count(settings, n, largest_step(components, periods)) * cost
+                ramp = default_ramp(periods) if settings.ramp is None else settings.ramp
+                if not settings.duration > statistics_start(ramp):
+                    raise InputError(f"duration = {settings.duration:g} s: the statistics of "
                                      f"{model.platform.name} start at {statistics_start(ramp):g} s (the later of "
                                      "100 s and the wave ramp), so the case would have none: a longer duration, or "
                                      "a shorter ramp")
@@ -92,9 +125,10 @@ def check_cases(sweep: dict) -> float:
     return work
 
 
-def run_cases(jobs: list, settings, options, timeseries: bool = False) -> list:
-    """:func:`run_case` of each (id, case, platform record): one task of a sweep."""
-    return [run_case(cid, c, record, settings, options, timeseries) for cid, c, record in jobs]
+def run_cases(jobs: list, settings, options, timeseries: bool = False, criteria: dict | None = None) -> list:
+    """:func:`run_case` of each (id, case, platform record or None, the reason it is infeasible
+    or None): one task of a sweep."""
+    return [run_case(cid, c, record, settings, options, timeseries, criteria, why) for cid, c, record, why in jobs]
 
 
 def cases_per_task(n: int, workers: int | None) -> int:
@@ -117,12 +151,15 @@ def inputs(case: dict, load_case) -> dict:
     return row
 
 
-def statistics(res) -> dict:
-    """A result's figures for its row, each column named with its unit: per DOF max, min, mean,
-    std, 4 sigma and the regular wave's harmonic (m, or rad for pitch); tensions (N), slack
-    fraction and events, accelerations (m/s^2), and the max and min of each channel the contract
-    marks for the table, over the summary's statistics window."""
+def statistics(res, criteria: dict | None = None):
+    """(a result's figures for its row, the verdict's detail or None), each column named with its
+    unit: per DOF max, min, mean, std, 4 sigma and the regular wave's harmonic (m, or rad for
+    pitch); tensions (N), slack fraction and events, accelerations (m/s^2), the max and min of
+    each channel the contract marks for the table, over the summary's statistics window; and the
+    verdict's measures (tlpgen.verdict.measures: extremes raw and Rayleigh, snaps, fatigue with
+    the criteria's S-N curve)."""
     from ..contract import contract
+    from ..verdict.measures import measures
     s = res.summary()
     row = {"t_cut_s": s["t_cut_s"], "n_rhs": res.stats["n_rhs"]}
     units = contract().states.units
@@ -130,17 +167,22 @@ def statistics(res) -> dict:
         if dof in s:
             for key in DOF_STATS:
                 row[f"{dof}_{key}_{units[dof]}"] = s[dof][key]
+    detail = None
     if "tension" in s:
         ten = s["tension"]
         row.update(tension_max_N=ten["max"], tension_min_N=ten["min"], slack_fraction=ten["slack_fraction"],
                    slack_events_legs=ten["slack_events_legs"], slack_events_tethers=ten["slack_events_tethers"],
                    max_horizontal_acceleration_m_s2=s["max_horizontal_acceleration"],
-                   max_horizontal_acceleration_nacelle_m_s2=s["max_horizontal_acceleration_nacelle"])
+                   max_horizontal_acceleration_nacelle_m_s2=s["max_horizontal_acceleration_nacelle"],
+                   pretension_N=res.platform.derived.T0, water_depth_m=res.platform.site.water_depth)
         slots, sel = contract().channels, res.t >= s["t_cut_s"]
         for name in slots.in_table:         # the channels the contract puts in the table: max and min
             tag, x = slots.units[name].replace("/", "_").replace("^", "").replace(" ", "_"), res.channel(name)[sel]
             row.update({f"{name}_max_{tag}": float(x.max()), f"{name}_min_{tag}": float(x.min())})
-    return row
+        fatigue = (criteria or {}).get("fatigue") or {}
+        extra, detail = measures(res, s["t_cut_s"], fatigue.get("sn_curve"))
+        row.update(extra)
+    return row, detail
 
 
 @contextlib.contextmanager
@@ -184,7 +226,8 @@ def run_sweep(sweep: dict, out, executor: Executor | None = None, workers: int |
     work = check_cases(sweep)
     done, before = store.prepare(out, sweep, force)
     timeseries, ids = "timeseries" in sweep["outputs"], sweep["ids"]
-    todo = [(cid, c, sweep["records"][c["platform"]]) for cid, c in zip(ids, sweep["cases"]) if cid not in done]
+    todo = [(cid, c, sweep["records"].get(record_key(c)), sweep["infeasible"].get(record_key(c)))
+            for cid, c in zip(ids, sweep["cases"]) if cid not in done]
     changed = sum(1 for i, cid in enumerate(ids) if before and i < len(before) and before[i] != cid)
     own = executor is None
     if own:
@@ -201,7 +244,8 @@ def run_sweep(sweep: dict, out, executor: Executor | None = None, workers: int |
     bar = Progress(len(ids), "cases", done=len(ids) - len(todo), quiet=not progress)
     try:
         with interrupt.stopping():       # Ctrl-C: the running cases stop at their next step
-            futures = [executor.submit(run_cases, todo[i:i + k], sweep["settings"], sweep["options"], timeseries)
+            futures = [executor.submit(run_cases, todo[i:i + k], sweep["settings"], sweep["options"], timeseries,
+                                       sweep["criteria"])
                        for i in range(0, len(todo), k)]
             for fut in as_completed(futures):
                 for result in fut.result():

@@ -43,6 +43,8 @@ CASE_KEYS = {"platform", "sea", "wind_speed", "turbulence_intensity", "roughness
 GENERATED_KEYS = {"dlc", "design"}     # what the dlc and design sections add to a case
 OUTPUTS = {"summary", "timeseries"}
 DEFAULT_DURATION = 600.0   # s, a case's run when the sweep file gives no duration
+ROW_FORMAT = 2             # the row's columns (tlpgen.sweeps.runner.statistics): part of every case id, so that
+                           # rows of an older tlpgen are run again, not mixed with new ones
 MAX_CASES = 100_000        # cases a sweep may have (assumption: a day's work of 1-s cases on a few cores; split beyond)
 
 
@@ -173,7 +175,7 @@ def infeasible_key(case: dict, record: dict, settings: dict, model: str) -> dict
     """An infeasible design's case id: the platform as given, the design values and the case."""
     return {"infeasible": True, "platform": record, "design": case.get("design"),
             "case": json.loads(json.dumps({k: v for k, v in case.items() if k != "platform"}, default=str)),
-            "run": settings, "model": model}
+            "run": settings, "model": model, "row_format": ROW_FORMAT}
 
 
 def platform_record(platform) -> dict:
@@ -206,7 +208,7 @@ def case_key(case: dict, record: dict, settings: dict, model: str, platform=None
     _, load = build_case(case, record, platform)
     extra = {k: case[k] for k in ("window", "design", "dlc") if k in case}
     return {"case": _canonical(load), **json.loads(json.dumps(extra, default=float), parse_int=float), "platform": record,
-            "files": files, "run": settings, "model": model}
+            "files": files, "run": settings, "model": model, "row_format": ROW_FORMAT}
 
 
 def _canonical(load) -> dict:

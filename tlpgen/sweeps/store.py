@@ -46,7 +46,7 @@ def prepare(out: Path, sweep: dict, force: bool = False):
             remove_files(out / "timeseries", ".out")
             before = None
     atomic_write(state, json.dumps({"hash": want, "name": sweep["name"], "cases": len(sweep["cases"]),
-                                    "ids": sweep["ids"]}, indent=1).encode())
+                                    "ids": sweep["ids"], "criteria": sweep.get("criteria")}, indent=1).encode())
     for folder in (out, out / "cases", out / "timeseries"):
         remove_stale(folder)
     done, changed_by_hand = {}, []
@@ -73,10 +73,40 @@ def prepare(out: Path, sweep: dict, force: bool = False):
 
 def save_case(out: Path, result: dict):
     """A finished case's row (and its .out, if it has one), each written whole."""
-    row = result["row"]
+    row, detail = result["row"], result.get("detail")
     if result["out"] is not None:
         atomic_write(Path(out) / "timeseries" / f"{row['case']}.out", result["out"])
-    atomic_write(Path(out) / "cases" / f"{row['case']}.json", json.dumps({"row": row, "sha256": _digest(row)}).encode())
+    atomic_write(Path(out) / "cases" / f"{row['case']}.json", json.dumps(
+        {"row": row, "sha256": _digest(row), "detail": detail, "detail_sha256": _digest(detail)}).encode())
+
+
+def read_details(out, ids) -> dict:
+    """The verdict's detail (cluster peaks, span) of each finished case by id, from its case file;
+    one missing, unreadable or changed by hand is left out."""
+    details = {}
+    for cid in ids:
+        f = Path(out) / "cases" / f"{cid}.json"
+        try:
+            stored = json.loads(read_text(f, "case file", STATE_LIMIT))
+            if stored.get("detail") is not None and stored.get("detail_sha256") == _digest(stored["detail"]):
+                details[cid] = stored["detail"]
+        except (InputError, ValueError, KeyError, TypeError, AttributeError):
+            continue
+    return details
+
+
+def read_state(out) -> dict:
+    """A sweep folder's state (sweep.json: its definition's hash, name, case ids, criteria)."""
+    path = Path(out) / STATE_FILE
+    if not (path.exists() or path.is_symlink()):
+        raise InputError(f"{out}: no {STATE_FILE} (run `tlpgen sweep` into it first)")
+    try:
+        state = json.loads(read_text(path, "sweep state", STATE_LIMIT))
+    except ValueError:
+        raise InputError(f"sweep state {path}: is not one tlpgen wrote") from None
+    if not isinstance(state, dict) or not isinstance(state.get("ids"), list):
+        raise InputError(f"sweep state {path}: is not one tlpgen wrote")
+    return state
 
 
 def write_tables(rows, out: Path):

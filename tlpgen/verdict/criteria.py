@@ -53,7 +53,10 @@ CRITERIA = {
                                      "access for inspection whose failure has substantial consequences (assumption "
                                      "that tendons are such); design life 25 years: assumption"),
 }
-EXTREMES = dict(method="mean_of_maxima", source="IEC 61400-1 ed. 4 section 7.6.2: the mean of the seed maxima")
+EXTREMES = dict(method="mean_of_maxima", target_s=None,
+                source="IEC 61400-1 ed. 4 section 7.6.2: the mean of the seed maxima; target_s: the duration the "
+                       "extremes are for (null: the cases' window; 10800 from 1-h windows gives 3-h extremes by "
+                       "the gumbel, pot and rayleigh methods)")
 RANGES = {   # parameter -> (allowed, check)
     "margin": ("from 0 to 0.99", lambda v: 0 <= v < 1),
     "mbl": ("> 0 and <= 1e10 N", lambda v: 0 < v <= 1e10),
@@ -65,6 +68,7 @@ RANGES = {   # parameter -> (allowed, check)
     "limit_deg": ("> 0 and <= 90 deg", lambda v: 0 < v <= 90),
     "design_life_years": ("> 0 and <= 200 years", lambda v: 0 < v <= 200),
     "dff": ("from 1 to 100", lambda v: 1 <= v <= 100),
+    "target_s": ("from 60 s to 1e6 s", lambda v: 60 <= v <= 1e6),
 }
 
 
@@ -101,7 +105,7 @@ def parse(section, source: str = "criteria") -> dict:
                 out[name][key] = value
             elif key == "sn_curve":
                 out[name][key] = sn_curve(value, where)
-            elif value is None and key in ("mbl", "gamma_env"):
+            elif value is None and key in ("mbl", "gamma_env", "target_s"):
                 out[name][key] = None
             else:
                 allowed, ok = RANGES[key]

@@ -16,24 +16,33 @@ from ..errors import InputError
 
 METHODS = ("mean_of_maxima", "gumbel", "pot", "rayleigh", "raw")
 CONFIDENCE = 0.90             # the confidence intervals' level
-BOOTSTRAP = 200               # resamples behind the Gumbel and POT intervals
+BOOTSTRAP = 200               # resamples behind the Gumbel interval
+BOOTSTRAP_POT = 100           # and the POT one (a GPD fit is about 20 ms)
 BOOTSTRAP_SEED = 20261217     # fixed: the same table gives the same intervals
 POT_QUANTILE = 0.7            # the threshold: this quantile of the pooled cluster peaks
 MIN_EXCEEDANCES = 10          # fewer exceedances and the GPD is not fitted
-MAX_PEAKS = 4000              # cluster peaks a case keeps for POT (the largest)
+MAX_PEAKS = 1000              # cluster peaks above its threshold a case keeps for POT (the largest)
 
 
 def cluster_peaks(x) -> np.ndarray:
-    """Declustered peaks of a series: the largest value of x - mean between successive
-    up-crossings of its mean (one peak per cluster), returned as values of x, the largest
-    :data:`MAX_PEAKS` of them."""
+    """Declustered peaks of a series: the largest value of x between successive up-crossings of
+    its mean (one peak per cluster), sorted."""
     x = np.asarray(x, float)
     y = x - x.mean()
     up = np.nonzero((y[:-1] < 0) & (y[1:] >= 0))[0] + 1
     if len(up) < 2:
         return np.zeros(0)
-    peaks = np.maximum.reduceat(x[up[0]:up[-1]], up[:-1] - up[0])
-    return np.sort(peaks)[-MAX_PEAKS:]
+    return np.sort(np.maximum.reduceat(x[up[0]:up[-1]], up[:-1] - up[0]))
+
+
+def upper_peaks(x) -> dict:
+    """What a case keeps of a series' cluster peaks for POT over seeds: its threshold (the
+    POT_QUANTILE quantile of its peaks) and the peaks above it (at most MAX_PEAKS, the largest)."""
+    peaks = cluster_peaks(x)
+    if peaks.size == 0:
+        return dict(threshold=None, peaks=[])
+    u = float(np.quantile(peaks, POT_QUANTILE))
+    return dict(threshold=u, peaks=peaks[peaks > u][-MAX_PEAKS:].tolist())
 
 
 def rayleigh_mpm(x, span: float | None = None, target: float | None = None) -> dict:
@@ -50,11 +59,12 @@ def rayleigh_mpm(x, span: float | None = None, target: float | None = None) -> d
                 crossings=n)
 
 
-def over_seeds(maxima, method: str, ratio: float = 1.0, peaks=None, span: float | None = None) -> dict:
+def over_seeds(maxima, method: str, ratio: float = 1.0, kept=None, span: float | None = None) -> dict:
     """The extreme of a case over its seeds by ``method`` (:data:`METHODS`): value, method, the
     90 % confidence interval (ci: (low, high) or None), seeds, note. ``maxima``: the seed maxima;
-    ``ratio``: the target duration over the window (3 for 1 h to 3 h); ``peaks``: the seeds'
-    cluster peaks (:func:`cluster_peaks`) pooled, for POT, over ``span`` s of record in all."""
+    ``ratio``: the target duration over the window (3 for 1 h to 3 h); ``kept``: each seed's
+    :func:`upper_peaks`, for POT (the common threshold: the highest of theirs), over ``span`` s of
+    record in all."""
     m = np.asarray(maxima, float)
     if method not in METHODS:
         raise InputError(f"extremes.method = {method!r}: must be one of {', '.join(METHODS)}")
@@ -72,7 +82,7 @@ def over_seeds(maxima, method: str, ratio: float = 1.0, peaks=None, span: float 
     if method == "gumbel":
         return _gumbel(m, ratio, out)
     if method == "pot":
-        return _pot(np.asarray(peaks if peaks is not None else [], float), span, ratio, out, m)
+        return _pot(kept or [], span, ratio, out, m)
     raise InputError("extremes: rayleigh is a per-case method (rayleigh_mpm)")
 
 
@@ -103,10 +113,12 @@ def _pot_level(exc, u, rate, duration):
     return float(u + stats.genpareto.isf(1.0 / max(n, 1.0), c, 0.0, scale)), c, scale
 
 
-def _pot(peaks, span, ratio, out, maxima):
-    if peaks.size == 0 or not span:
+def _pot(kept, span, ratio, out, maxima):
+    thresholds = [k["threshold"] for k in kept if k.get("threshold") is not None]
+    if not thresholds or not span:
         return {**out, "value": float(maxima.mean()), "method": "mean_of_maxima", "note": "no cluster peaks kept"}
-    u = float(np.quantile(peaks, POT_QUANTILE))
+    u = max(thresholds)
+    peaks = np.concatenate([np.asarray(k["peaks"], float) for k in kept])
     exc = peaks[peaks > u] - u
     if exc.size < MIN_EXCEEDANCES:
         return {**out, "value": float(maxima.mean()), "method": "mean_of_maxima",
@@ -115,7 +127,7 @@ def _pot(peaks, span, ratio, out, maxima):
     duration = ratio * span / max(len(maxima), 1)        # one seed's window, scaled
     value, c, scale = _pot_level(exc, u, rate, duration)
     rng = np.random.default_rng(BOOTSTRAP_SEED)
-    boot = [_pot_level(rng.choice(exc, exc.size), u, rate, duration)[0] for _ in range(BOOTSTRAP)]
+    boot = [_pot_level(rng.choice(exc, exc.size), u, rate, duration)[0] for _ in range(BOOTSTRAP_POT)]
     ci = tuple(float(v) for v in np.quantile(boot, [(1 - CONFIDENCE) / 2, (1 + CONFIDENCE) / 2]))
     return {**out, "value": value, "ci": ci, "threshold": u, "exceedances": int(exc.size), "shape": float(c),
             "scale": float(scale)}

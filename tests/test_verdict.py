@@ -1,0 +1,293 @@
+"""The design verdict (tlpgen.verdict, tlpgen.sweeps.design and dlc): each piece on series and rows
+with known answers (a sine's rainflow, a Gaussian process's largest peak, a threshold
+exceedance, a Gumbel sample's 3-h maximum, the criteria's utilisations), DELs against pCrunch on
+the same .out file, design variables and DLC tables, and `tlpgen design-check`'s exit codes on
+real sweeps. The tendons' own dynamics (MoorDyn as an oracle of snap loads) are not modelled and
+not tested here (MODEL.md section 3)."""
+import json
+import math
+
+import numpy as np
+import pytest
+import yaml
+
+from tlpgen import InputError, Platform
+from tlpgen.verdict import extremes, fatigue
+from tlpgen.verdict.check import evaluate_group
+from tlpgen.verdict.criteria import parse as criteria
+
+# -- fatigue ---------------------------------------------------------------------------------
+
+def test_a_sines_rainflow_and_del_are_its_cycles():
+    """N cycles of a sine of amplitude a: N cycles of range 2a; the 1-Hz DEL is 2a (N/T)^(1/m)."""
+    t = np.arange(0.0, 1000.0, 0.05)
+    n, s = fatigue.range_counts(3e5 + 1e5 * np.sin(2 * np.pi * 0.1 * t))
+    assert n.sum() == pytest.approx(100, abs=0.5) and s[np.argmax(n)] == pytest.approx(2e5, rel=1e-3)
+    span = t[-1] - t[0]
+    for m in fatigue.DEL_EXPONENTS:
+        assert fatigue.damage_equivalent_load(n, s, span, m) == pytest.approx(2e5 * (n.sum() / span) ** (1 / m),
+                                                                                 rel=1e-3)
+
+
+def test_miner_damage_on_both_slopes_of_a_dnv_curve():
+    """D = n / N(S), N(S) = 10^log_a S^-m on each slope of DNV-RP-C203's D curve (cathodic
+    protection), the slopes meeting at 1e6 cycles."""
+    c = fatigue.sn_curve({"curve": "D-seawater-cp", "area": 0.01})
+    for stress, (m, log_a) in ((100.0, (3.0, 11.764)), (20.0, (5.0, 15.606))):       # MPa, above and below the knee
+        n = np.array([1000.0])
+        d = fatigue.miner_damage(n, np.array([stress * 1e6 * 0.01]), c)
+        assert d == pytest.approx(1000.0 / (10 ** log_a * stress ** -m), rel=1e-12)
+    knee = (10 ** 11.764 / 1e6) ** (1 / 3)                  # the stress at 1e6 cycles on the first slope
+    assert 10 ** 15.606 * knee ** -5 == pytest.approx(1e6, rel=0.01)      # the table's slopes meet there
+
+
+def test_dels_against_pcrunch_on_the_same_out_file(tmp_path):
+    """pCrunch (WISDEM's post-processor) reads the .out tlpgen wrote and computes its DELs; ours of
+    the same numbers agree within 1e-6 for Woehler exponents 3, 4, 5 and 10."""
+    pcrunch = pytest.importorskip("pCrunch")
+    import tlpgen
+    from tlpgen.params import LoadCase
+    from tlpgen.sea import Jonswap
+    res = tlpgen.simulate(Platform.preset("mit_nrel_tlp"), LoadCase(wave_height=0.0, sea=Jonswap(hs=3.0, tp=8.0)),
+                          duration=400.0, dt=0.1, layer="C")
+    path = res.write(tmp_path / "case", ["out"])[0]
+    out = pcrunch.read(str(path))
+    channel = next(c for c in out.channels if c.startswith("FairTen"))      # a tether's top tension, N
+    series, t = np.asarray(out[channel], float), np.asarray(out["Time"], float)
+    span = t.max() - t.min()
+    n, s = fatigue.range_counts(series)
+    for m in fatigue.DEL_EXPONENTS:
+        ref = pcrunch.FatigueParams(slope=m).compute_del(series, span)
+        ref = ref[0] if isinstance(ref, tuple) else ref
+        assert fatigue.damage_equivalent_load(n, s, span, m) == pytest.approx(ref, rel=1e-6)
+
+
+def test_a_bad_sn_curve_is_one_line():
+    for spec, msg in (({"area": 0.01}, "needs its parameters"), ({"curve": "X", "area": 1}, "must be one of"),
+                      ({"m1": 3, "log_a1": 12}, "area"), ({"m1": 3, "log_a1": 12, "m2": 5, "area": 1}, "together"),
+                      ({"m1": -3, "log_a1": 12, "area": 1}, "m1"), ("D-seawater-cp", "area")):
+        with pytest.raises(InputError, match=msg):
+            fatigue.sn_curve(spec)
+
+
+# -- extremes -------------------------------------------------------------------------------
+
+def _band(rng, n_t, dt, w0=1.0, width=0.6, n=300):
+    t = np.arange(n_t) * dt
+    w = w0 + width * (rng.random(n) - 0.5)
+    return t, np.sum(np.cos(np.outer(t, w) + 2 * np.pi * rng.random(n)), axis=1) * math.sqrt(2.0 / n)
+
+
+def test_the_rayleigh_mpm_is_where_the_maxima_of_a_gaussian_process_gather():
+    """Of a Gaussian process (unit variance, frequencies 0.7 to 1.3 rad/s: its peaks nearly
+    independent), the most probable maximum over N up-crossings is sqrt(2 ln N), below which a
+    share (1 - 1/N)^N ~ e^-1 = 0.37 of the maxima fall: so over 150 realisations. (Narrower
+    bands correlate successive peaks and the MPM is conservative: 0.54 below it at 0.85 to 1.15
+    rad/s.)"""
+    rng = np.random.default_rng(5)
+    below, mpm = 0, []
+    for _ in range(150):
+        t, x = _band(rng, 20000, 0.25)
+        m = extremes.rayleigh_mpm(x)
+        mpm.append(m["value"])
+        below += x.max() < m["value"]
+    assert abs(below / 150 - math.exp(-1)) < 0.1
+    n_cycles = 20000 * 0.25 / (2 * math.pi)
+    assert np.median(mpm) == pytest.approx(math.sqrt(2 * math.log(n_cycles)), rel=0.05)
+
+
+def test_pot_recovers_an_exponential_tails_return_level():
+    """Cluster peaks over threshold from an exponential tail (GPD shape 0, scale b, rate lambda):
+    the level exceeded once in T is u + b ln(lambda T); the POT estimate is within 10 %, its
+    interval around it."""
+    rng = np.random.default_rng(1)
+    b, u, seeds, window = 0.5, 3.0, 5, 3600.0
+    kept = []
+    for _ in range(seeds):
+        peaks = u + rng.exponential(b, 400)            # 400 exceedances per window
+        kept.append({"threshold": u, "peaks": peaks.tolist()})
+    res = extremes.over_seeds(np.array([max(k["peaks"]) for k in kept]), "pot", 1.0, kept, seeds * window)
+    exact = u + b * math.log(400)
+    assert res["method"] == "pot" and res["value"] == pytest.approx(exact, rel=0.1)
+    assert res["ci"][0] < res["value"] < res["ci"][1]
+
+
+def test_gumbel_converts_one_hour_to_three():
+    """Gumbel maxima of 1 h (location mu, scale beta) over 40 seeds: the 3-h most probable
+    maximum is mu + beta ln 3."""
+    rng = np.random.default_rng(2)
+    mu, beta = 10.0, 1.0
+    sample = mu - beta * np.log(-np.log(rng.random(40)))
+    res = extremes.over_seeds(sample, "gumbel", 3.0)
+    assert res["value"] == pytest.approx(mu + beta * math.log(3.0), abs=0.5)
+    assert res["ci"][0] < res["value"] < res["ci"][1]
+    assert extremes.over_seeds(sample[:3], "gumbel")["method"] == "mean_of_maxima"   # too few seeds: said so
+
+
+# -- criteria ---------------------------------------------------------------------------------
+
+def _rows(t0=4e6, t_low=(1e6, 2e6), gamma=1.35):
+    rows = []
+    for i, lo in enumerate(t_low):
+        rows.append(dict(case=f"c{i}", safety_factor=gamma, pretension_N=t0, water_depth_m=200.0,
+                         tension_low_raw_N=-lo, tension_low_mpm_N=-lo, tension_max_raw_N=6e6, tension_max_mpm_N=6e6,
+                         tension_mean_N=t0, snap_max_N=None, slack_fraction=0.0, slack_events_legs=0,
+                         surge_abs_raw_m=5.0, surge_abs_mpm_m=5.0, pitch_abs_raw_rad=0.01, pitch_abs_mpm_rad=0.01,
+                         nacelle_acc_raw_m_s2=1.0, nacelle_acc_mpm_m_s2=1.0, window_s=3600.0))
+    return rows
+
+
+def test_the_criteria_utilisations_are_their_formulas():
+    """On rows with known extremes: the minimum tension's u = gamma (T0 - T_min) / (T0 - margin T0)
+    with T_min the mean of the seed minima; the design tension gamma_mean T_mean + gamma_env
+    (T_max - T_mean) over MBL / gamma_m; the offset's share of the depth; slack none."""
+    c = criteria({"tendon_min_tension": {"margin": 0.1}, "tendon_strength": {"mbl": 2e7, "material_factor": 1.2}})
+    got = {e["criterion"]: e for e in evaluate_group(_rows(), {}, c)}
+    assert got["tendon_min_tension"]["utilisation"] == pytest.approx(1.35 * (4e6 - 1.5e6) / (4e6 - 4e5))
+    assert got["tendon_min_tension"]["passed"] is True
+    assert got["tendon_strength"]["utilisation"] == pytest.approx((4e6 + 1.35 * 2e6) / (2e7 / 1.2))
+    assert got["offset"]["value"] == pytest.approx(5.0 / 200.0) and got["slack"]["passed"] is True
+    assert got["pitch"]["value"] == pytest.approx(math.degrees(0.01))
+    slack = evaluate_group(_rows(t_low=(0.0, 0.0), gamma=1.0), {}, c)
+    assert {e["criterion"]: e for e in slack}["tendon_min_tension"]["passed"] is False     # slack fails: u = 1
+
+
+def test_unknown_criteria_and_parameters_are_refused():
+    for section, msg in (({"tendon_strenght": {}}, "unknown criterion"), ({"slack": {"limt": 0}}, "unknown parameter"),
+                         ({"offset": {"share_of_depth": 2}}, "share_of_depth"),
+                         ({"extremes": {"method": "weibull"}}, "must be one of"),
+                         ({"fatigue": {"sn_curve": {"m1": 3}}}, "needs its parameters")):
+        with pytest.raises(InputError, match=msg):
+            criteria(section)
+
+
+# -- design variables ------------------------------------------------------------------------
+
+def test_a_designs_pretension_is_ballasted_to_balance():
+    """A design that sets the pretension: the hull's mass balances buoyancy, weight and the new
+    pretension (F_b / g - n T0 / g - the turbine), the tendon length follows, the platform is in
+    equilibrium at rest; an impossible one is infeasible with the reason."""
+    from tlpgen.sweeps import design
+    from tlpgen.sweeps.spec import platform_record
+    for name in ("model1", "mit_nrel_tlp"):
+        base = Platform.preset(name)
+        p, why = design.apply(platform_record(base), {"pretension": 3.0e6})
+        assert why is None and p.derived.T0 == pytest.approx(3.0e6)
+        dv = p.derived
+        assert p.mass == pytest.approx(dv.buoyancy / p.site.g - p.n_tethers * 3.0e6 / p.site.g - p.turbine.mass)
+        assert abs(dv.buoyancy - dv.M * p.site.g - p.n_tethers * dv.T0) < 1e-6 * dv.buoyancy
+    p, why = design.apply(platform_record(Platform.preset("model1")), {"pretension": 5e7})
+    assert p is None and "pretension" in why
+    p, why = design.apply(platform_record(Platform.preset("model1")), {"turbine.hub_height": 10.0})
+    assert p is None and "hub_height" in why
+
+
+def _sweep(tmp_path, body, name="s.yaml"):
+    path = tmp_path / name
+    path.write_text(yaml.safe_dump(body))
+    return path
+
+
+def test_design_values_change_the_case_ids_and_infeasible_designs_are_rows(tmp_path):
+    from tlpgen.sweeps import load
+    body = {"name": "d", "platforms": ["model1"], "run": {"dt": 0.1, "layer": "C"},
+            "list": [{"sea": {"WaveMod": 2, "WaveHs": 1.0, "WaveTp": 8.0}, "window": 60}],
+            "design": {"grid": {"pretension": [3.0e6, 3.5e6, 5e7]}}}
+    spec = load(_sweep(tmp_path, body))
+    assert len(spec["ids"]) == len(set(spec["ids"])) == 3
+    assert len(spec["infeasible"]) == 1
+    body["design"]["grid"]["pretension"][0] = 3.1e6
+    again = load(_sweep(tmp_path, body))
+    assert again["ids"][0] != spec["ids"][0] and again["ids"][1:] == spec["ids"][1:]
+
+
+# -- DLC tables ----------------------------------------------------------------------------
+
+TABLE = {"source": "test", "I_ref": 0.14,
+         "bins": [{"wind_speed": 8.0, "Hs": 1.0, "Tp": 7.0, "Hs_severe": 5.0, "Tp_severe": 10.0, "probability": 0.6},
+                  {"wind_speed": 14.0, "Hs": 2.0, "Tp": 8.0, "Hs_severe": 6.0, "Tp_severe": 11.0, "probability": 0.4}],
+         "extreme": {"wind_speed": 40.0, "Hs": 8.0, "Tp": 12.0}}
+
+
+def test_dlcs_from_a_metocean_table(tmp_path):
+    """DLC 1.2 at each bin (NTM: TI = I_ref (0.75 V + 5.6) / V, PSF 1.0), 1.6 at the severe sea
+    (PSF 1.35), 6.1 at the 50-year conditions (TI 0.11), each with its seeds and window."""
+    from tlpgen.sweeps.dlc import expand
+    (tmp_path / "m.yaml").write_text(yaml.safe_dump(TABLE))
+    cases = expand({"metocean": "m.yaml", "window": 600, "cases": [{"dlc": "1.2", "seeds": 3}, {"dlc": "1.6"},
+                                                                     {"dlc": "6.1", "seeds": 2, "window": 1200}]},
+                   "dlc", tmp_path)
+    assert len(cases) == 2 * 3 + 2 + 2
+    c = cases[0]
+    assert c["turbulence_intensity"] == pytest.approx(0.14 * (0.75 * 8 + 5.6) / 8) and c["dlc"]["safety_factor"] == 1.0
+    assert [x["seed"] for x in cases[:3]] == [1, 2, 3] and c["window"] == 600
+    sev = [x for x in cases if x["dlc"]["label"] == "1.6"]
+    assert sev[1]["sea"]["WaveHs"] == 6.0 and sev[1]["dlc"]["safety_factor"] == 1.35
+    ext = [x for x in cases if x["dlc"]["label"] == "6.1"]
+    assert ext[0]["wind_speed"] == 40.0 and ext[0]["turbulence_intensity"] == 0.11 and ext[0]["window"] == 1200
+
+
+@pytest.mark.parametrize("change, msg", [
+    (lambda t: t["bins"][0].pop("probability"), "missing 'probability'"),
+    (lambda t: t["bins"][0].update(probability=0.7), "sum to 1.1"),
+    (lambda t: t["bins"][0].update(colour=1), "unknown key 'colour'"),
+    (lambda t: t.pop("extreme"), "needs the table's extreme"),
+    (lambda t: t["bins"][1].update(wind_speed=8.0), "same wind speed"),
+])
+def test_bad_metocean_tables_are_one_line_and_exit_2(tmp_path, capsys, change, msg):
+    from tlpgen.cli import main
+    table = json.loads(json.dumps(TABLE))
+    change(table)
+    (tmp_path / "m.yaml").write_text(yaml.safe_dump(table))
+    path = _sweep(tmp_path, {"name": "x", "platforms": ["model1"],
+                             "dlc": {"metocean": "m.yaml", "cases": [{"dlc": "1.2"}, {"dlc": "6.1"}]}})
+    assert main(["sweep", str(path), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and msg in err[0] and "Traceback" not in err[0]
+
+
+@pytest.mark.parametrize("section, msg", [
+    ({"design": {"grid": {"diamter": [18.0]}}}, "unknown platform field 'diamter'"),
+    ({"design": {"grid": {"diameter": ["big"]}}}, "must be a number"),
+    ({"criteria": {"fatigue": {"sn_curve": {"area": 0.01}}}}, "needs its parameters"),
+    ({"dlc": {"metocean": "m.yaml", "cases": [{"dlc": "9.9"}]}}, "must be one of 1.2, 1.6, 6.1"),
+    ({"list": [{"sea": {"WaveMod": 2, "WaveHs": 1.0, "WaveTp": 8.0}, "window": 5}]}, "window"),
+])
+def test_bad_design_and_dlc_files_are_one_line_and_exit_2(tmp_path, capsys, section, msg):
+    from tlpgen.cli import main
+    (tmp_path / "m.yaml").write_text(yaml.safe_dump(TABLE))
+    body = {"name": "x", "platforms": ["model1"], "list": [{"sea": {"WaveMod": 2, "WaveHs": 1.0, "WaveTp": 8.0}}]}
+    body.update(section)
+    assert main(["sweep", str(_sweep(tmp_path, body)), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and msg in err[0]
+
+
+# -- design-check on real sweeps ---------------------------------------------------------------
+
+def test_design_check_passes_a_taut_design_and_fails_a_slack_one(tmp_path, capsys):
+    """model 1 (layer C) in a gentle sea passes; the same with a low pretension in a storm goes
+    slack and fails (exit 4), the report naming the criterion; --json is the verdict as JSON."""
+    from tlpgen.cli import main
+    gentle = {"name": "g", "platforms": ["model1"], "run": {"dt": 0.1, "layer": "C"},
+              "list": [{"sea": {"WaveMod": 2, "WaveHs": 1.0, "WaveTp": 8.0}, "seed": s, "window": 120} for s in (1, 2)]}
+    assert main(["sweep", str(_sweep(tmp_path, gentle, "g.yaml")), "--out", str(tmp_path / "g"), "--workers", "1"]) == 0
+    assert main(["design-check", str(tmp_path / "g")]) == 0
+    assert "PASS" in (tmp_path / "g" / "DESIGN_CHECK.md").read_text()
+    storm = {**gentle, "name": "s", "design": {"list": [{"pretension": 1.5e6}]},
+             "list": [{"sea": {"WaveMod": 2, "WaveHs": 8.0, "WaveTp": 10.0}, "seed": s, "window": 120} for s in (1, 2)]}
+    assert main(["sweep", str(_sweep(tmp_path, storm, "s.yaml")), "--out", str(tmp_path / "s"), "--workers", "1"]) == 0
+    capsys.readouterr()
+    assert main(["design-check", str(tmp_path / "s"), "--json"]) == 4
+    verdict = json.loads(capsys.readouterr().out)
+    assert verdict["passed"] is False
+    entries = {e["criterion"]: e for e in verdict["designs"][0]["dlcs"]["sweep"]["worst"].values()}
+    assert entries["slack"]["passed"] is False and entries["tendon_min_tension"]["passed"] is False
+    assert "FAIL" in (tmp_path / "s" / "DESIGN_CHECK.md").read_text()
+    assert (tmp_path / "s" / "design_check_utilisation.png").stat().st_size > 1000
+
+
+def test_design_check_of_a_folder_without_a_sweep_is_one_line(tmp_path, capsys):
+    from tlpgen.cli import main
+    assert main(["design-check", str(tmp_path)]) == 2
+    assert "sweep.json" in capsys.readouterr().err

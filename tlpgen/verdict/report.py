@@ -1,0 +1,183 @@
+"""The verdict written for a designer (tlpgen.verdict.check's data): DESIGN_CHECK.md (the verdict,
+its governing criterion and margin, each criterion per DLC with value, limit, utilisation and the
+extreme's method and interval, fatigue, the cases that did not run), design_check.json, and plots:
+utilisation per criterion and DLC with the limit line, tension extremes and slack against wind
+speed, damage per bin, and for a design sweep the designs that pass over its two first variables."""
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+from ..files import atomic_write, save_figure
+
+ORDER = ("tendon_min_tension", "tendon_strength", "snap_load", "slack", "offset", "nacelle_acceleration", "pitch")
+
+
+def _num(v, unit=""):
+    if v is None:
+        return "-"
+    if isinstance(v, float) and not math.isfinite(v):
+        return str(v)
+    text = f"{v:.4g}"
+    return f"{text} {unit}".strip() if unit and unit != "-" else text
+
+
+def _u(e):
+    if e["passed"] is None:
+        return "not assessed"
+    u = "-" if e["utilisation"] is None else f"{e['utilisation']:.3f}"
+    return f"{u} {'pass' if e['passed'] else '**FAIL**'}"
+
+
+def markdown(v) -> str:
+    """DESIGN_CHECK.md's text."""
+    lines = [f"# Design check: {v['sweep']}", "", f"{v['cases']} cases in `{v['folder']}`. "
+             f"Verdict: **{'PASS' if v['passed'] else 'FAIL'}** ({sum(d['passed'] for d in v['designs'])} of "
+             f"{len(v['designs'])} designs pass).", "",
+             f"Extremes: {v['criteria']['extremes']['method']} ({v['criteria']['extremes']['source']}); "
+             "utilisation u <= 1 passes (the minimum tension's u < 1). Criteria and their sources at the end.", ""]
+    for d in v["designs"]:
+        lines += [f"## {d['design']}: {'PASS' if d['passed'] else 'FAIL'}", ""]
+        if d.get("infeasible"):
+            lines += [f"Infeasible: {d['infeasible']}", ""]
+            continue
+        g = d.get("governing")
+        if g:
+            lines += [f"Governing: {g['what']} ({g['criterion']}), utilisation {_u(g)}"
+                      + (f" in DLC {g['dlc']}" if g.get("dlc") not in (None, "sweep") else "") + ".", ""]
+        for p in d["problems"]:
+            lines.append(f"- did not run to its end: {p}")
+        if d["problems"]:
+            lines.append("")
+        lines += ["| DLC | criterion | value | limit | utilisation | method (90 % CI) | worst group |",
+                  "|---|---|---|---|---|---|---|"]
+        for label, dlc in d["dlcs"].items():
+            for name in ORDER:
+                e = dlc["worst"].get(name)
+                if e is None:
+                    continue
+                ci = "" if not e.get("ci") else f" ({_num(e['ci'][0])} to {_num(e['ci'][1])})"
+                lines.append(f"| {label} ({dlc['kind']}) | {e['what']} | {_num(e['value'], e['unit'])} | "
+                             f"{_num(e['limit'], e['unit'])} | {_u(e)} | {e.get('method', '-')}{ci} | {e['group']} |")
+        f = d.get("fatigue")
+        if f:
+            lines += ["", f"Fatigue: {f['what']} = {_num(f['value'])} against 1: {_u(f)}. {f['note']}."]
+        lines.append("")
+    lines += ["## Criteria", ""]
+    for name, c in v["criteria"].items():
+        if c is None:
+            lines.append(f"- {name}: off")
+        elif name != "extremes":
+            params = ", ".join(f"{k} {v_}" for k, v_ in c.items() if k not in ("what", "unit", "source", "sn_curve"))
+            lines.append(f"- {name} ({c['what']}): {params}. Source: {c['source']}")
+    lines += ["", "Snap loads are the tension of the platform's motion as a tendon takes load again: the tendons' "
+              "own dynamics (their mass, waves along them) are not modelled (MODEL.md section 3).",
+              "The turbine's rotor thrust is not modelled (MODEL.md section 8): power-production DLCs carry the "
+              "tower's drag (and the rotor drag area, if the platform gives one) only."]
+    return "\n".join(lines) + "\n"
+
+
+def plots(v, out: Path) -> list:
+    """The verdict's PNGs in ``out``."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    files = []
+    feasible = [d for d in v["designs"] if not d.get("infeasible")]
+    if not feasible:
+        return files
+    d = max(feasible, key=lambda d: (d.get("governing") or {}).get("utilisation") or 0.0) if len(feasible) > 1 \
+        else feasible[0]
+    dlcs = list(d["dlcs"])
+    names = [n for n in ORDER if any(n in d["dlcs"][k]["worst"] for k in dlcs)]
+    fat = d.get("fatigue") if (d.get("fatigue") or {}).get("passed") is not None else None
+    if names:
+        fig, ax = plt.subplots(figsize=(min(12.0, max(5.0, 0.45 * (len(names) + 1) * len(dlcs) + 2)), 3.6))
+        width = 0.8 / max(len(dlcs), 1)
+        for j, label in enumerate(dlcs):
+            entries = [d["dlcs"][label]["worst"].get(n) or {} for n in names]
+            xs = [i + j * width for i in range(len(names))]
+            ax.bar(xs, [min(e.get("utilisation") or 0.0, 5.0) for e in entries], width, label=f"DLC {label}",
+                   color=f"C{j}")
+            for x, e in zip(xs, entries):      # a criterion that fails with no utilisation (slack against 0)
+                if e.get("passed") is False and e.get("utilisation") is None:
+                    ax.plot(x, 1.05, "x", color=f"C{j}", ms=8)
+                    ax.annotate("fails", (x, 1.05), textcoords="offset points", xytext=(0, 6), ha="center", fontsize=6)
+        if fat:
+            ax.bar(len(names) + width * (len(dlcs) - 1) / 2, min(fat["utilisation"], 5.0), width, color="grey",
+                   label="fatigue (DLC 1.2, life x DFF)")
+        ticks = [n.replace("_", "\n") for n in names] + (["fatigue"] if fat else [])
+        ax.set_xticks([i + width * (len(dlcs) - 1) / 2 for i in range(len(ticks))], ticks, fontsize=7)
+        ax.axhline(1.0, color="k", lw=1, ls="--", label="limit")
+        ax.set_ylabel("utilisation (clipped at 5)", fontsize=8)
+        ax.set_title(d["design"], fontsize=8)
+        ax.legend(fontsize=7)
+        fig.tight_layout()
+        files.append(save_figure(fig, out / "design_check_utilisation.png", dpi=100))
+    groups = [(label, g) for label, dlc in d["dlcs"].items() for g in dlc["groups"] if g["wind_speed_m_s"] is not None]
+    if groups:
+        fig, (a1, a2) = plt.subplots(1, 2, figsize=(8.4, 3.4))
+        for label in dlcs:
+            pts = sorted((g["wind_speed_m_s"], g) for lab, g in groups if lab == label)
+            if not pts:
+                continue
+            x = [p[0] for p in pts]
+            a1.plot(x, [p[1]["tension_max_N"] / 1e6 for p in pts], "o-", ms=4, label=f"{label} max")
+            a1.plot(x, [p[1]["tension_min_N"] / 1e6 for p in pts], "s--", ms=4, label=f"{label} min")
+            a2.plot(x, [100 * p[1]["slack_fraction"] for p in pts], "o-", ms=4, label=f"DLC {label}")
+        a1.set_xlabel("wind speed at the hub (m/s)", fontsize=8)
+        a1.set_ylabel("tendon tension, over seeds (MN)", fontsize=8)
+        a2.set_xlabel("wind speed at the hub (m/s)", fontsize=8)
+        a2.set_ylabel("time a leg is slack (%)", fontsize=8)
+        for a in (a1, a2):
+            a.legend(fontsize=6)
+            a.grid(alpha=0.3)
+        fig.tight_layout()
+        files.append(save_figure(fig, out / "design_check_tension.png", dpi=100))
+    bins = d["dlcs"].get("1.2", {}).get("groups", [])
+    if fat and bins and all(g["damage"] is not None for g in bins):
+        fig, ax = plt.subplots(figsize=(5.0, 3.2))
+        life = v["criteria"]["fatigue"]["design_life_years"] * 365.25 * 86400.0
+        ax.bar([g["wind_speed_m_s"] for g in bins],
+               [(g["probability"] or 0.0) * life / g["span_s"] * g["damage"] for g in bins], 1.2)
+        ax.set_xlabel("wind speed bin (m/s)", fontsize=8)
+        ax.set_ylabel("lifetime damage of the bin", fontsize=8)
+        ax.grid(alpha=0.3)
+        fig.tight_layout()
+        files.append(save_figure(fig, out / "design_check_damage.png", dpi=100))
+    keys = list(dict.fromkeys(k for d_ in v["designs"] for k in d_["values"]))
+    if len(v["designs"]) > 1 and keys:
+        fig, ax = plt.subplots(figsize=(5.0, 3.8))
+        kx, ky = keys[0], keys[1] if len(keys) > 1 else None
+        for d_ in v["designs"]:
+            x = d_["values"].get(kx)
+            y = d_["values"].get(ky) if ky else 0.0
+            slack = max((g["slack_fraction"] for dlc in d_["dlcs"].values() for g in dlc["groups"]), default=None)
+            style = ("x", "grey") if d_.get("infeasible") else ("o", "tab:green") if d_["passed"] else ("o", "tab:red")
+            ax.plot(x, y, style[0], color=style[1], ms=9, mfc="none" if not d_["passed"] else style[1])
+            if slack is not None:
+                ax.annotate(f"{100 * slack:.2g} %", (x, y), textcoords="offset points", xytext=(6, 4), fontsize=6)
+        ax.set_xlabel(kx, fontsize=8)
+        ax.set_ylabel(ky or "", fontsize=8)
+        ax.set_title("designs: filled green pass, red fail, grey x infeasible; label: slack share", fontsize=7)
+        ax.grid(alpha=0.3)
+        fig.tight_layout()
+        files.append(save_figure(fig, out / "design_check_designs.png", dpi=100))
+    return files
+
+
+def write(v, out) -> list:
+    """DESIGN_CHECK.md, design_check.json and the plots in the sweep folder ``out``."""
+    out = Path(out)
+    text = markdown(v)
+    files = plots(v, out)
+    text += "\n" + "\n".join(f"![{p.stem}]({p.name})" for p in files) + "\n"
+    return [atomic_write(out / "DESIGN_CHECK.md", text.encode()),
+            atomic_write(out / "design_check.json", (json.dumps(v, indent=1, default=_json) + "\n").encode()), *files]
+
+
+def _json(x):
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    return str(x)

@@ -130,6 +130,8 @@ CLI_CASES = [
     (["sweep", "{d}/unknown.yaml"], "{d}/unknown.yaml: unknown key 'colour'"),
     (["sweep", str(ROOT / "tlpgen" / "examples" / "sweep.yaml"), "--out", "{d}/a_file"], "--out {d}/a_file: is a file, not a folder"),
     (["sweep-report", "{d}"], "{d}: no results.parquet (run `tlpgen sweep` into it first)"),
+    (["design-check", "{d}"], "{d}: no sweep.json (run `tlpgen sweep` into it first)"),
+    (["design-check", "{d}/missing"], "{d}/missing: no sweep.json"),
 ]
 
 # argparse's own refusals: exit 2 and a usage line naming the option

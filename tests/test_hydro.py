@@ -245,3 +245,74 @@ def test_a_potential_flow_run_says_so(capsys, tmp_path):
     header = (tmp_path / "mit_nrel_tlp_lc2.out").read_text().splitlines()[:8]
     assert any("potential hydrodynamics" in line for line in header)
     assert main(["sim", "--hydro", "potential"]) == 2
+
+
+# -- the second hostile review's findings (issue 24) ----------------------------------------------
+
+def test_a_new_hulls_solve_is_cached_in_a_folder_made_for_it_and_a_truncated_file_is_solved_again(
+        tmp_path, monkeypatch, capsys):
+    """A hull with no coefficients: the solve's result lands in $TLPGEN_CACHE/hydro, made if
+    missing; a truncated cache file is named in a warning and solved again, never trusted."""
+    monkeypatch.setenv("TLPGEN_CACHE", str(tmp_path / "cache"))
+    solved = []
+    shipped = store.coefficients(MIT)
+
+    def fake_solve(platform, mesh="default", omegas=None, progress=False):
+        solved.append(mesh)
+        return HydroCoefficients.load(store.shipped_path(MIT))
+    monkeypatch.setattr(bem, "solve", fake_solve)
+    other = MIT.replace(diameter=17.0, name="mit17")
+    path = store.cache_path(other, "default")
+    store._find(other, "default", False)
+    assert path.exists() and solved == ["default"] and "solving it with Capytaine" in capsys.readouterr().err
+    path.write_bytes(path.read_bytes()[:100])          # truncated, as by a full disk
+    assert store._find(other, "default", False).omega.size == shipped.omega.size
+    assert solved == ["default", "default"] and "solving the hull again" in capsys.readouterr().err
+    assert HydroCoefficients.load(path).omega.size > 0
+
+
+@pytest.mark.parametrize("name", ["model1", "mit_nrel_tlp"])
+def test_the_radiation_fits_diagonals_take_energy_out_at_every_frequency(name):
+    """Re K_ii(omega) >= 0 of the fitted memory from a twentieth of the lowest frequency solved
+    to twice the highest: a fit dipping below 0 near the surge resonance fed it (the review's
+    -5,396 N s/m at 0.099 rad/s against the BEM's +201)."""
+    c = store.coefficients(tlpgen.Platform.preset(name))
+    r = radiation.fit(c)
+    w = np.geomspace(c.omega[0] / 20, 2 * c.omega[-1], 800)
+    K = r.K(w)
+    for i in range(3):
+        assert K[:, i, i].real.min() >= 0.0
+
+
+def test_an_undamped_surge_does_not_grow_on_the_radiation_memory():
+    """The MIT/NREL TLP without drag (Cd 0) in a small regular wave for 20,000 s: the surge
+    oscillation's amplitude stays as it was (the memory's fit is passive on the diagonal)."""
+    pl = MIT.replace(hydro={"cd": 0.0})
+    res = tlpgen.simulate(pl, tlpgen.LoadCase(wave_height=0.5, wave_period=9.5), duration=20000.0, dt=0.2,
+                          layer="C", channels=False)
+    amp = [0.5 * np.ptp(res.q[(res.t >= a) & (res.t < a + 4000), 0]) for a in (2000.0, 16000.0)]
+    assert amp[1] <= amp[0] * 1.02
+
+
+def test_one_triangle_of_couplings_is_refused():
+    c = HydroCoefficients.load(store.shipped_path(MIT))
+    A = c.A.copy()
+    A[:, 2, 0] = 0.0                              # the "5 1" rows of a .1 file left out
+    from dataclasses import replace
+    with pytest.raises(InputError, match="A15 and A51 differ"):
+        replace(c, A=A).check(MIT)
+
+
+def test_rao_of_layer_c_with_potential_flow_runs(tmp_path):
+    """The time-domain RAO waits out a lightly damped mode at 1 % of critical, not 4 / (zeta omega)
+    with the linear modes' zeta of 0 (potential flow's damping is not Rayleigh's)."""
+    from tlpgen.cli import main
+    assert main(["rao", "--model", "mit_nrel_tlp", "--layer", "C", "--n", "2", "--out", str(tmp_path)]) == 0
+
+
+def test_printed_readings_that_mean_nothing_with_the_options_are_refused():
+    with pytest.raises(InputError, match="layer C has it already"):
+        ModelOptions(layer="C", printed=("eq17",))
+    with pytest.raises(InputError, match="potential flow replaces"):
+        ModelOptions(layer="C", printed=("eq18",))
+    ModelOptions(layer="C", hydro="morison", printed=("eq18",))

@@ -222,11 +222,20 @@ def cmd_hydro(args):
     if args.solve and platform.hydro.wamit:
         raise InputError(f"--solve: {platform.name}'s coefficients are its WAMIT files ({platform.hydro.wamit}); "
                          "remove hydro.wamit from the platform file to solve its hull")
+    mesh = args.mesh or (store.mesh_for(platform) if not platform.hydro.wamit else "default")
     if args.solve:
         from .hydro.bem import solve
-        raw = solve(platform, args.mesh, progress=True)
-        raw.save(store.cache_path(platform, args.mesh))
-    coefficients = store.coefficients(platform, args.mesh, progress=True)
+        raw = solve(platform, mesh, progress=True)
+        path = store.cache_path(platform, mesh)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        raw.save(path)
+        coefficients = raw.about(platform.derived.z_G)       # what was solved now, not a shipped set
+        raw.check(platform)
+    else:
+        coefficients = store.coefficients(platform, mesh, progress=True)
+    if mesh != "default" and not platform.hydro.wamit and mesh != store.mesh_for(platform):
+        print(f"note: runs of {platform.name} use its {store.mesh_for(platform)} mesh's coefficients "
+              f"(tlpgen.hydro.store.mesh_for); the {mesh} mesh's are for comparison")
     out = _out(args)
     from .hydro.report import report
     lines, files = report(platform, coefficients, out)
@@ -373,12 +382,14 @@ def parser():
     hyd = sub.add_parser("hydro", help="the hull's potential-flow coefficients (BEM or WAMIT), at the natural "
                                        "frequencies and against omega, and the radiation memory's fit")
     hyd.add_argument("--model", default="1", help=MODEL_HELP)
-    hyd.add_argument("--mesh", default="default", choices=("coarse", "default", "fine"),
-                     help="the BEM mesh of a hull that has no coefficients yet (default: 4608 panels)")
+    hyd.add_argument("--mesh", default=None, choices=("coarse", "default", "fine"),
+                     help="the BEM mesh (default: the one runs use, tlpgen.hydro.store.mesh_for: 'default', 4608 "
+                          "panels, or 'fine' where that does not resolve the pitch resonance)")
     hyd.add_argument("--solve", action="store_true", help="solve the hull with Capytaine even if coefficients exist "
                                                           "(the bem extra), into the cache")
     hyd.add_argument("--out", default=None, help="folder for the plot against omega and WAMIT files of the "
-                                                 "coefficients (.1, .3, .hst, about the still-water origin)")
+                                                 "coefficients (.1, .3, .hst, about the still-water origin; surge, "
+                                                 "heave and pitch only, the model's DOF)")
     hyd.set_defaults(func=cmd_hydro)
     return ap
 

@@ -57,3 +57,21 @@ class SimulationError(RuntimeError):
         self.t = t
         self.y = y
         self.result = result
+
+
+def check_keys(where: str, mapping: dict, allowed) -> dict:
+    """A mapping whose keys are all among ``allowed``: the first unknown one refused, naming the
+    allowed keys."""
+    for key in mapping:
+        if key not in allowed:
+            raise InputError(f"{where}: unknown key {key!r}; allowed: {', '.join(sorted(allowed))}")
+    return mapping
+
+
+def check_records(where: str, value, allowed, what: str) -> list:
+    """A non-empty list of mappings (``what`` says of what), each with keys among ``allowed``."""
+    if not isinstance(value, list) or not value or not all(isinstance(v, dict) for v in value):
+        raise InputError(f"{where}: must be a non-empty list of {what}")
+    for i, v in enumerate(value):
+        check_keys(f"{where}[{i + 1}]", v, allowed)
+    return value

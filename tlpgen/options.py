@@ -70,6 +70,12 @@ class ModelOptions:
         if self.hydro not in (None, "morison") and self.layer != "C":
             raise InputError(f"hydro = '{self.hydro}': an option of layer C (layer B is the paper's Morison model); "
                              "use layer = 'C'")
+        if "eq17" in self.printed and self.layer == "C":
+            raise InputError("printed = eq17: puts layer C's keel added mass into model B; layer C has it already "
+                             "(use it with layer = 'B')")
+        if "eq18" in self.printed and self.hydro_model == "potential":
+            raise InputError("printed = eq18: Eq. 18's strip coupling of the added mass, which potential flow replaces "
+                             "by the hull's A_inf: use it with hydro = 'morison' or 'mcf'")
         defaults = {f.name: f.default for f in fields(self)}
         ratios = [k for k in ("damping_zeta", "damping_omega") if getattr(self, k) != defaults[k]]
         if ratios and (self.rayleigh_alpha is not None or self.rayleigh_beta is not None):

@@ -26,6 +26,9 @@ SIGNIFICANT_OMEGA = 0.66    # rad/s, the paper's significant wave frequency (Sec
 FIGURE8_LENGTHS = (0.3 * 135, 3.0 * 135)   # m: 0.3 to 3 m wave lengths at model scale 1:135
 
 
+SETTLE_ZETA = 0.01      # the least damping ratio a time-domain RAO run waits out (4 / (zeta omega) s)
+
+
 def wave_frequencies_from_lengths(lengths, depth, g=9.80665):
     """omega (rad/s) of waves of the given lengths (m): omega^2 = g k tanh(k h), k = 2 pi / L."""
     lengths = _positive("lengths", lengths, "m")
@@ -160,7 +163,10 @@ def time_domain_rao(platform: Platform, omegas, amplitude: float = 0.05, workers
 
     def one(w):
         T = 2 * math.pi / w
-        settle = 2 * T_long + sum(4 / (m["damping_ratio"] * m["omega_n"]) for m in modes
+        # a mode near w rings for 4 / (zeta omega_n); one damped less than SETTLE_ZETA (potential flow:
+        # its damping, the radiation's and the drag's, is not in the linear modes' Rayleigh ratio) is
+        # waited out at SETTLE_ZETA, and the fit takes the rest of its free oscillation out
+        settle = 2 * T_long + sum(4 / (max(m["damping_ratio"] or 0.0, SETTLE_ZETA) * m["omega_n"]) for m in modes
                                   if abs(m["omega_d"] - w) < 0.1 * w)
         ramp = 2 * T_long
         sea = component(amplitude, w, platform.site)

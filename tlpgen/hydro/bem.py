@@ -46,7 +46,7 @@ def available() -> bool:
     """Whether Capytaine is installed (the bem extra)."""
     try:
         import capytaine  # noqa: F401
-    except ImportError:
+    except Exception:          # not installed, or broken (its own import failing): not available either way
         return False
     return True
 
@@ -58,8 +58,9 @@ def solve(platform, mesh: str = "default", omegas=None, progress: bool = False):
     if mesh not in MESHES:
         raise InputError(f"mesh = {mesh!r}: must be one of {', '.join(MESHES)}")
     if not available():
-        raise InputError("potential flow: Capytaine is not installed: pip install 'tlpgen[bem]' (or give the hull's "
-                         "WAMIT files: hydro.wamit in the platform file)")
+        raise InputError(f"potential flow: {platform.name}'s hull has no coefficients, and Capytaine, which would "
+                         "solve them, is not installed (or does not import): pip install 'tlpgen[bem]', or give the "
+                         "hull's WAMIT files (hydro.wamit in the platform file), or run with --hydro mcf")
     from .coefficients import HydroCoefficients
     s = platform.site
     R = platform.diameter / 2

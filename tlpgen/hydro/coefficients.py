@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import hashlib
 import io
+import zipfile
 import json
 import math
 from dataclasses import dataclass, field, replace
@@ -27,6 +28,7 @@ from ..errors import InputError
 
 DOFS = ("surge", "heave", "pitch")
 FORMAT = 1                  # the .npz layout's version
+SYMMETRY_TOL = 0.02         # A15 against A51 (and B's), relative to sqrt(max |A11| max |A55|): a BEM's are equal to 1e-3
 B_NEGATIVE_TOL = 1e-2       # a diagonal B below -this x its largest |B| is refused (a BEM's noise: 0.2 % in heave)
 DIMENSION_TOL = 0.02        # C33 may differ this much from rho g pi D^2 / 4 of the platform's column
 
@@ -79,6 +81,14 @@ class HydroCoefficients:
             if worst < -B_NEGATIVE_TOL * max(float(np.abs(self.B[:, i, i]).max()), 1e-300):
                 raise InputError(f"{where}: the {dof} radiation damping B{'135'[i]}{'135'[i]} is negative ({worst:.4g} at "
                                  f"{self.omega[int(np.argmin(self.B[:, i, i]))]:.4g} rad/s): not a physical hull")
+        for name in ("A", "B"):        # radiation coefficients are symmetric (reciprocity): one triangle missing is not
+            M = getattr(self, name)
+            scale = max(float(np.sqrt(np.abs(M[:, 0, 0]).max() * np.abs(M[:, 2, 2]).max())), 1e-300)
+            asym = float(np.abs(M[:, 0, 2] - M[:, 2, 0]).max()) / scale
+            if asym > SYMMETRY_TOL:
+                raise InputError(f"{where}: {name}15 and {name}51 differ by {100 * asym:.3g} % of the surge-pitch scale "
+                                 f"(at most {100 * SYMMETRY_TOL:g} %): radiation coefficients are symmetric; a file "
+                                 "with one triangle of the couplings, or of another convention?")
         s = platform.site
         c33 = s.rho_water * s.g * math.pi * platform.diameter ** 2 / 4
         if abs(self.C[1, 1] / c33 - 1) > DIMENSION_TOL:
@@ -100,7 +110,7 @@ class HydroCoefficients:
         """(A, B, X) at the frequencies ``omega`` (rad/s; n x 3 x 3, n x 3 x 3, n x 3): linear
         between the solved frequencies; below the first, towards A_0, B = 0 and the long-wave
         excitation (heave: C33 per m, the rest 0); above the last, A_inf and B = X = 0
-        (:attr:`band` says where that is)."""
+        (:attr:`band` says where that is); a diagonal damping's noise below 0 taken as 0."""
         w = np.atleast_1d(np.asarray(omega, float))
         om = np.concatenate([[0.0], self.omega])
         A = np.concatenate([self.A_0[None], self.A])
@@ -110,6 +120,8 @@ class HydroCoefficients:
         inside = w <= self.omega[-1]
         out_A = np.where(inside[:, None, None], _interp(w, om, A), self.A_inf)
         out_B = np.where(inside[:, None, None], _interp(w, om, B), 0.0)
+        d = np.arange(3)
+        out_B[:, d, d] = np.maximum(out_B[:, d, d], 0.0)     # a BEM's noise below 0 (check() refuses more) is none
         out_X = np.where(inside[:, None], _interp(w, om, X.real) + 1j * _interp(w, om, X.imag), 0.0)
         return out_A, out_B, out_X
 
@@ -152,7 +164,7 @@ class HydroCoefficients:
                     raise InputError(f"{what} {path}: format {meta.get('format')!r}, not {FORMAT}: compute it again")
                 return cls(**{k: f[k] for k in ("omega", "A", "B", "X", "A_inf", "A_0", "C")},
                            z_ref=float(f["z_ref"]), source=meta["source"], info=meta["info"])
-        except (OSError, ValueError, KeyError, TypeError) as exc:
+        except (OSError, ValueError, KeyError, TypeError, EOFError, zipfile.BadZipFile) as exc:
             raise InputError(f"{what} {path}: is not a coefficients file tlpgen wrote ({exc})") from None
 
 

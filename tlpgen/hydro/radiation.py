@@ -146,8 +146,8 @@ class RadiationModel:
 
 def fit(coefficients, tol: float = FIT_TOL, max_states: int = MAX_STATES) -> RadiationModel:
     """The radiation state space of coefficients (tlpgen.hydro.HydroCoefficients, about G): each
-    entry of ENTRIES with the fewest states (even numbers: conjugate pairs) whose A and B are
-    within ``tol`` of the data (else the best, with a warning, up to FIT_LIMIT); heave left out
+    entry of ENTRIES with the fewest states (even numbers: conjugate pairs), stable and, for a
+    diagonal entry, passive (:func:`_passive`), whose A and B are within ``tol`` of the data (else the best, with a warning, up to FIT_LIMIT); heave left out
     where its damping is negligible and no fit holds."""
     w, A, B, A_inf = coefficients.omega, coefficients.A, coefficients.B, coefficients.A_inf
     if len(w) < MIN_FREQUENCIES:
@@ -167,7 +167,7 @@ def fit(coefficients, tol: float = FIT_TOL, max_states: int = MAX_STATES) -> Rad
                 Kf = response(Ar, br, cr, w)
                 eB = float(np.max(np.abs(Kf.real - B[:, i, j])) / max(np.abs(B[:, i, j]).max(), 1e-300))
                 eA = float(np.max(np.abs(A_inf[i, j] + Kf.imag / w - A[:, i, j])) / max(np.abs(A[:, i, j]).max(), 1e-300))
-                stable = bool(np.all(np.linalg.eigvals(Ar).real < 0))
+                stable = bool(np.all(np.linalg.eigvals(Ar).real < 0)) and (i != j or _passive(Ar, br, cr, w))
                 if stable and (best is None or max(eA, eB) < max(best[3], best[4])):
                     best = (Ar, br, cr, eA, eB, n)
                 if stable and max(eA, eB) <= tol:
@@ -197,6 +197,14 @@ def fit(coefficients, tol: float = FIT_TOL, max_states: int = MAX_STATES) -> Rad
         Ar[k:k + n, k:k + n], Br[k:k + n, j], Cr[i, k:k + n], dof[k:k + n] = A_b, b_b, c_b, j
         k += n
     return RadiationModel(Ar, Br, Cr, dof, fits, left)
+
+
+def _passive(Ar, br, cr, w) -> bool:
+    """A diagonal kernel's fit takes energy out at every frequency: Re K(omega) >= 0 on a dense
+    grid from a twentieth of the lowest frequency solved to twice the highest (a fit that dips
+    below 0 between or below the data, near a TLP's surge resonance at 0.1 rad/s, feeds the mode)."""
+    dense = np.geomspace(w[0] / 20, 2 * w[-1], 600)
+    return bool(np.min(response(Ar, br, cr, dense).real) >= 0.0)
 
 
 _fits = {}

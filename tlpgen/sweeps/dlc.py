@@ -33,7 +33,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..errors import InputError, check_number, check_seed
+from ..errors import InputError, check_keys, check_number, check_records, check_seed
 
 DLCS = {
     "1.2": dict(kind="fatigue", sea="normal", wind="NTM", safety_factor=1.0,
@@ -67,19 +67,12 @@ def load_table(path, where: str) -> dict:
     where = f"{where} ({path})"
     if not isinstance(data, dict):
         raise InputError(f"{where}: must be a mapping of {', '.join(sorted(TABLE_KEYS))}")
-    for key in data:
-        if key not in TABLE_KEYS:
-            raise InputError(f"{where}: unknown key {key!r}; allowed: {', '.join(sorted(TABLE_KEYS))}")
+    check_keys(where, data, TABLE_KEYS)
     i_ref = check_number(f"{where}.I_ref", data.get("I_ref", 0.14), "from 0.01 to 0.5", lambda v: 0.01 <= v <= 0.5)
-    bins = data.get("bins")
-    if not isinstance(bins, list) or not bins or not all(isinstance(b, dict) for b in bins):
-        raise InputError(f"{where}.bins: must be a non-empty list of bins (wind_speed, Hs, Tp, probability, ...)")
+    bins = check_records(f"{where}.bins", data.get("bins"), BIN_KEYS, "bins (wind_speed, Hs, Tp, probability, ...)")
     out = []
     for i, b in enumerate(bins):
         at = f"{where}.bins[{i + 1}]"
-        for key in b:
-            if key not in BIN_KEYS:
-                raise InputError(f"{at}: unknown key {key!r}; allowed: {', '.join(sorted(BIN_KEYS))}")
         for key in ("wind_speed", "Hs", "Tp", "probability"):
             if key not in b:
                 raise InputError(f"{at}: missing {key!r} (a bin needs wind_speed, Hs, Tp and probability)")
@@ -118,23 +111,17 @@ def expand(section, source: str, base: Path) -> list:
     its label, kind, safety factor, bin, probability, group)."""
     if not isinstance(section, dict):
         raise InputError(f"{source}: must be a mapping of {', '.join(sorted(SECTION_KEYS))}")
-    for key in section:
-        if key not in SECTION_KEYS:
-            raise InputError(f"{source}: unknown key {key!r}; allowed: {', '.join(sorted(SECTION_KEYS))}")
+    check_keys(source, section, SECTION_KEYS)
     if not isinstance(section.get("metocean"), str):
         raise InputError(f"{source}.metocean: the metocean table's file (YAML, relative to the sweep file)")
     path = Path(section["metocean"])
     table = load_table(path if path.is_absolute() else base / path, f"{source}.metocean")
     window = _window(section.get("window", DEFAULT_WINDOW), f"{source}.window")
-    entries = section.get("cases")
-    if not isinstance(entries, list) or not entries or not all(isinstance(e, dict) for e in entries):
-        raise InputError(f"{source}.cases: must be a list of DLCs, e.g. [{{dlc: '1.2', seeds: 2}}]")
+    entries = check_records(f"{source}.cases", section.get("cases"), ENTRY_KEYS,
+                            "DLCs, e.g. [{dlc: '1.2', seeds: 2}]")
     cases = []
     for i, e in enumerate(entries):
         at = f"{source}.cases[{i + 1}]"
-        for key in e:
-            if key not in ENTRY_KEYS:
-                raise InputError(f"{at}: unknown key {key!r}; allowed: {', '.join(sorted(ENTRY_KEYS))}")
         label = str(e.get("dlc"))
         if label not in DLCS:
             raise InputError(f"{at}.dlc = {e.get('dlc')!r}: must be one of {', '.join(DLCS)} (as text: '1.2')")

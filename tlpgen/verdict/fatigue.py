@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import InputError, check_number
+from ..errors import InputError, check_keys, check_number
 
 RAINFLOW_K = 256          # fatpack's reversal levels (pCrunch's)
 RAINFLOW_BINS = 100       # range bins (pCrunch's default)
@@ -41,9 +41,7 @@ def sn_curve(spec, where: str = "fatigue.sn_curve") -> dict:
     if not isinstance(spec, dict):
         raise InputError(f"{where}: must be a preset's name ({', '.join(SN_PRESETS)}) or a mapping of "
                          "m1, log_a1 (and m2, log_a2, n_switch for two slopes), area")
-    for key in spec:
-        if key not in SN_KEYS:
-            raise InputError(f"{where}: unknown key {key!r}; allowed: {', '.join(SN_KEYS)}")
+    check_keys(where, spec, SN_KEYS)
     out = {}
     if "curve" in spec:
         if spec["curve"] not in SN_PRESETS:

@@ -376,3 +376,45 @@ def test_a_sigterm_while_writing_removes_the_temporary(tmp_path):
                            "--no-plot", "--format", "out"], cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert proc.returncode == 130, proc.stderr
     assert not list(out.glob(".*.tmp")) and not (out / "model1_lc2.out").exists()
+
+
+# A BEM solve whose parent is SIGKILLed: the parent starts the solve's child as bem does, writes its
+# pid, then kills itself (no handler runs). The child must not live on as an orphan.
+KILL_DURING_SOLVE = r"""
+import os, signal, subprocess, sys
+import tlpgen
+from tlpgen.hydro import bem
+def run(cmd, **kw):
+    child = subprocess.Popen(cmd, env=kw.get("env"), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    open(sys.argv[1], "w").write(str(child.pid))
+    os.kill(os.getpid(), signal.SIGKILL)
+bem.subprocess.run = run
+bem.solve(tlpgen.Platform.preset("mit_nrel_tlp"), "fine")
+"""
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="the parent-death signal is Linux's")
+def test_a_bem_solve_whose_parent_is_killed_ends_with_it(tmp_path):
+    from tlpgen.hydro import bem
+    if not bem.available():
+        pytest.skip("the bem extra")
+    mark = tmp_path / "child_pid"
+    proc = subprocess.run([sys.executable, "-c", KILL_DURING_SOLVE, str(mark)], cwd=ROOT, capture_output=True,
+                          timeout=120)
+    assert proc.returncode == -signal.SIGKILL and mark.exists(), proc.stderr
+    pid = int(mark.read_text())
+    deadline = time.monotonic() + 60
+    while Path(f"/proc/{pid}").exists() and _state(pid) != "Z" and time.monotonic() < deadline:
+        time.sleep(0.05)
+    orphan = Path(f"/proc/{pid}").exists() and _state(pid) not in ("Z", "")
+    if orphan:
+        os.kill(pid, signal.SIGKILL)
+    assert not orphan, "the solve lives on without its parent"
+
+
+def _state(pid):
+    """A process's state letter from /proc (Z: a zombie, ended), or "" if it is gone."""
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except (OSError, IndexError):
+        return ""

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 import tlpgen
+from tlpgen.compiled import mesh_for
 from tlpgen.errors import InputError
 from tlpgen.hydro import bem, radiation, store, wamit
 from tlpgen.hydro.coefficients import HydroCoefficients
@@ -98,7 +99,8 @@ def test_the_shipped_coefficients_are_a_fresh_solves(preset):
 
 def test_the_presets_hulls_all_ship():
     for name in ("model1", "model2", "model3", "mit_nrel_tlp"):
-        assert store.shipped_path(tlpgen.Platform.preset(name)).exists(), name
+        pl = tlpgen.Platform.preset(name)
+        assert store.shipped_path(pl, mesh_for(pl)).exists(), (name, mesh_for(pl))
 
 
 def test_wamit_files_round_trip_and_follow_hydrodyns_conventions(mit, tmp_path):
@@ -140,6 +142,10 @@ def test_coefficients_of_another_body_or_another_ulen_are_refused(mit, tmp_path)
         wrong_ulen.check(MIT)
     with pytest.raises(InputError, match="another body"):
         mit.check(MIT.replace(diameter=20.0, mass=MIT.mass))
+    for draft in (42.0, 44.0, 52.0):       # the same waterplane, another draft: C55 holds V z_B
+        other = MIT.replace(draft=draft, tendon_length=None)
+        with pytest.raises(InputError, match="pitch hydrostatic stiffness C55"):
+            mit.check(other)
     negative = HydroCoefficients(mit.omega, mit.A, -mit.B, mit.X, mit.A_inf, mit.A_0, mit.C, source="negated")
     with pytest.raises(InputError, match="radiation damping B11 is negative"):
         negative.check(MIT)

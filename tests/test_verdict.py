@@ -11,6 +11,8 @@ import numpy as np
 import pytest
 import yaml
 
+import tlpgen
+import tlpgen.sea
 from tlpgen import InputError, Platform
 from tlpgen.verdict import extremes, fatigue
 from tlpgen.verdict.check import evaluate_group
@@ -126,37 +128,70 @@ def test_gumbel_converts_one_hour_to_three():
 
 # -- criteria ---------------------------------------------------------------------------------
 
-def _rows(t0=4e6, t_low=(1e6, 2e6), gamma=1.35):
+WEIGHT = 1.5e5      # N: a tendon's submerged weight w L_u (the top tension less the bottom one)
+
+
+def _rows(t0=4e6, t_low=(1e6, 2e6), gamma=1.35, t_mean=4.2e6):
+    """Rows of two seeds: pretension t0 (top), bottom-tension minima t_low, mean top tension t_mean."""
     rows = []
     for i, lo in enumerate(t_low):
         rows.append(dict(case=f"c{i}", safety_factor=gamma, pretension_N=t0, water_depth_m=200.0,
                          tension_low_raw_N=-lo, tension_low_mpm_N=-lo, tension_max_raw_N=6e6, tension_max_mpm_N=6e6,
-                         tension_mean_N=t0, snap_max_N=None, slack_fraction=0.0, slack_events_legs=0,
+                         tension_mean_N=t_mean, tendon_weight_N=WEIGHT, snap_max_N=None, slack_fraction=0.0,
+                         slack_events_legs=0,
                          surge_abs_raw_m=5.0, surge_abs_mpm_m=5.0, pitch_abs_raw_rad=0.01, pitch_abs_mpm_rad=0.01,
                          nacelle_acc_raw_m_s2=1.0, nacelle_acc_mpm_m_s2=1.0, window_s=3600.0))
     return rows
 
 
 def test_the_criteria_utilisations_are_their_formulas():
-    """On rows with known extremes: the minimum tension's u = gamma (T0 - T_min) / (T0 - margin T0)
-    with T_min the mean of the seed minima; the design tension gamma_mean T_mean + gamma_env
-    (T_max - T_mean) over MBL / gamma_m; the offset's share of the depth; slack none."""
+    """On rows with known extremes: the minimum (bottom) tension's u = gamma (T_mean - T_min) /
+    (T_mean - margin T0_b), bottom tensions (the top's less the tendon's weight), T_min the mean of
+    the seed minima, its value T_mean - gamma (T_mean - T_min); the design tension gamma_mean
+    T_mean + gamma_env (T_max - T_mean) over MBL / gamma_m, its interval through the same
+    factors; the offset's share of the depth; slack none."""
     c = criteria({"tendon_min_tension": {"margin": 0.1}, "tendon_strength": {"mbl": 2e7, "material_factor": 1.2}})
     got = {e["criterion"]: e for e in evaluate_group(_rows(), {}, c)}
-    assert got["tendon_min_tension"]["utilisation"] == pytest.approx(1.35 * (4e6 - 1.5e6) / (4e6 - 4e5))
+    mean_b, rest_b = 4.2e6 - WEIGHT, 4e6 - WEIGHT
+    assert got["tendon_min_tension"]["utilisation"] == pytest.approx(1.35 * (mean_b - 1.5e6) / (mean_b - 0.1 * rest_b))
+    assert got["tendon_min_tension"]["value"] == pytest.approx(mean_b - 1.35 * (mean_b - 1.5e6))
+    assert got["tendon_min_tension"]["limit"] == pytest.approx(0.1 * rest_b)
     assert got["tendon_min_tension"]["passed"] is True
-    assert got["tendon_strength"]["utilisation"] == pytest.approx((4e6 + 1.35 * 2e6) / (2e7 / 1.2))
+    lo, hi = got["tendon_min_tension"]["ci"]
+    assert lo < got["tendon_min_tension"]["value"] < hi          # the interval is of the value judged
+    strength = got["tendon_strength"]
+    assert strength["utilisation"] == pytest.approx((4.2e6 + 1.35 * (6e6 - 4.2e6)) / (2e7 / 1.2))
+    assert strength["all_methods"]["raw"] == pytest.approx(4.2e6 + 1.35 * (6e6 - 4.2e6))
     assert got["offset"]["value"] == pytest.approx(5.0 / 200.0) and got["slack"]["passed"] is True
     assert got["pitch"]["value"] == pytest.approx(math.degrees(0.01))
-    slack = evaluate_group(_rows(t_low=(0.0, 0.0), gamma=1.0), {}, c)
-    assert {e["criterion"]: e for e in slack}["tendon_min_tension"]["passed"] is False     # slack fails: u = 1
+    # a slack tendon's bottom tension is 0: it fails with a margin of 0 and a factor of 1 (u = 1)
+    slack = evaluate_group(_rows(t_low=(0.0, 0.0), gamma=1.0), {}, criteria({"tendon_min_tension": {"margin": 0}}))
+    assert {e["criterion"]: e for e in slack}["tendon_min_tension"]["passed"] is False
+
+
+def test_a_slack_tendon_reads_a_bottom_tension_of_0_not_its_weight():
+    """The MIT/NREL TLP with the strips' hydrodynamics in Hs 6 m goes slack: its top tension then
+    holds the suspended tendon's weight (about w L_u), its bottom tension 0, which the minimum
+    tension criterion reads."""
+    from tlpgen.verdict.measures import measures, tendon_weight
+    pl = Platform.preset("mit_nrel_tlp")
+    res = tlpgen.simulate(pl, tlpgen.LoadCase(wave_height=0.0), sea=tlpgen.sea.Jonswap(hs=6.0, tp=10.0, seed=1),
+                          duration=400.0, dt=0.05, layer="C", hydro="morison")
+    row, _ = measures(res, 100.0)
+    assert res.slack_episodes()                                 # it does go slack
+    top = np.asarray(res.channel("tension_leg1"))[res.t >= 100.0]
+    assert top.min() == pytest.approx(tendon_weight(pl), rel=0.01)     # the slack tendon's weight at the top
+    assert row["tension_low_raw_N"] == 0.0 and row["tendon_weight_N"] == pytest.approx(tendon_weight(pl))
 
 
 def test_unknown_criteria_and_parameters_are_refused():
     for section, msg in (({"tendon_strenght": {}}, "unknown criterion"), ({"slack": {"limt": 0}}, "unknown parameter"),
                          ({"offset": {"share_of_depth": 2}}, "share_of_depth"),
                          ({"extremes": {"method": "weibull"}}, "must be one of"),
-                         ({"fatigue": {"sn_curve": {"m1": 3}}}, "needs its parameters")):
+                         ({"fatigue": {"sn_curve": {"m1": 3}}}, "needs its parameters"),
+                         ({"nacelle_acceleration": {"limit": 0}}, "nacelle_acceleration.limit"),
+                         ({"extremes": {"target_s": 10800}}, "converts no duration"),
+                         ({"extremes": {"method": "raw", "target_s": 10800}}, "converts no duration")):
         with pytest.raises(InputError, match=msg):
             criteria(section)
 
@@ -252,6 +287,10 @@ def test_bad_metocean_tables_are_one_line_and_exit_2(tmp_path, capsys, change, m
     ({"criteria": {"fatigue": {"sn_curve": {"area": 0.01}}}}, "needs its parameters"),
     ({"dlc": {"metocean": "m.yaml", "cases": [{"dlc": "9.9"}]}}, "must be one of 1.2, 1.6, 6.1"),
     ({"list": [{"sea": {"WaveMod": 2, "WaveHs": 1.0, "WaveTp": 8.0}, "window": 5}]}, "window"),
+    ({"design": {"grid": {"tether_ea": [float("nan")]}}}, "tether_ea = nan: must be finite"),
+    ({"design": {"grid": {"tether_ea": [-1e9]}}}, "tether_ea = -1e+09 N: must be > 0"),
+    ({"design": {"list": [{"pretension": 0.0}]}}, "pretension = 0 N"),
+    ({"design": {"grid": {"n_tethers": [6.5]}}}, "n_tethers = 6.5: must be an integer"),
 ])
 def test_bad_design_and_dlc_files_are_one_line_and_exit_2(tmp_path, capsys, section, msg):
     from tlpgen.cli import main
@@ -270,7 +309,8 @@ def test_design_check_passes_a_taut_design_and_fails_a_slack_one(tmp_path, capsy
     slack and fails (exit 4), the report naming the criterion; --json is the verdict as JSON."""
     from tlpgen.cli import main
     gentle = {"name": "g", "platforms": ["model1"], "run": {"dt": 0.1, "layer": "C"},
-              "list": [{"sea": {"WaveMod": 2, "WaveHs": 1.0, "WaveTp": 8.0}, "seed": s, "window": 120} for s in (1, 2)]}
+              "list": [{"sea": {"WaveMod": 2, "WaveHs": 1.0, "WaveTp": 8.0}, "seed": s, "window": 120} for s in (1, 2)],
+              "criteria": {"tendon_strength": False}}      # no MBL for model 1's tendons: strength left out
     assert main(["sweep", str(_sweep(tmp_path, gentle, "g.yaml")), "--out", str(tmp_path / "g"), "--workers", "1"]) == 0
     assert main(["design-check", str(tmp_path / "g")]) == 0
     assert "PASS" in (tmp_path / "g" / "DESIGN_CHECK.md").read_text()
@@ -291,3 +331,109 @@ def test_design_check_of_a_folder_without_a_sweep_is_one_line(tmp_path, capsys):
     from tlpgen.cli import main
     assert main(["design-check", str(tmp_path)]) == 2
     assert "sweep.json" in capsys.readouterr().err
+
+
+def _gentle(tmp_path, name="g", criteria=None, **case):
+    """A sweep of model 1 in a gentle sea (2 seeds of 120 s, layer C) run into tmp_path / name."""
+    from tlpgen.cli import main
+    body = {"name": name, "platforms": ["model1"], "run": {"dt": 0.1, "layer": "C"},
+            "list": [{"sea": {"WaveMod": 2, "WaveHs": 1.0, "WaveTp": 8.0}, "seed": s, "window": 120, **case}
+                     for s in (1, 2)]}
+    if criteria is not None:
+        body["criteria"] = criteria
+    path = _sweep(tmp_path, body, f"{name}.yaml")
+    assert main(["sweep", str(path), "--out", str(tmp_path / name), "--workers", "1"]) == 0
+    return path
+
+
+def test_a_criterion_not_assessed_makes_the_verdict_incomplete_not_a_pass(tmp_path, capsys):
+    """Default criteria give no MBL: strength cannot be judged, so a design that passes the rest is
+    INCOMPLETE (exit 4, the console naming what is missing), never PASS."""
+    from tlpgen.cli import main
+    _gentle(tmp_path)
+    capsys.readouterr()
+    assert main(["design-check", str(tmp_path / "g")]) == 4
+    out = capsys.readouterr().out
+    assert "INCOMPLETE" in out and "not assessed: tendon_strength" in out and "mbl" in out
+
+
+def test_design_check_reads_the_case_files_not_a_stale_or_edited_table(tmp_path, capsys):
+    """The verdict is built from the case files of the sweep's ids, each against its digest: a
+    results table with rows cut, or left by another sweep, changes nothing; a case file missing or
+    damaged is one line and exit 2, naming it; a sweep --force into another sweep's folder
+    removes its tables before running."""
+    import shutil
+    import pyarrow.parquet as pq
+    from tlpgen.cli import main
+    path = _gentle(tmp_path, criteria={"tendon_strength": False})
+    out = tmp_path / "g"
+    capsys.readouterr()
+    assert main(["design-check", str(out), "--json"]) == 0
+    want = json.loads(capsys.readouterr().out)
+    table = pq.read_table(out / "results.parquet")
+    pq.write_table(table.slice(0, 1), out / "results.parquet")          # a row cut from the table
+    assert main(["design-check", str(out), "--json"]) == 0
+    got = json.loads(capsys.readouterr().out)
+    assert got["cases"] == want["cases"] == 2 and got["designs"] == want["designs"]
+    case = sorted((out / "cases").glob("*.json"))[0]
+    text = case.read_text()
+    case.write_text(text[:200])                                          # a damaged case file
+    assert main(["design-check", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and case.stem in err[0] and "damaged" in err[0]
+    case.unlink()                                                        # a missing one
+    assert main(["design-check", str(out)]) == 2
+    assert "no case file" in capsys.readouterr().err
+    shutil.copy(out / "results.parquet", tmp_path / "old.parquet")
+    body = yaml.safe_load(path.read_text())
+    body["name"] = "other"
+    body["list"][0]["window"] = 150
+    other = _sweep(tmp_path, body, "other.yaml")
+    from tlpgen.sweeps import store
+    from tlpgen.sweeps.spec import load
+    store.prepare(out, load(other), force=True)                          # as `sweep --force` does before any run
+    assert not (out / "results.parquet").exists() and not (out / "results.csv").exists()
+
+
+def test_cases_that_differ_in_more_than_their_seeds_are_not_pooled(tmp_path, capsys):
+    """Seeds of one condition form a group; two turbulence intensities (or windows) are two groups."""
+    from tlpgen.cli import main
+    from tlpgen.verdict.check import check
+    body = {"name": "ti", "platforms": ["model1"], "run": {"dt": 0.1, "layer": "C"},
+            "criteria": {"tendon_strength": False},
+            "grid": {"sea": [{"WaveMod": 2, "WaveHs": 1.0, "WaveTp": 8.0}], "wind_speed": [11.0],
+                     "turbulence_intensity": [0.05, 0.2], "window": [120, 150], "seed": [1, 2]}}
+    assert main(["sweep", str(_sweep(tmp_path, body, "ti.yaml")), "--out", str(tmp_path / "ti"), "--workers", "2"]) == 0
+    groups = check(tmp_path / "ti")["designs"][0]["dlcs"]["sweep"]["groups"]
+    assert len(groups) == 4 and all(g["seeds"] == 2 for g in groups)
+
+
+def test_the_rayleigh_method_converts_the_duration():
+    """Rayleigh's MPM over 3 windows is mean + sigma sqrt(2 ln 3N), larger than over one."""
+    from tlpgen.verdict.check import characteristic
+    rows = [dict(case="a", x_raw_N=10.0, x_mpm_N=9.0, window_s=3600.0)]
+    details = {"a": {"mpm": {"x": {"mean": 5.0, "sigma": 1.0, "crossings": 400}}}}
+    one = characteristic(rows, details, "x", "N", {"method": "rayleigh", "target_s": None})
+    three = characteristic(rows, details, "x", "N", {"method": "rayleigh", "target_s": 10800.0})
+    assert one["value"] == pytest.approx(5.0 + math.sqrt(2 * math.log(400)))
+    assert three["value"] == pytest.approx(5.0 + math.sqrt(2 * math.log(1200)))
+
+
+def test_a_fatigue_dlc_is_judged_by_fatigue_alone_and_part_of_its_bins_passes_nothing(tmp_path, capsys):
+    """DLC 1.2 over one of the table's two bins (60 % of the operating time): its groups carry no
+    ultimate criterion (PSF 1.0), and fatigue over part of the bins is not assessed, so the verdict
+    is INCOMPLETE, not PASS (exit 4)."""
+    from tlpgen.cli import main
+    (tmp_path / "m.yaml").write_text(yaml.safe_dump(TABLE))
+    body = {"name": "f", "platforms": ["model1"], "run": {"dt": 0.1, "layer": "C"},
+            "dlc": {"metocean": "m.yaml", "window": 120, "cases": [{"dlc": "1.2", "seeds": 1, "wind_speeds": [8.0]}]},
+            "criteria": {"tendon_strength": False,
+                         "fatigue": {"sn_curve": {"curve": "D-seawater-cp", "area": 1.0}}}}   # a thick tendon: low stress
+    assert main(["sweep", str(_sweep(tmp_path, body, "f.yaml")), "--out", str(tmp_path / "f"), "--workers", "1"]) == 0
+    capsys.readouterr()
+    assert main(["design-check", str(tmp_path / "f"), "--json"]) == 4
+    v = json.loads(capsys.readouterr().out)
+    d = v["designs"][0]
+    assert d["dlcs"]["1.2"]["worst"] == {} and d["dlcs"]["1.2"]["groups"][0]["criteria"] == []
+    assert d["fatigue"]["passed"] is None and "60 %" in d["fatigue"]["note"]
+    assert d["verdict"] == v["verdict"] == "INCOMPLETE"

@@ -106,7 +106,8 @@ def vector_math_flags() -> tuple[list[str], list[str]]:
 def _cpu_identity() -> str:
     """This CPU's model name and feature flags (what -march=native compiles for)."""
     try:
-        return "".join(line for line in open("/proc/cpuinfo") if line.startswith(("model name", "flags")))
+        with open("/proc/cpuinfo") as f:
+            return "".join(line for line in f if line.startswith(("model name", "flags")))
     except OSError:
         return platform.processor()
 

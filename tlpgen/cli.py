@@ -20,7 +20,7 @@ from .errors import BuildError, InputError, SimulationError, check_seed, finite
 
 EXIT_OK, EXIT_FAILED_CASES, EXIT_INPUT, EXIT_RUN_STOPPED, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 EXIT_SYSTEM, EXIT_INTERNAL = 74, 70     # sysexits' EX_IOERR (the file system, the memory) and EX_SOFTWARE (a bug)
-EXIT_DESIGN_FAILS = 4                   # design-check: a criterion fails (or a design is infeasible)
+EXIT_DESIGN_FAILS = 4                   # design-check: not a pass (a criterion fails or was not assessed, a design is infeasible)
 
 
 def _require(name, value, allowed, ok):
@@ -163,7 +163,7 @@ def cmd_design_check(args):
     verdict = check.check(args.dir)
     files = report.write(verdict, args.dir)
     if args.json:
-        print(json.dumps(verdict, indent=1, default=report._json))
+        print(report.as_json(verdict))
     else:
         _print(tables.design_check(verdict) + ["wrote " + ", ".join(str(p) for p in files)])
     return EXIT_OK if verdict["passed"] else EXIT_DESIGN_FAILS
@@ -217,12 +217,13 @@ def cmd_rao(args):
 
 def cmd_hydro(args):
     from . import resolve, tables
+    from .compiled import mesh_for
     from .hydro import store
     platform = resolve.platform(args.model)
     if args.solve and platform.hydro.wamit:
         raise InputError(f"--solve: {platform.name}'s coefficients are its WAMIT files ({platform.hydro.wamit}); "
                          "remove hydro.wamit from the platform file to solve its hull")
-    mesh = args.mesh or (store.mesh_for(platform) if not platform.hydro.wamit else "default")
+    mesh = args.mesh or (mesh_for(platform) if not platform.hydro.wamit else "default")
     if args.solve:
         from .hydro.bem import solve
         raw = solve(platform, mesh, progress=True)
@@ -233,9 +234,9 @@ def cmd_hydro(args):
         raw.check(platform)
     else:
         coefficients = store.coefficients(platform, mesh, progress=True)
-    if mesh != "default" and not platform.hydro.wamit and mesh != store.mesh_for(platform):
-        print(f"note: runs of {platform.name} use its {store.mesh_for(platform)} mesh's coefficients "
-              f"(tlpgen.hydro.store.mesh_for); the {mesh} mesh's are for comparison")
+    if not platform.hydro.wamit and mesh != mesh_for(platform):
+        print(f"note: runs of {platform.name} use its {mesh_for(platform)} mesh's coefficients "
+              f"(tlpgen.compiled.mesh_for); the {mesh} mesh's are for comparison")
     out = _out(args)
     from .hydro.report import report
     lines, files = report(platform, coefficients, out)
@@ -358,7 +359,8 @@ def parser():
     srp.add_argument("dir", help="the sweep's output folder")
     srp.set_defaults(func=cmd_sweep_report)
     dck = sub.add_parser("design-check", help="the design verdict on a finished sweep: every criterion per DLC, "
-                         "DESIGN_CHECK.md, JSON and plots; exit 0 if every criterion passes, 4 if any fails")
+                         "DESIGN_CHECK.md, JSON and plots; exit 0 if every design passes every criterion, 4 if one "
+                         "fails or could not be assessed (INCOMPLETE)")
     dck.add_argument("dir", help="the sweep's output folder")
     dck.add_argument("--json", action="store_true", help="print the verdict as JSON")
     dck.set_defaults(func=cmd_design_check)
@@ -383,7 +385,7 @@ def parser():
                                        "frequencies and against omega, and the radiation memory's fit")
     hyd.add_argument("--model", default="1", help=MODEL_HELP)
     hyd.add_argument("--mesh", default=None, choices=("coarse", "default", "fine"),
-                     help="the BEM mesh (default: the one runs use, tlpgen.hydro.store.mesh_for: 'default', 4608 "
+                     help="the BEM mesh (default: the one runs use, tlpgen.compiled.mesh_for: 'default', 4608 "
                           "panels, or 'fine' where that does not resolve the pitch resonance)")
     hyd.add_argument("--solve", action="store_true", help="solve the hull with Capytaine even if coefficients exist "
                                                           "(the bem extra), into the cache")

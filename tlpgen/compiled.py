@@ -100,7 +100,7 @@ class CompiledModel:
         if self.options.hydro_model == "potential":     # the hull's coefficients about G, and its memory's states
             from .hydro.radiation import fitted
             from .hydro.store import coefficients
-            self.hydro = coefficients(platform)
+            self.hydro = coefficients(platform, mesh_for(platform))
             self.radiation = fitted(self.hydro)
         values = parameter_values(platform, self.case, self.options, ramp=ramp, hydro=self.hydro)
         missing = [n for n in self.lib.parameter_names if n not in values]
@@ -255,3 +255,27 @@ def restoring(platform: Platform, q, backend: str = "sympy"):
     if not isinstance(platform, Platform):
         raise InputError(f"platform = {platform!r}: must be a tlpgen.Platform")
     return CompiledModel(platform, backend=backend).restoring(_state_part("q", q))
+
+
+RESONANCE_MARGIN = 1.1    # a hull's BEM mesh resolves 1.1 x its pitch frequency
+
+
+def mesh_for(platform) -> str:
+    """The mesh a hull's coefficients are solved with: "default", or "fine" when the default's
+    highest resolved frequency (tlpgen.hydro.bem.resolved_frequency) is below RESONANCE_MARGIN x
+    its uncoupled pitch frequency (layer C with the strips' added mass, heavier than the BEM's:
+    the frequency lower). Model 2's wide, shallow hull (D 34 m, d 10.8 m) needs the fine one.
+    A TLP's heave resonates higher (1.9 to 2.3 s): above the band the hull's heave has its A_inf,
+    and no radiation damping or excitation (for a column of draft d, e^(-k d) of the surface's)."""
+    from .hydro.bem import resolved_frequency
+    periods = CompiledModel(platform, None, ModelOptions(layer="C", hydro="morison")).natural_periods()
+    need = RESONANCE_MARGIN * 2 * math.pi / float(periods[2])
+    if resolved_frequency(platform, "default") >= need:
+        return "default"
+    if resolved_frequency(platform, "fine") < need:
+        import warnings
+        warnings.warn(f"{platform.name}: even the fine BEM mesh resolves waves only up to "
+                      f"{resolved_frequency(platform, 'fine'):.3g} rad/s, below {need:.3g} rad/s ({RESONANCE_MARGIN:g} x "
+                      "the pitch frequency): above it the hull has its A_inf and no radiation damping or excitation",
+                      stacklevel=2)
+    return "fine"

@@ -55,7 +55,9 @@ def _symmetric(traces):
 
 def panels(res):
     """The time-history plot's panels, from the contract (its states' and channels' panel
-    column), in order: (label with unit, [(trace label, values shown)], the slot names)."""
+    column), in order: (label with unit, [(trace label, values shown)], the slot names); a
+    channel panel that is zero throughout (the potential-flow loads of a run without potential
+    flow, a still sea's elevation) is left out."""
     c = contract()
     tables = [(c.states, res.y)] + ([(c.channels, res.chan)] if res.has_channels else [])
     out = {}
@@ -67,7 +69,9 @@ def panels(res):
             values, unit = plotted(slots.kinds[name], slots.units[name], data[:, i])
             label = re.sub(r"^.*?leg(\d+)$", r"leg \1", name)
             out.setdefault(f"{panel} ({unit})", []).append((label, values, name))
-    return [(label, [(t, v) for t, v, _ in traces], [n for _, _, n in traces]) for label, traces in out.items()]
+    states = set(c.states.names)
+    return [(label, [(t, v) for t, v, _ in traces], [n for _, _, n in traces]) for label, traces in out.items()
+            if any(n in states for _, _, n in traces) or any(np.any(v != 0) for _, v, _ in traces)]
 
 
 def time_histories(res, path, max_points: int = PLOT_POINTS) -> Path:

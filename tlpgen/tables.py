@@ -149,8 +149,10 @@ def sweep(res: dict) -> list:
 
 
 def design_check(v: dict) -> list:
-    """The lines of `tlpgen design-check`: the verdict, and per design its governing criterion."""
-    lines = [f"design check of {v['sweep']} ({v['cases']} cases): {'PASS' if v['passed'] else 'FAIL'}, "
+    """The lines of `tlpgen design-check`: the verdict, and per design its governing criterion and
+    the criteria it could not be assessed on."""
+    from .verdict.report import utilisation_text
+    lines = [f"design check of {v['sweep']} ({v['cases']} cases): {v['verdict']}, "
              f"{sum(d['passed'] for d in v['designs'])} of {len(v['designs'])} designs pass"]
     for d in v["designs"]:
         if d.get("infeasible"):
@@ -158,9 +160,10 @@ def design_check(v: dict) -> list:
             continue
         g = d.get("governing")
         why = "no criterion assessed" if g is None else (
-            f"governing {g['criterion']} u = {'-' if g['utilisation'] is None else format(g['utilisation'], '.3f')}"
+            f"governing {g['criterion']} u = {utilisation_text(g)}"
             f"{' in DLC ' + g['dlc'] if g.get('dlc') not in (None, 'sweep') else ''} ({g['what']} {g['value']:.4g} {g['unit']}, limit "
             f"{'-' if g['limit'] is None else format(g['limit'], '.4g')})")
         extra = f"; {len(d['problems'])} cases did not finish" if d["problems"] else ""
-        lines.append(f"  {d['design']}: {'PASS' if d['passed'] else 'FAIL'}: {why}{extra}")
+        extra += "".join(f"; not assessed: {item}" for item in d["not_assessed"])
+        lines.append(f"  {d['design']}: {d['verdict']}: {why}{extra}")
     return lines

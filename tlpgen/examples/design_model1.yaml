@@ -1,7 +1,7 @@
 # Which pretension and tendon EA keep model 1's tendons taut? A design sweep: 3 pretensions x 3 EA,
 # each ballasted to balance (tlpgen/sweeps/design.py), in the paper's load case 2 sea as a JONSWAP
 # (Hs 6.6 m, Tp 9.5 s) in layer C with potential flow, 2 seeds, 20 min of statistics:
-# 18 runs, about a minute on 2 cores.
+# 18 runs, well under a minute on 2 cores.
 #   tlpgen sweep tlpgen/examples/design_model1.yaml     # -> out/sweeps/design_model1
 #   tlpgen design-check out/sweeps/design_model1        # which designs pass, and by how much
 name: design_model1
@@ -17,6 +17,6 @@ list:
   - {sea: {WaveMod: 2, WaveHs: 6.6, WaveTp: 9.5}, seed: 1, window: 1200}
   - {sea: {WaveMod: 2, WaveHs: 6.6, WaveTp: 9.5}, seed: 2, window: 1200}
 criteria:
-  tendon_min_tension: {margin: 0.1}         # at least 10 % of the pretension left at the slackest
+  tendon_min_tension: {margin: 0.1}         # at least 10 % of the bottom tension at rest left at the slackest
   tendon_strength: false                    # no MBL for model 1's tendons: strength is not assessed here
   snap_load: false

@@ -1,8 +1,8 @@
 # A small DLC set for the MIT/NREL TLP (layer C, potential flow: the engineering model) from the
 # example metocean table: DLC 1.2 at every bin (fatigue), 1.6 at three bins and 6.1 (ultimate),
-# 2 seeds each, 1 h of statistics after the ramp: 30 runs, about 2 minutes on 2 cores.
+# 2 seeds each, 1 h of statistics after the ramp: 30 runs, well under a minute on 2 cores.
 #   tlpgen sweep tlpgen/examples/dlc_mit_nrel_tlp.yaml       # -> out/sweeps/dlc_mit_nrel_tlp
-#   tlpgen design-check out/sweeps/dlc_mit_nrel_tlp          # DESIGN_CHECK.md; exit 0 pass, 4 fail
+#   tlpgen design-check out/sweeps/dlc_mit_nrel_tlp          # DESIGN_CHECK.md; exit 0 pass, 4 fail or incomplete
 name: dlc_mit_nrel_tlp
 platforms: [mit_nrel_tlp]
 run:

@@ -30,7 +30,7 @@ DOFS = ("surge", "heave", "pitch")
 FORMAT = 1                  # the .npz layout's version
 SYMMETRY_TOL = 0.02         # A15 against A51 (and B's), relative to sqrt(max |A11| max |A55|): a BEM's are equal to 1e-3
 B_NEGATIVE_TOL = 1e-2       # a diagonal B below -this x its largest |B| is refused (a BEM's noise: 0.2 % in heave)
-DIMENSION_TOL = 0.02        # C33 may differ this much from rho g pi D^2 / 4 of the platform's column
+DIMENSION_TOL = 0.02        # C33 may differ this much from rho g pi D^2 / 4 of the platform's column, C55 from rho g (I_wp + V z_B) (of rho g (I_wp + V |z_B|))
 
 
 def _transfer(z_from: float, z_to: float) -> np.ndarray:
@@ -72,8 +72,8 @@ class HydroCoefficients:
     # -- checks -----------------------------------------------------------------------------
     def check(self, platform):
         """Refuse coefficients that cannot be the platform's: a negative radiation damping (past
-        numerical noise), a hydrostatic heave stiffness of another waterplane (another body's
-        dimensions, or another ULEN), a frequency range that does not reach the platform's pitch
+        numerical noise), asymmetric couplings, a hydrostatic heave stiffness of another waterplane
+        or a pitch one of another draft or volume (another body's dimensions, or another ULEN), a frequency range that does not reach the platform's pitch
         and heave resonances."""
         where = f"hydro coefficients ({self.source})"
         for i, dof in enumerate(DOFS):
@@ -95,6 +95,14 @@ class HydroCoefficients:
             raise InputError(f"{where}: its heave hydrostatic stiffness C33 = {self.C[1, 1]:.6g} N/m is not the "
                              f"platform's rho g pi D^2 / 4 = {c33:.6g} N/m (D = {platform.diameter:g} m): the "
                              "coefficients are of another body, or their length unit (WAMIT's ULEN) is not the one given")
+        dv = platform.derived       # C55 about the waterline, rho g (I_wp + V z_B): the draft and the volume below it
+        c55 = s.rho_water * s.g * (dv.I_wp + dv.V * dv.z_B)
+        scale = s.rho_water * s.g * (dv.I_wp + dv.V * abs(dv.z_B))
+        if abs(self.C[2, 2] - c55) > DIMENSION_TOL * scale:
+            raise InputError(f"{where}: its pitch hydrostatic stiffness C55 = {self.C[2, 2]:.6g} N m/rad is not the "
+                             f"platform's rho g (I_wp + V z_B) = {c55:.6g} N m/rad (V = {dv.V:.6g} m^3, z_B = "
+                             f"{dv.z_B:.4g} m): the coefficients are of another body (another draft or submerged "
+                             "volume), or their length unit (WAMIT's ULEN) is not the one given")
 
     # -- reference point --------------------------------------------------------------------
     def about(self, z: float) -> "HydroCoefficients":
@@ -126,18 +134,30 @@ class HydroCoefficients:
         return out_A, out_B, out_X
 
     def resolved(self) -> "HydroCoefficients":
-        """These coefficients up to the first frequency where a diagonal radiation damping turns
-        negative past the noise (B_ii < -B_NEGATIVE_TOL max |B_ii|): a BEM mesh's panels too coarse
-        for the waves there (heave first, on a wide hull); the frequencies dropped are said in
-        ``info["dropped"]``."""
-        scale = np.maximum(np.abs(np.einsum("nii->ni", self.B)).max(axis=0), 1e-300)
-        bad = np.nonzero(np.any(np.einsum("nii->ni", self.B) < -B_NEGATIVE_TOL * scale, axis=1))[0]
+        """These coefficients up to the first frequency where the surge or pitch radiation damping
+        turns negative past the noise (B_ii < -B_NEGATIVE_TOL max |B_ii|): a BEM mesh's panels too
+        coarse for the waves there; the frequencies dropped are said in ``info["dropped"]``.
+        Heave's damping, which at those frequencies is physically near 0 (e^(-2 k d) of the
+        surface's for a column of draft d), turns negative first, on a wide hull: there it is
+        taken as 0 (``info["heave_damping_clipped"]``), not a reason to drop the surge and pitch
+        that the mesh still resolves."""
+        diag = np.einsum("nii->ni", self.B)
+        scale = np.maximum(np.abs(diag).max(axis=0), 1e-300)
+        negative = diag < -B_NEGATIVE_TOL * scale
+        out, info = self, dict(self.info)
+        if negative[:, 1].any():
+            B = self.B.copy()
+            B[:, 1, 1] = np.maximum(B[:, 1, 1], 0.0)
+            info["heave_damping_clipped"] = dict(from_rad_s=float(self.omega[int(np.argmax(negative[:, 1]))]),
+                                                 why="heave's radiation damping below the BEM's noise: taken as 0")
+            out = replace(out, B=B, info=info)
+        bad = np.nonzero(negative[:, 0] | negative[:, 2])[0]
         if not bad.size or bad[0] < 2:
-            return self
+            return out
         k = int(bad[0])
-        info = dict(self.info, dropped=dict(from_rad_s=float(self.omega[k]), count=int(len(self.omega) - k),
-                                            why="negative radiation damping: the mesh does not resolve these waves"))
-        return replace(self, omega=self.omega[:k], A=self.A[:k], B=self.B[:k], X=self.X[:k], info=info)
+        info = dict(info, dropped=dict(from_rad_s=float(self.omega[k]), count=int(len(self.omega) - k),
+                                       why="negative radiation damping: the mesh does not resolve these waves"))
+        return replace(out, omega=self.omega[:k], A=self.A[:k], B=out.B[:k], X=self.X[:k], info=info)
 
     @property
     def band(self):

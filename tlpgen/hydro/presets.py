@@ -1,5 +1,5 @@
 """``make hydro`` (``python -m tlpgen.hydro.presets``): the presets' hull coefficients, solved by
-Capytaine at each hull's mesh (tlpgen.hydro.store.mesh_for: the default, the fine one for model 2)
+Capytaine at each hull's mesh (tlpgen.compiled.mesh_for: the default, the fine one for models 2 and 3)
 and shipped in tlpgen/data/hydro (named by their hull's key,
 tlpgen.hydro.coefficients.hull_key), so that potential-flow runs of the presets need no solve.
 A BEM solve is not reproducible to the last digit across machines (its threads' rounding), so
@@ -12,7 +12,8 @@ from pathlib import Path
 
 from ..params import Platform, _PRESETS
 from .bem import solve
-from .store import SHIPPED, mesh_for, shipped_path
+from ..compiled import mesh_for
+from .store import SHIPPED, shipped_path
 
 QUICK = (0.5, 1.0, 1.5, 2.0)     # rad/s: --quick's frequencies (a check that the target runs, not data to ship)
 

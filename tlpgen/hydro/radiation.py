@@ -160,12 +160,15 @@ def fit(coefficients, tol: float = FIT_TOL, max_states: int = MAX_STATES) -> Rad
         label = f"K{'135'[i]}{'135'[j]}"
         key = (min(i, j), max(i, j))
         if key not in cache:
-            K = B[:, i, j] + 1j * w * (A[:, i, j] - A_inf[i, j])
+            # a diagonal damping's numerical noise below 0 (a BEM's top frequencies) taken as 0, as
+            # HydroCoefficients.at does: a passive fit cannot follow it, and no hull has it
+            b = np.maximum(B[:, i, j], 0.0) if i == j else B[:, i, j]
+            K = b + 1j * w * (A[:, i, j] - A_inf[i, j])
             best = None
             for n in range(2, max_states + 1, 2):
                 Ar, br, cr = vector_fit(w, K, n)
                 Kf = response(Ar, br, cr, w)
-                eB = float(np.max(np.abs(Kf.real - B[:, i, j])) / max(np.abs(B[:, i, j]).max(), 1e-300))
+                eB = float(np.max(np.abs(Kf.real - b)) / max(np.abs(b).max(), 1e-300))
                 eA = float(np.max(np.abs(A_inf[i, j] + Kf.imag / w - A[:, i, j])) / max(np.abs(A[:, i, j]).max(), 1e-300))
                 stable = bool(np.all(np.linalg.eigvals(Ar).real < 0)) and (i != j or _passive(Ar, br, cr, w))
                 if stable and (best is None or max(eA, eB) < max(best[3], best[4])):

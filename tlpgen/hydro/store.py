@@ -4,7 +4,7 @@ with tlpgen for the presets' hulls (tlpgen/data/hydro, made by ``make hydro``), 
 hulls solved before (``$TLPGEN_CACHE/hydro``), or a Capytaine solve, cached (announced on
 stderr: it takes a minute or more). Each is checked against the platform
 (tlpgen.hydro.coefficients.HydroCoefficients.check) and moved to its G. A hull's mesh is the
-default one unless the default does not resolve its pitch and heave resonances (:func:`mesh_for`).
+default one unless the default does not resolve its pitch resonance (tlpgen.compiled.mesh_for).
 A cached file that cannot be read (a truncated or foreign file) is solved again, not trusted.
 """
 from __future__ import annotations
@@ -24,37 +24,18 @@ def cache_path(platform, mesh: str = "default") -> Path:
     return cache_dir() / "hydro" / f"{hull_key(platform, mesh)}.npz"
 
 
-def shipped_path(platform, mesh: str | None = None) -> Path:
-    """The shipped file of a preset hull's coefficients (tlpgen/data/hydro); ``mesh`` None:
-    :func:`mesh_for`'s, the one its runs use."""
-    return SHIPPED / f"{hull_key(platform, mesh or mesh_for(platform))}.npz"
+def shipped_path(platform, mesh: str = "default") -> Path:
+    """The shipped file of a preset hull's coefficients at a mesh (tlpgen/data/hydro; the one its
+    runs use: tlpgen.compiled.mesh_for)."""
+    return SHIPPED / f"{hull_key(platform, mesh)}.npz"
 
 
-RESONANCE_MARGIN = 1.1    # a hull's mesh resolves 1.1 x its pitch frequency
-
-
-def mesh_for(platform) -> str:
-    """The mesh a hull's coefficients are solved with: "default", or "fine" when the default's
-    highest resolved frequency (tlpgen.hydro.bem.resolved_frequency) is below RESONANCE_MARGIN x
-    its uncoupled pitch frequency (layer C with the strips' added mass, heavier than the BEM's:
-    the frequency lower). Model 2's wide, shallow hull (D 34 m, d 10.8 m) needs the fine one.
-    A TLP's heave resonates higher (1.9 to 2.3 s): above the band the hull's heave has its A_inf,
-    and no radiation damping or excitation (for a column of draft d, e^(-k d) of the surface's)."""
-    import math
-    from ..compiled import CompiledModel
-    from ..options import ModelOptions
-    from .bem import resolved_frequency
-    periods = CompiledModel(platform, None, ModelOptions(layer="C", hydro="morison")).natural_periods()
-    need = RESONANCE_MARGIN * 2 * math.pi / float(periods[2])
-    return "default" if resolved_frequency(platform, "default") >= need else "fine"
-
-
-def coefficients(platform, mesh: str | None = None, progress: bool = False) -> HydroCoefficients:
+def coefficients(platform, mesh: str = "default", progress: bool = False) -> HydroCoefficients:
     """The platform's hull coefficients about its G (tlpgen.hydro.HydroCoefficients), from the
-    first source that has them (this module's docstring), solved with Capytaine if none has;
-    ``mesh`` None: :func:`mesh_for`'s."""
+    first source that has them (this module's docstring), solved with Capytaine at ``mesh`` if
+    none has (runs ask for tlpgen.compiled.mesh_for's; WAMIT files have no mesh)."""
     wamit = platform.hydro.wamit
-    mesh = mesh_for(platform) if mesh is None and not wamit else (mesh or "default")
+    mesh = "default" if wamit else mesh
     s = platform.site
     key = ("wamit", wamit, platform.hydro.wamit_ulen, s.rho_water, s.g) if wamit else ("hull", hull_key(platform, mesh))
     with _lock:

@@ -48,14 +48,9 @@ def _per_call(fn, n):
 
 
 def _machine():
-    model = ""
-    try:
-        for line in open("/proc/cpuinfo"):
-            if line.startswith("model name"):
-                model = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
+    from ..build import _cpu_identity
+    model = next((line.split(":", 1)[1].strip() for line in _cpu_identity().splitlines()
+                  if line.startswith("model name")), "")
     return f"{model or _platform.processor()}, {os.cpu_count()} cores, {_platform.system()} {_platform.machine()}"
 
 

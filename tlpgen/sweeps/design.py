@@ -26,6 +26,7 @@ import json
 import math
 
 from ..errors import InputError
+from ..schema import checked
 
 MAX_DESIGNS = 10_000      # designs a sweep may have (assumption: with its load cases, a day's work)
 
@@ -71,10 +72,19 @@ def parse(data, source: str) -> list:
             for key in d:
                 _field(key, known, f"{source}.list design {i + 1}")
         designs += [dict(d) for d in listed]
+    metas = _metadata()
     for i, d in enumerate(designs):
         for key, value in d.items():
             if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float))):
                 raise InputError(f"{source}: design {i + 1}: {key} = {value!r}: must be a number (or null)")
+            meta = metas[key]
+            if value is None and not meta.get("optional"):
+                raise InputError(f"{source}: design {i + 1}: {key} = null: the field has no default to derive; give a "
+                                 "number")
+            if value is not None and meta.get("kind") == "number":
+                # a value outside the field's own range is a typo, refused now (exit 2); a value in range
+                # that no platform can have is an infeasible design, a row with the reason
+                checked(f"{source}: design {i + 1}: {key}", value, meta)
     seen = {}
     for i, d in enumerate(designs):
         text = json.dumps(d, sort_keys=True)
@@ -82,6 +92,17 @@ def parse(data, source: str) -> list:
             raise InputError(f"{source}: design {i + 1} is the same as design {seen[text] + 1}: remove one")
         seen[text] = i
     return designs or [{}]
+
+
+def _metadata() -> dict:
+    """Each designable field's schema metadata (unit, range: tlpgen.schema.param), by YAML name."""
+    from ..params import Platform, Hydro, Site, Turbine
+    classes = {None: Platform, "turbine": Turbine, "hydro": Hydro, "site": Site}
+    out = {}
+    for key, (section, name) in fields_of().items():
+        f = next(f for f in dataclasses.fields(classes[section]) if f.name == name)
+        out[key] = dict(f.metadata)
+    return out
 
 
 def _field(key, known, where):

@@ -71,13 +71,16 @@ def load_table(path, where: str) -> dict:
     i_ref = check_number(f"{where}.I_ref", data.get("I_ref", 0.14), "from 0.01 to 0.5", lambda v: 0.01 <= v <= 0.5)
     bins = check_records(f"{where}.bins", data.get("bins"), BIN_KEYS, "bins (wind_speed, Hs, Tp, probability, ...)")
     out = []
+    v_min = max(0.1, 5.6 * i_ref / (1 - 0.75 * i_ref) * 1.001)    # NTM's intensity below 1 (a turbulence's range)
     for i, b in enumerate(bins):
         at = f"{where}.bins[{i + 1}]"
         for key in ("wind_speed", "Hs", "Tp", "probability"):
             if key not in b:
                 raise InputError(f"{at}: missing {key!r} (a bin needs wind_speed, Hs, Tp and probability)")
         out.append(dict(
-            wind_speed=check_number(f"{at}.wind_speed", b["wind_speed"], "from 0.1 to 80 m/s", lambda v: 0.1 <= v <= 80),
+            wind_speed=check_number(f"{at}.wind_speed", b["wind_speed"],
+                                    f"from {v_min:.3g} to 80 m/s (below, NTM's intensity I_ref (0.75 V + 5.6) / V "
+                                    f"would reach 1 with I_ref {i_ref:g})", lambda v: v_min <= v <= 80),
             Hs=check_number(f"{at}.Hs", b["Hs"], "> 0 and <= 40 m", lambda v: 0 < v <= 40),
             Tp=check_number(f"{at}.Tp", b["Tp"], "from 1 to 40 s", lambda v: 1 <= v <= 40),
             Hs_severe=None if b.get("Hs_severe") is None else check_number(

@@ -14,6 +14,7 @@ from ..errors import InputError
 from ..files import atomic, atomic_write, output_dir, own_folder, read_bytes, read_text, remove_files, remove_stale
 
 STATE_FILE = "sweep.json"
+TABLES = ("results.parquet", "results.csv")
 STATE_LIMIT = 16 * 2 ** 20     # bytes of a state or case file: far above what the tool writes
 
 
@@ -44,6 +45,10 @@ def prepare(out: Path, sweep: dict, force: bool = False):
                                  "to replace it")
             remove_files(out / "cases", ".json")
             remove_files(out / "timeseries", ".out")
+            for table in TABLES:                 # the other sweep's tables: stale until this one writes its own
+                path = out / table
+                if path.is_file() and not path.is_symlink():
+                    path.unlink()
             before = None
     atomic_write(state, json.dumps({"hash": want, "name": sweep["name"], "cases": len(sweep["cases"]),
                                     "ids": sweep["ids"], "criteria": sweep.get("criteria")}, indent=1).encode())
@@ -80,19 +85,30 @@ def save_case(out: Path, result: dict):
         {"row": row, "sha256": _digest(row), "detail": detail, "detail_sha256": _digest(detail)}).encode())
 
 
-def read_details(out, ids) -> dict:
-    """The verdict's detail (cluster peaks, span) of each finished case by id, from its case file;
-    one missing, unreadable or changed by hand is left out."""
-    details = {}
-    for cid in ids:
+def read_cases(out, ids) -> tuple:
+    """The cases ``ids`` of a sweep folder from their case files, each checked against its digests:
+    (rows in the order of ids, details by id (the verdict's cluster peaks, Rayleigh terms, span),
+    problems: one line per case whose file is missing, unreadable, foreign or changed by hand)."""
+    rows, details, problems = [], {}, []
+    for cid in dict.fromkeys(ids):
         f = Path(out) / "cases" / f"{cid}.json"
+        if not (f.exists() or f.is_symlink()):
+            problems.append(f"case {cid}: no case file (the sweep has not run it)")
+            continue
         try:
             stored = json.loads(read_text(f, "case file", STATE_LIMIT))
-            if stored.get("detail") is not None and stored.get("detail_sha256") == _digest(stored["detail"]):
-                details[cid] = stored["detail"]
+            row, detail = stored["row"], stored.get("detail")
+            ok = stored["sha256"] == _digest(row) and row.get("case") == cid and (
+                detail is None or stored.get("detail_sha256") == _digest(detail))
         except (InputError, ValueError, KeyError, TypeError, AttributeError):
+            ok = False
+        if not ok:
+            problems.append(f"case {cid}: its case file is damaged or not the sweep's own")
             continue
-    return details
+        rows.append(row)
+        if detail is not None:
+            details[cid] = detail
+    return rows, details, problems
 
 
 def read_state(out) -> dict:
@@ -117,7 +133,7 @@ def write_tables(rows, out: Path):
     columns = list(dict.fromkeys(k for r in rows for k in r))
     data = {k: [r.get(k) for r in rows] for k in columns}
     table = pa.table({k: _column(v) for k, v in data.items()})
-    paths = [out / "results.parquet", out / "results.csv"]
+    paths = [out / name for name in TABLES]
     for path, write in zip(paths, (pq.write_table, pacsv.write_csv)):
         with atomic(path) as fh:
             write(table, fh)

@@ -1,10 +1,14 @@
-"""`tlpgen design-check OUT`: the verdict on a finished sweep. The cases are grouped (a design, a
-DLC and its conditions: the cases that differ only in their seeds), each group's characteristic
-extremes taken by the criteria's method (tlpgen.verdict.extremes), every criterion
-(tlpgen.verdict.criteria) evaluated per group, per DLC (its worst group) and per design (its worst
-DLC), the tendons' lifetime fatigue summed over DLC 1.2's bins; written as DESIGN_CHECK.md,
-design_check.json and plots. The verdict passes only if every design passes every criterion it
-was assessed on, every case ran to its end, and no design is infeasible."""
+"""`tlpgen design-check OUT`: the verdict on a finished sweep. The cases are read from their case
+files, each checked against its digest (the results table is a view of them, not trusted), and
+grouped (a design, a DLC and its conditions: the cases that differ only in their seeds); each
+group's characteristic extremes are taken by the criteria's method (tlpgen.verdict.extremes),
+every criterion (tlpgen.verdict.criteria) evaluated per group, per DLC (its worst group) and per
+design (its worst DLC), the tendons' lifetime fatigue summed over DLC 1.2's bins (a fatigue DLC
+is judged by fatigue alone: its partial safety factor is 1.0, not an ultimate check); written as
+DESIGN_CHECK.md, design_check.json and plots. A design's verdict is PASS when every criterion
+was assessed and passes, FAIL when one fails or the design is infeasible, INCOMPLETE when none
+fails but one could not be assessed (a missing input, part of the fatigue bins); the sweep's
+is PASS only if every design's is."""
 from __future__ import annotations
 
 import json
@@ -15,17 +19,24 @@ import numpy as np
 
 from ..errors import InputError
 from .criteria import CRITERIA, parse as default_criteria
-from .extremes import over_seeds
+from .extremes import over_seeds, rayleigh_level
 
 SWEEP_DLC = "sweep"            # the DLC label of cases that are not a DLC's (no partial safety factor: 1)
 
 
+# a row's columns that define its case (tlpgen.sweeps.runner.labels and inputs), the seeds apart
+CONDITIONS = ("platform", "dlc", "dlc_kind", "dlc_group", "safety_factor", "probability", "window_s", "wind_speed_m_s",
+              "turbulence_intensity", "roughness_m", "heading_deg")
+SEEDS = ("seed", "sea_WaveSeed")
+# the columns every criterion reads, each a finite number in a finished case's row
+NEEDED = ("pretension_N", "water_depth_m", "tension_low_raw_N", "tension_low_mpm_N", "tension_max_raw_N",
+          "tension_mean_N", "tendon_weight_N", "slack_fraction", "fatigue_span_s")
+
+
 def _group_key(r):
-    design = {k: v for k, v in r.items() if k.startswith("design_")}
-    what = r.get("dlc_group") or json.dumps({k: r.get(k) for k in sorted(r) if k.startswith("sea_") and
-                                             k != "sea_WaveSeed" or k in ("wind_speed_m_s", "heading_deg")},
-                                            default=str)
-    return json.dumps([r.get("platform"), design, r.get("dlc") or SWEEP_DLC, what], sort_keys=True, default=str)
+    """The cases that differ only in their seeds share a key: every other column of their case."""
+    return json.dumps({k: r.get(k) for k in sorted(r) if k in CONDITIONS or k.startswith(("design_", "sea_"))
+                       and k not in SEEDS}, sort_keys=True, default=str)
 
 
 def design_label(r) -> str:
@@ -44,21 +55,32 @@ def characteristic(rows, details, quantity, unit, extremes):
     ratio = (extremes.get("target_s") or window) / window if window > 0 else 1.0
     kept = [(details.get(r["case"]) or {}).get("peaks", {}).get(quantity) or {} for r in rows]
     span = sum((details.get(r["case"]) or {}).get("span_s", 0.0) for r in rows)
+    # each case's Rayleigh MPM over the target duration (its up-crossings scaled), from its terms
+    terms = [(details.get(r["case"]) or {}).get("mpm", {}).get(quantity) or {} for r in rows]
+    mpm = [rayleigh_level(t["mean"], t["sigma"], t["crossings"], ratio) if "sigma" in t else r[f"{quantity}_mpm_{unit}"]
+           for r, t in zip(rows, terms)]
     # beside the chosen method, the cheap ones (POT's bootstrap of GPD fits, about 2 s a group and
     # quantity, only when it is the method)
-    every = {"raw": max(raw), "mean_of_maxima": float(np.mean(raw)),
-             "rayleigh": float(np.mean([r[f"{quantity}_mpm_{unit}"] for r in rows])),
+    every = {"raw": max(raw), "mean_of_maxima": float(np.mean(raw)), "rayleigh": float(np.mean(mpm)),
              "gumbel": over_seeds(raw, "gumbel", ratio)["value"] if len(raw) >= 5 else None}
     if method == "rayleigh":
         chosen = dict(value=every["rayleigh"], method="rayleigh", ci=None,
-                      note="mean over seeds of each case's Rayleigh MPM over its own window")
+                      note=f"mean over seeds of each case's Rayleigh MPM over {ratio * window:.4g} s")
     else:
         chosen = over_seeds(raw, method, ratio, kept, span)
     return {**chosen, "all_methods": every, "seeds": len(rows)}
 
 
-def _entry(name, value, limit, u, strict=False, note="", **extra):
+def _entry(name, value, limit, u, strict=False, note="", ext=None, factored=None, **extra):
+    """A criterion's entry; ``ext`` the characteristic extreme it reads (its method, interval and the
+    other methods' values go beside it), ``factored`` the map from the extreme to the value judged
+    (a safety factor's), which its interval goes through too."""
     passed = None if u is None else (u < 1.0 if strict else u <= 1.0)
+    if ext is not None:
+        f = factored or (lambda x: x)
+        ci = None if ext.get("ci") is None else sorted(f(x) for x in ext["ci"])
+        extra.update(method=ext["method"], ci=ci,
+                     all_methods={k: None if x is None else f(x) for k, x in ext["all_methods"].items()})
     return dict(criterion=name, what=CRITERIA[name]["what"], unit=CRITERIA[name]["unit"], value=value, limit=limit,
                 utilisation=u, passed=passed, note=note, **extra)
 
@@ -70,30 +92,38 @@ def evaluate_group(rows, details, criteria) -> list:
     ex = criteria["extremes"]
     gamma = float(rows[0].get("safety_factor") or 1.0)
     T0, depth = rows[0]["pretension_N"], rows[0]["water_depth_m"]
+    weight = float(rows[0]["tendon_weight_N"])
     out = []
     c = criteria.get("tendon_min_tension")
-    if c is not None:
+    if c is not None:        # the bottom tension (tlpgen.verdict.measures), factored from its mean
         low = characteristic(rows, details, "tension_low", "N", ex)
+        t0b = T0 - weight
+        tb_mean = float(np.mean([r["tension_mean_N"] for r in rows])) - weight
+        limit = c["margin"] * t0b
+        bottom_design = lambda extreme: tb_mean - gamma * (tb_mean + extreme)      # extreme = -T_min
         t_min = -low["value"] + 0.0
-        limit = c["margin"] * T0
-        u = gamma * (T0 - t_min) / (T0 - limit)
-        out.append(_entry("tendon_min_tension", t_min, limit, u, strict=True, method=low["method"],
-                          ci=None if low["ci"] is None else [-low["ci"][1], -low["ci"][0]],
-                          note=f"u = {gamma:g} (T0 - T_min) / (T0 - limit), T0 = {T0:.4g} N"))
+        u = gamma * (tb_mean - t_min) / (tb_mean - limit) if tb_mean > limit else math.inf
+        out.append(_entry("tendon_min_tension", bottom_design(low["value"]), limit, u, strict=True, ext=low,
+                          factored=bottom_design,
+                          note=f"T_d = T_mean - {gamma:g} (T_mean - T_min), bottom tension (top less the tendon's "
+                               f"weight {weight:.4g} N): T_mean {tb_mean:.4g} N, T_min {t_min:.4g} N, at rest "
+                               f"{t0b:.4g} N; u = {gamma:g} (T_mean - T_min) / (T_mean - limit)"))
     c, high = criteria.get("tendon_strength"), characteristic(rows, details, "tension_max", "N", ex)
     t_mean = float(np.mean([r["tension_mean_N"] for r in rows]))
     if c is not None:
         g_env = gamma if c["gamma_env"] is None else c["gamma_env"]
-        design = c["gamma_mean"] * t_mean + g_env * (high["value"] - t_mean)
+        factored = lambda extreme: c["gamma_mean"] * t_mean + g_env * (extreme - t_mean)
+        design = factored(high["value"])
         if c["mbl"] is None:
-            out.append(_entry("tendon_strength", design, None, None, method=high["method"], ci=high["ci"],
+            out.append(_entry("tendon_strength", design, None, None, ext=high, factored=factored,
                               note="not assessed: give criteria.tendon_strength.mbl (the tendon's minimum "
                                    "breaking load, N)"))
         else:
             limit = c["mbl"] / c["material_factor"]
-            out.append(_entry("tendon_strength", design, limit, design / limit, method=high["method"], ci=high["ci"],
-                              note=f"T_d = {c['gamma_mean']:g} T_mean + {g_env:g} (T_max - T_mean), T_mean "
-                                   f"{t_mean:.4g} N, T_max {high['value']:.4g} N; limit MBL / {c['material_factor']:g}"))
+            out.append(_entry("tendon_strength", design, limit, design / limit, ext=high, factored=factored,
+                              note=f"T_d = {c['gamma_mean']:g} T_mean + {g_env:g} (T_max - T_mean), top tension: "
+                                   f"T_mean {t_mean:.4g} N, T_max {high['value']:.4g} N; limit MBL / "
+                                   f"{c['material_factor']:g}"))
     if criteria.get("snap_load") is not None:
         snaps = [r.get("snap_max_N") for r in rows]
         strength = criteria.get("tendon_strength") or CRITERIA["tendon_strength"]
@@ -126,10 +156,9 @@ def evaluate_group(rows, details, criteria) -> list:
         if c is None:
             continue
         ext = characteristic(rows, details, quantity, unit, ex)
-        limit = c.get("share_of_depth") or c.get("limit") or c.get("limit_deg")
+        limit = next(c[k] for k in ("share_of_depth", "limit", "limit_deg") if c.get(k) is not None)
         value = ext["value"] * factor
-        out.append(_entry(name, value, limit, value / limit, method=ext["method"],
-                          ci=None if ext["ci"] is None else [v * factor for v in ext["ci"]],
+        out.append(_entry(name, value, limit, value / limit, ext=ext, factored=lambda x, f=factor: x * f,
                           note="serviceability: unfactored"))
     return out
 
@@ -137,17 +166,26 @@ def evaluate_group(rows, details, criteria) -> list:
 def check(out) -> dict:
     """The verdict on the sweep folder ``out`` (tlpgen.sweeps.store's), as data: designs (each
     with its DLCs, their worst group per criterion, fatigue, passed), passed, and the inputs."""
-    from ..sweeps.store import read_details, read_state, read_table
+    from ..sweeps.store import read_cases, read_state
     out = Path(out)
     state = read_state(out)
     criteria = state.get("criteria") or default_criteria(None)
-    rows = read_table(out)
-    need = ("pretension_N", "tension_low_raw_N", "tension_mean_N", "fatigue_span_s")
-    old = [r["case"] for r in rows if r.get("status") == "ok" and any(k not in r for k in need)]
-    if old:
-        raise InputError(f"{out}: {len(old)} finished cases have no verdict columns (written by an older tlpgen, "
-                         f"e.g. case {old[0]}): run the sweep again into this folder, which reruns them")
-    details = read_details(out, [r["case"] for r in rows if r.get("status") == "ok"])
+    rows, details, problems = read_cases(out, state["ids"])
+    if problems:
+        raise InputError(f"{out}: {len(problems)} of the sweep's {len(dict.fromkeys(state['ids']))} cases cannot be "
+                         f"judged ({problems[0]}{'; ...' if len(problems) > 1 else ''}): run `tlpgen sweep` with its "
+                         "file into this folder, which runs those and no other")
+    for r in rows:
+        if r.get("status") != "ok":
+            continue
+        missing = [k for k in NEEDED if k not in r]
+        if missing:
+            raise InputError(f"{out}: case {r['case']} has no verdict column {missing[0]} (written by an older tlpgen): "
+                             "run the sweep again into this folder, which reruns it")
+        bad = [k for k in NEEDED if not (isinstance(r[k], (int, float)) and math.isfinite(r[k]))]
+        if bad:
+            raise InputError(f"{out}: case {r['case']}: {bad[0]} = {r[bad[0]]!r} is not a finite number: its case "
+                             "file is not one a run wrote; delete it and run the sweep again")
     designs = {}
     for r in rows:
         designs.setdefault(design_label(r), []).append(r)
@@ -157,7 +195,7 @@ def check(out) -> dict:
                  cases=len(mine), dlcs={}, problems=[])
         bad = [r for r in mine if r.get("status") != "ok"]
         if any(r.get("status") == "infeasible" for r in bad):
-            d.update(passed=False, infeasible=bad[0].get("message"))
+            d.update(passed=False, verdict="FAIL", infeasible=bad[0].get("message"), not_assessed=[])
             verdict["designs"].append(d)
             continue
         if bad:
@@ -169,7 +207,8 @@ def check(out) -> dict:
         for key, g in groups.items():
             label_dlc = g[0].get("dlc") or SWEEP_DLC
             dlc = d["dlcs"].setdefault(label_dlc, dict(kind=g[0].get("dlc_kind") or "sweep", groups=[], worst={}))
-            entries = evaluate_group(g, details, criteria)
+            # a fatigue DLC (1.2, PSF 1.0) is judged by the lifetime fatigue, not by ultimate criteria
+            entries = [] if dlc["kind"] == "fatigue" else evaluate_group(g, details, criteria)
             dlc["groups"].append(dict(group=g[0].get("dlc_group") or _describe(g[0]), seeds=len(g),
                                       wind_speed_m_s=g[0].get("wind_speed_m_s"), probability=g[0].get("probability"),
                                       slack_fraction=max(r["slack_fraction"] for r in g),
@@ -182,15 +221,22 @@ def check(out) -> dict:
                 if w is None or _worse(e, w):
                     dlc["worst"][e["criterion"]] = dict(e, group=dlc["groups"][-1]["group"], dlc=label_dlc)
         d["fatigue"] = _fatigue(d, criteria)
-        assessed = [e for dlc in d["dlcs"].values() for e in dlc["worst"].values() if e["passed"] is not None]
-        if d["fatigue"] and d["fatigue"]["passed"] is not None:
-            assessed.append(d["fatigue"])
-        d["passed"] = bool(assessed) and all(e["passed"] for e in assessed) and not d["problems"]
+        entries = [e for dlc in d["dlcs"].values() for e in dlc["worst"].values()] + ([d["fatigue"]] if d["fatigue"]
+                                                                                       else [])
+        assessed = [e for e in entries if e["passed"] is not None]
+        d["not_assessed"] = list(dict.fromkeys(f"{e['criterion']} ({e['note'].removeprefix('not assessed: ')})"
+                                               for e in entries if e["passed"] is None))
+        failed = any(e["passed"] is False for e in assessed) or bool(d["problems"])
+        d["verdict"] = "FAIL" if failed else "INCOMPLETE" if d["not_assessed"] or not assessed else "PASS"
+        d["passed"] = d["verdict"] == "PASS"
         # the governing criterion: a failing one before a passing one, a number before none, the largest u
         d["governing"] = max(assessed, key=lambda e: (e["passed"] is False, e["utilisation"] is not None,
                                                       e["utilisation"] or 0.0), default=None)
         verdict["designs"].append(d)
-    verdict["passed"] = bool(verdict["designs"]) and all(d["passed"] for d in verdict["designs"])
+    kinds = [d.get("verdict", "FAIL") for d in verdict["designs"]]
+    verdict["verdict"] = ("PASS" if kinds and all(k == "PASS" for k in kinds) else
+                          "FAIL" if not kinds or "FAIL" in kinds else "INCOMPLETE")
+    verdict["passed"] = verdict["verdict"] == "PASS"
     return verdict
 
 
@@ -226,7 +272,12 @@ def _fatigue(d, criteria):
     value = damage * c["dff"]
     note = (f"Miner's sum over {len(groups)} bins of DLC 1.2, {c['design_life_years']:g} years, DFF {c['dff']:g}, "
             f"S-N curve {c['sn_curve']['name']} ({c['sn_curve']['source']}), area {c['sn_curve']['area']:g} m^2")
-    if covered < 1 - 1e-3:
-        note += f"; PARTIAL: the bins run carry {100 * covered:.3g} % of the operating time"
+    note += ("; the bins' probabilities are of the operating time, so the whole design life is taken as "
+             "operating (idle and parked time counted as operating: conservative)")
+    passed = value <= 1.0
+    if covered < 1 - 1e-3 and passed:      # a part of the bins can fail a design, never pass it
+        passed = None
+        note = (f"not assessed: the bins run carry {100 * covered:.3g} % of the operating time (run every bin of "
+                f"DLC 1.2); over those, {note}")
     return dict(criterion="fatigue", what=CRITERIA["fatigue"]["what"], unit="-", value=value, limit=1.0,
-                utilisation=value, passed=value <= 1.0, note=note, damage=damage, covered=covered)
+                utilisation=value, passed=passed, note=note, damage=damage, covered=covered)

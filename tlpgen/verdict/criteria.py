@@ -11,7 +11,10 @@ file's ``criteria:`` section that sets their parameters (or turns one off with `
 Each criterion gives, per group of seeds, a value, its limit and a utilisation u (pass: u <= 1;
 the minimum tension's: u < 1, its limit touched is slack):
 
-- tendon_min_tension: u = gamma (T0 - T_min) / (T0 - margin T0), T0 the pretension;
+- tendon_min_tension: the bottom (anchor) tension, where a tendon goes slack first
+  (tlpgen.verdict.measures): T_d = T_mean - gamma (T_mean - T_min) against margin x its value at
+  rest, u = gamma (T_mean - T_min) / (T_mean - margin T0_b); T0_b the pretension less the
+  tendon's submerged weight, T_mean the mean over the legs;
 - tendon_strength: T_d = gamma_mean T_mean + gamma_env (T_max - T_mean) (DNV-OS-C105 / API RP 2T
   style) against MBL / material_factor; gamma_env null: the DLC's partial safety factor;
 - snap_load: the largest snap peak, factored as tendon_strength, against the same limit;
@@ -29,7 +32,7 @@ from ..errors import InputError, check_number
 
 CRITERIA = {
     "tendon_min_tension": dict(
-        what="tendon minimum tension", unit="N", margin=0.0,
+        what="tendon minimum tension (bottom)", unit="N", margin=0.0,
         source="the TLP's defining condition (API RP 2T: tendons must not go slack); margin: the designer's"),
     "tendon_strength": dict(
         what="tendon design tension", unit="N", mbl=None, gamma_mean=1.0, gamma_env=None, material_factor=1.15,
@@ -58,12 +61,13 @@ EXTREMES = dict(method="mean_of_maxima", target_s=None,
                        "extremes are for (null: the cases' window; 10800 from 1-h windows gives 3-h extremes by "
                        "the gumbel, pot and rayleigh methods)")
 RANGES = {   # parameter -> (allowed, check)
-    "margin": ("from 0 to 0.99", lambda v: 0 <= v < 1),
+    "margin": ("from 0 to 0.99 (of the bottom tension at rest)", lambda v: 0 <= v < 1),
     "mbl": ("> 0 and <= 1e10 N", lambda v: 0 < v <= 1e10),
     "gamma_mean": ("from 0.5 to 5", lambda v: 0.5 <= v <= 5),
     "gamma_env": ("from 0.5 to 5", lambda v: 0.5 <= v <= 5),
     "material_factor": ("from 1 to 5", lambda v: 1 <= v <= 5),
     "limit": (">= 0", lambda v: v >= 0),
+    "nacelle_acceleration.limit": ("> 0 m/s^2 and <= 100 m/s^2", lambda v: 0 < v <= 100),
     "share_of_depth": ("> 0 and <= 1", lambda v: 0 < v <= 1),
     "limit_deg": ("> 0 and <= 90 deg", lambda v: 0 < v <= 90),
     "design_life_years": ("> 0 and <= 200 years", lambda v: 0 < v <= 200),
@@ -108,6 +112,11 @@ def parse(section, source: str = "criteria") -> dict:
             elif value is None and key in ("mbl", "gamma_env", "target_s"):
                 out[name][key] = None
             else:
-                allowed, ok = RANGES[key]
+                allowed, ok = RANGES.get(f"{name}.{key}") or RANGES[key]
                 out[name][key] = check_number(where, value, allowed, ok)
+    ex = out["extremes"]
+    if ex.get("target_s") is not None and ex["method"] in ("mean_of_maxima", "raw"):
+        raise InputError(f"{source}.extremes.target_s = {ex['target_s']:g} s: the {ex['method']} method takes the "
+                         "seeds' own maxima and converts no duration; use method gumbel, pot or rayleigh, or run "
+                         "windows of that length (dlc window or a case's window) and leave target_s null")
     return out

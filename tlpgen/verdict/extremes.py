@@ -55,8 +55,14 @@ def rayleigh_mpm(x, span: float | None = None, target: float | None = None) -> d
         return dict(value=float(x.max()), method="rayleigh", note="fewer than 2 up-crossings: the raw maximum")
     if target is not None and span:
         n = n * target / span
-    return dict(value=float(x.mean() + x.std() * math.sqrt(2 * math.log(max(n, 1.0)))), method="rayleigh",
-                crossings=n)
+    return dict(value=rayleigh_level(x.mean(), x.std(), n), method="rayleigh", mean=float(x.mean()),
+                sigma=float(x.std()), crossings=n)
+
+
+def rayleigh_level(mean: float, sigma: float, crossings: float, ratio: float = 1.0) -> float:
+    """The Rayleigh most probable maximum mean + sigma sqrt(2 ln N) of N = crossings x ratio
+    up-crossings (ratio: the target duration over the window's)."""
+    return float(mean + sigma * math.sqrt(2 * math.log(max(crossings * ratio, 1.0))))
 
 
 def over_seeds(maxima, method: str, ratio: float = 1.0, kept=None, span: float | None = None) -> dict:

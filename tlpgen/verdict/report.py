@@ -23,25 +23,46 @@ def _num(v, unit=""):
     return f"{text} {unit}".strip() if unit and unit != "-" else text
 
 
+def utilisation_text(e) -> str:
+    """A criterion's utilisation as text: 4 significant digits ('inf' past any limit, 'over 0' for a
+    share above a limit of 0, which has no ratio)."""
+    u = e["utilisation"]
+    if u is None:
+        return "over 0" if e["passed"] is False else "-"
+    return "inf" if not math.isfinite(u) else f"{u:.4g}"
+
+
 def _u(e):
     if e["passed"] is None:
         return "not assessed"
-    u = "-" if e["utilisation"] is None else f"{e['utilisation']:.3f}"
-    return f"{u} {'pass' if e['passed'] else '**FAIL**'}"
+    return f"{utilisation_text(e)} {'pass' if e['passed'] else '**FAIL**'}"
+
+
+def _others(e):
+    """The other methods' characteristic values beside the chosen one (raw maximum, Rayleigh MPM)."""
+    m = e.get("all_methods") or {}
+    return ", ".join(f"{k} {_num(m[k])}" for k in ("raw", "rayleigh") if m.get(k) is not None) or "-"
 
 
 def markdown(v) -> str:
     """DESIGN_CHECK.md's text."""
     lines = [f"# Design check: {v['sweep']}", "", f"{v['cases']} cases in `{v['folder']}`. "
-             f"Verdict: **{'PASS' if v['passed'] else 'FAIL'}** ({sum(d['passed'] for d in v['designs'])} of "
+             f"Verdict: **{v['verdict']}** ({sum(d['passed'] for d in v['designs'])} of "
              f"{len(v['designs'])} designs pass).", "",
              f"Extremes: {v['criteria']['extremes']['method']} ({v['criteria']['extremes']['source']}); "
-             "utilisation u <= 1 passes (the minimum tension's u < 1). Criteria and their sources at the end.", ""]
+             "utilisation u <= 1 passes (the minimum tension's u < 1). A design passes only if every criterion was "
+             "assessed and passes (INCOMPLETE: none fails, one could not be assessed). The criteria are those saved "
+             "by the sweep's last run (sweep.json): after editing them in the sweep file, run `tlpgen sweep` again "
+             "(it reruns no finished case). Criteria and their sources at the end.", ""]
     for d in v["designs"]:
-        lines += [f"## {d['design']}: {'PASS' if d['passed'] else 'FAIL'}", ""]
+        lines += [f"## {d['design']}: {d['verdict']}", ""]
         if d.get("infeasible"):
             lines += [f"Infeasible: {d['infeasible']}", ""]
             continue
+        for item in d["not_assessed"]:
+            lines.append(f"- not assessed: {item}")
+        if d["not_assessed"]:
+            lines.append("")
         g = d.get("governing")
         if g:
             lines += [f"Governing: {g['what']} ({g['criterion']}), utilisation {_u(g)}"
@@ -50,8 +71,8 @@ def markdown(v) -> str:
             lines.append(f"- did not run to its end: {p}")
         if d["problems"]:
             lines.append("")
-        lines += ["| DLC | criterion | value | limit | utilisation | method (90 % CI) | worst group |",
-                  "|---|---|---|---|---|---|---|"]
+        lines += ["| DLC | criterion | value | limit | utilisation | method (90 % CI of the value) | raw max, Rayleigh "
+                  "MPM (same factors) | worst group |", "|---|---|---|---|---|---|---|---|"]
         for label, dlc in d["dlcs"].items():
             for name in ORDER:
                 e = dlc["worst"].get(name)
@@ -59,10 +80,15 @@ def markdown(v) -> str:
                     continue
                 ci = "" if not e.get("ci") else f" ({_num(e['ci'][0])} to {_num(e['ci'][1])})"
                 lines.append(f"| {label} ({dlc['kind']}) | {e['what']} | {_num(e['value'], e['unit'])} | "
-                             f"{_num(e['limit'], e['unit'])} | {_u(e)} | {e.get('method', '-')}{ci} | {e['group']} |")
+                             f"{_num(e['limit'], e['unit'])} | {_u(e)} | {e.get('method', '-')}{ci} | {_others(e)} | "
+                             f"{e['group']} |")
+        fatigue_only = [label for label, dlc in d["dlcs"].items() if dlc["kind"] == "fatigue"]
+        if fatigue_only:
+            lines += ["", f"DLC {', '.join(fatigue_only)} (fatigue, PSF 1.0) is judged by the lifetime fatigue alone."]
         f = d.get("fatigue")
         if f:
             lines += ["", f"Fatigue: {f['what']} = {_num(f['value'])} against 1: {_u(f)}. {f['note']}."]
+        lines.append("")
         lines.append("")
     lines += ["## Criteria", ""]
     for name, c in v["criteria"].items():
@@ -70,7 +96,7 @@ def markdown(v) -> str:
             lines.append(f"- {name}: off")
         elif name != "extremes":
             params = ", ".join(f"{k} {v_}" for k, v_ in c.items() if k not in ("what", "unit", "source", "sn_curve"))
-            lines.append(f"- {name} ({c['what']}): {params}. Source: {c['source']}")
+            lines.append(f"- {name} ({c['what']}){': ' + params if params else ''}. Source: {c['source']}")
     lines += ["", "Snap loads are the tension of the platform's motion as a tendon takes load again: the tendons' "
               "own dynamics (their mass, waves along them) are not modelled (MODEL.md section 3).",
               "The turbine's rotor thrust is not modelled (MODEL.md section 8): power-production DLCs carry the "
@@ -174,10 +200,18 @@ def write(v, out) -> list:
     files = plots(v, out)
     text += "\n" + "\n".join(f"![{p.stem}]({p.name})" for p in files) + "\n"
     return [atomic_write(out / "DESIGN_CHECK.md", text.encode()),
-            atomic_write(out / "design_check.json", (json.dumps(v, indent=1, default=_json) + "\n").encode()), *files]
+            atomic_write(out / "design_check.json", (as_json(v) + "\n").encode()), *files]
 
 
-def _json(x):
-    if isinstance(x, float) and not math.isfinite(x):
-        return None
-    return str(x)
+def as_json(v) -> str:
+    """The verdict as strict JSON: a number past every limit (an infinite utilisation) as the
+    string "inf", anything else not a JSON value as its text."""
+    def clean(x):
+        if isinstance(x, float) and not math.isfinite(x):
+            return "inf" if x > 0 else "-inf" if x < 0 else None
+        if isinstance(x, dict):
+            return {k: clean(y) for k, y in x.items()}
+        if isinstance(x, (list, tuple)):
+            return [clean(y) for y in x]
+        return x
+    return json.dumps(clean(v), indent=1, default=str, allow_nan=False)

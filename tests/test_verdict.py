@@ -167,6 +167,14 @@ def test_the_criteria_utilisations_are_their_formulas():
     # a slack tendon's bottom tension is 0: it fails with a margin of 0 and a factor of 1 (u = 1)
     slack = evaluate_group(_rows(t_low=(0.0, 0.0), gamma=1.0), {}, criteria({"tendon_min_tension": {"margin": 0}}))
     assert {e["criterion"]: e for e in slack}["tendon_min_tension"]["passed"] is False
+    # one seed of two slack: the mean of the minima (1e6 N) would pass, the slack seed fails it
+    one = evaluate_group(_rows(t_low=(0.0, 2e6), gamma=1.0), {}, criteria({"tendon_min_tension": {"margin": 0}}))
+    one = {e["criterion"]: e for e in one}["tendon_min_tension"]
+    assert one["utilisation"] < 1 and one["passed"] is False and "1 of 2 seeds went slack" in one["note"]
+    # a duration asked of a method that falls back (Gumbel needs 5 seeds): not assessed, not 1 h taken for 3 h
+    c3 = criteria({"extremes": {"method": "gumbel", "target_s": 10800}, "tendon_strength": {"mbl": 2e7}})
+    strength = {e["criterion"]: e for e in evaluate_group(_rows(), {}, c3)}["tendon_strength"]
+    assert strength["passed"] is None and "converts no duration" in strength["note"]
 
 
 def test_a_slack_tendon_reads_a_bottom_tension_of_0_not_its_weight():
@@ -191,7 +199,8 @@ def test_unknown_criteria_and_parameters_are_refused():
                          ({"fatigue": {"sn_curve": {"m1": 3}}}, "needs its parameters"),
                          ({"nacelle_acceleration": {"limit": 0}}, "nacelle_acceleration.limit"),
                          ({"extremes": {"target_s": 10800}}, "converts no duration"),
-                         ({"extremes": {"method": "raw", "target_s": 10800}}, "converts no duration")):
+                         ({"extremes": {"method": "raw", "target_s": 10800}}, "converts no duration"),
+                         ({"slack": {"limit": 1e9}}, "slack.limit"), ({"extremes": False}, "cannot be turned off")):
         with pytest.raises(InputError, match=msg):
             criteria(section)
 
@@ -310,7 +319,7 @@ def test_design_check_passes_a_taut_design_and_fails_a_slack_one(tmp_path, capsy
     from tlpgen.cli import main
     gentle = {"name": "g", "platforms": ["model1"], "run": {"dt": 0.1, "layer": "C"},
               "list": [{"sea": {"WaveMod": 2, "WaveHs": 1.0, "WaveTp": 8.0}, "seed": s, "window": 120} for s in (1, 2)],
-              "criteria": {"tendon_strength": False}}      # no MBL for model 1's tendons: strength left out
+              "criteria": {"tendon_strength": False, "fatigue": False}}   # no MBL, no DLC 1.2: left out
     assert main(["sweep", str(_sweep(tmp_path, gentle, "g.yaml")), "--out", str(tmp_path / "g"), "--workers", "1"]) == 0
     assert main(["design-check", str(tmp_path / "g")]) == 0
     assert "PASS" in (tmp_path / "g" / "DESIGN_CHECK.md").read_text()
@@ -365,7 +374,7 @@ def test_design_check_reads_the_case_files_not_a_stale_or_edited_table(tmp_path,
     import shutil
     import pyarrow.parquet as pq
     from tlpgen.cli import main
-    path = _gentle(tmp_path, criteria={"tendon_strength": False})
+    path = _gentle(tmp_path, criteria={"tendon_strength": False, "fatigue": False})
     out = tmp_path / "g"
     capsys.readouterr()
     assert main(["design-check", str(out), "--json"]) == 0
@@ -391,8 +400,16 @@ def test_design_check_reads_the_case_files_not_a_stale_or_edited_table(tmp_path,
     other = _sweep(tmp_path, body, "other.yaml")
     from tlpgen.sweeps import store
     from tlpgen.sweeps.spec import load
+    assert not (out / "DESIGN_CHECK.md").exists()                       # a refused check leaves no old verdict
+    (out / "DESIGN_CHECK.md").write_text("old verdict")
     store.prepare(out, load(other), force=True)                          # as `sweep --force` does before any run
     assert not (out / "results.parquet").exists() and not (out / "results.csv").exists()
+    assert not (out / "DESIGN_CHECK.md").exists() and not (out / "design_check.json").exists()
+    state = json.loads((out / "sweep.json").read_text())
+    state["ids"] = state["ids"][:1]                                      # a state edited by hand
+    (out / "sweep.json").write_text(json.dumps(state))
+    assert main(["design-check", str(out)]) == 2
+    assert "sweep.json: does not match what the sweep wrote" in capsys.readouterr().err
 
 
 def test_cases_that_differ_in_more_than_their_seeds_are_not_pooled(tmp_path, capsys):
@@ -400,12 +417,15 @@ def test_cases_that_differ_in_more_than_their_seeds_are_not_pooled(tmp_path, cap
     from tlpgen.cli import main
     from tlpgen.verdict.check import check
     body = {"name": "ti", "platforms": ["model1"], "run": {"dt": 0.1, "layer": "C"},
-            "criteria": {"tendon_strength": False},
+            "criteria": {"tendon_strength": False, "fatigue": False},
             "grid": {"sea": [{"WaveMod": 2, "WaveHs": 1.0, "WaveTp": 8.0}], "wind_speed": [11.0],
                      "turbulence_intensity": [0.05, 0.2], "window": [120, 150], "seed": [1, 2]}}
     assert main(["sweep", str(_sweep(tmp_path, body, "ti.yaml")), "--out", str(tmp_path / "ti"), "--workers", "2"]) == 0
-    groups = check(tmp_path / "ti")["designs"][0]["dlcs"]["sweep"]["groups"]
+    from tlpgen.verdict import report
+    verdict = check(tmp_path / "ti")
+    groups = verdict["designs"][0]["dlcs"]["sweep"]["groups"]
     assert len(groups) == 4 and all(g["seeds"] == 2 for g in groups)
+    assert (tmp_path / "ti" / "design_check_tension.png") in report.write(verdict, tmp_path / "ti")   # one wind speed
 
 
 def test_the_rayleigh_method_converts_the_duration():
@@ -420,13 +440,16 @@ def test_the_rayleigh_method_converts_the_duration():
 
 
 def test_a_fatigue_dlc_is_judged_by_fatigue_alone_and_part_of_its_bins_passes_nothing(tmp_path, capsys):
-    """DLC 1.2 over one of the table's two bins (60 % of the operating time): its groups carry no
-    ultimate criterion (PSF 1.0), and fatigue over part of the bins is not assessed, so the verdict
-    is INCOMPLETE, not PASS (exit 4)."""
+    """DLC 1.2 over one of the table's two bins (60 % of the operating time), run twice (two
+    windows: the bin counts once): its groups carry slack alone, no ultimate criterion (PSF 1.0),
+    which are then not assessed; fatigue over part of the bins is not assessed either, so the
+    verdict is INCOMPLETE, not PASS (exit 4)."""
     from tlpgen.cli import main
     (tmp_path / "m.yaml").write_text(yaml.safe_dump(TABLE))
     body = {"name": "f", "platforms": ["model1"], "run": {"dt": 0.1, "layer": "C"},
-            "dlc": {"metocean": "m.yaml", "window": 120, "cases": [{"dlc": "1.2", "seeds": 1, "wind_speeds": [8.0]}]},
+            "dlc": {"metocean": "m.yaml", "window": 120, "cases": [{"dlc": "1.2", "seeds": 1, "wind_speeds": [8.0]},
+                                                                   {"dlc": "1.2", "seeds": 1, "wind_speeds": [8.0],
+                                                                    "window": 150}]},
             "criteria": {"tendon_strength": False,
                          "fatigue": {"sn_curve": {"curve": "D-seawater-cp", "area": 1.0}}}}   # a thick tendon: low stress
     assert main(["sweep", str(_sweep(tmp_path, body, "f.yaml")), "--out", str(tmp_path / "f"), "--workers", "1"]) == 0
@@ -434,6 +457,27 @@ def test_a_fatigue_dlc_is_judged_by_fatigue_alone_and_part_of_its_bins_passes_no
     assert main(["design-check", str(tmp_path / "f"), "--json"]) == 4
     v = json.loads(capsys.readouterr().out)
     d = v["designs"][0]
-    assert d["dlcs"]["1.2"]["worst"] == {} and d["dlcs"]["1.2"]["groups"][0]["criteria"] == []
-    assert d["fatigue"]["passed"] is None and "60 %" in d["fatigue"]["note"]
+    assert list(d["dlcs"]["1.2"]["worst"]) == ["slack"] and len(d["dlcs"]["1.2"]["groups"]) == 2
+    assert d["fatigue"]["passed"] is None and "60 %" in d["fatigue"]["note"] and d["fatigue"]["covered"] == 0.6
+    assert any(item.startswith("tendon_min_tension (no ultimate case") for item in d["not_assessed"])
     assert d["verdict"] == v["verdict"] == "INCOMPLETE"
+
+
+def test_a_new_sn_curve_needs_no_new_run(tmp_path, capsys):
+    """The runs keep their rainflow cycles; design-check applies the criteria's S-N curve of the
+    day: a 10x smaller tendon area, given after the sweep ran, reruns no case and raises the
+    lifetime damage (stress 10x: at least 10^3 on the curve's lower slope m = 3 ... 5)."""
+    from tlpgen.cli import main
+    (tmp_path / "m.yaml").write_text(yaml.safe_dump(TABLE))
+    body = {"name": "sn", "platforms": ["model1"], "run": {"dt": 0.1, "layer": "C"},
+            "dlc": {"metocean": "m.yaml", "window": 120, "cases": [{"dlc": "1.2", "seeds": 1}]},
+            "criteria": {"fatigue": {"sn_curve": {"curve": "D-seawater-cp", "area": 0.5}}}}
+    damage = []
+    for area in (0.5, 0.05):
+        body["criteria"]["fatigue"]["sn_curve"]["area"] = area
+        assert main(["sweep", str(_sweep(tmp_path, body, "sn.yaml")), "--out", str(tmp_path / "sn"),
+                     "--workers", "1"]) == 0
+        out = capsys.readouterr().out
+        main(["design-check", str(tmp_path / "sn"), "--json"])
+        damage.append(json.loads(capsys.readouterr().out)["designs"][0]["fatigue"]["damage"])
+    assert "0 run now" in out and damage[1] >= 1e3 * damage[0] > 0

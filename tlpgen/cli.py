@@ -160,6 +160,8 @@ def cmd_sweep(args):
 def cmd_design_check(args):
     from . import tables
     from .verdict import check, report
+    if Path(args.dir).is_dir():
+        report.remove_old(args.dir)            # a check that is refused leaves no verdict of before
     verdict = check.check(args.dir)
     files = report.write(verdict, args.dir)
     if args.json:

@@ -20,3 +20,4 @@ criteria:
   tendon_min_tension: {margin: 0.1}         # at least 10 % of the bottom tension at rest left at the slackest
   tendon_strength: false                    # no MBL for model 1's tendons: strength is not assessed here
   snap_load: false
+  fatigue: false                            # a design sea state, not DLC 1.2's bins: fatigue is not assessed here

@@ -285,7 +285,8 @@ def report(results, out_dir: Path, duration: float) -> str:
               "EA/L_u over their unstretched length, and the hull by potential flow (its default: the BEM's added "
               "mass, excitation and radiation memory, Morison's drag kept; MODEL.md section 7.2). Statistics "
               "after the ramp; a leg's episodes are counted once (its tethers go slack together); the slack fraction is "
-              "the largest leg's; the snap is the peak tension in the first second after a leg is taut again.", "",
+              "the largest leg's; the snap is the pulse's peak after a leg is taut again (its first local maximum, "
+              "MODEL.md section 3.2).", "",
               "| model | LC | surge peak B (m) | C | pitch peak B (rad) | C | min tension B (kN) | C | B pushing (% of time) "
               "| C slack (% of time) | C slack episodes | C largest snap (kN) |", "|---" * 12 + "|"]
     for case in (1, 2, 3):

@@ -22,7 +22,7 @@ DOF_STATS = ("max", "min", "mean", "std", "significant", "harmonic")
 
 
 def run_case(cid: str, case: dict, record: dict | None, settings, options, timeseries: bool = False,
-             criteria: dict | None = None, infeasible: str | None = None) -> dict:
+             infeasible: str | None = None) -> dict:
     """Run one case, ``cid`` its id (a pure function of its definition, its platform's record and
     the settings: the same numbers on any worker). Returns {"row": the table row, "out": the .out
     text (bytes) or None, "detail": the verdict's cluster peaks or None}; a failure is a row with
@@ -49,7 +49,7 @@ def run_case(cid: str, case: dict, record: dict | None, settings, options, times
         return {"row": row, "out": None, "detail": None}
     row.update(status="ok" if res.ok else "failed", message=res.message, wall_time_s=time.perf_counter() - t0)
     t1 = time.perf_counter()
-    stats, detail = statistics(res, criteria)
+    stats, detail = statistics(res)
     row.update(stats, post_time_s=time.perf_counter() - t1)
     out = None
     if timeseries and len(res.t):
@@ -125,10 +125,10 @@ def check_cases(sweep: dict) -> float:
     return work
 
 
-def run_cases(jobs: list, settings, options, timeseries: bool = False, criteria: dict | None = None) -> list:
+def run_cases(jobs: list, settings, options, timeseries: bool = False) -> list:
     """:func:`run_case` of each (id, case, platform record or None, the reason it is infeasible
     or None): one task of a sweep."""
-    return [run_case(cid, c, record, settings, options, timeseries, criteria, why) for cid, c, record, why in jobs]
+    return [run_case(cid, c, record, settings, options, timeseries, why) for cid, c, record, why in jobs]
 
 
 def cases_per_task(n: int, workers: int | None) -> int:
@@ -151,13 +151,13 @@ def inputs(case: dict, load_case) -> dict:
     return row
 
 
-def statistics(res, criteria: dict | None = None):
+def statistics(res):
     """(a result's figures for its row, the verdict's detail or None), each column named with its
     unit: per DOF max, min, mean, std, 4 sigma and the regular wave's harmonic (m, or rad for
     pitch); tensions (N), slack fraction and events, accelerations (m/s^2), the max and min of
     each channel the contract marks for the table, over the summary's statistics window; and the
-    verdict's measures (tlpgen.verdict.measures: extremes raw and Rayleigh, snaps, fatigue with
-    the criteria's S-N curve)."""
+    verdict's measures (tlpgen.verdict.measures: extremes raw and Rayleigh, snaps, the DELs and
+    the rainflow cycles), none of which depends on the criteria (design-check applies them)."""
     from ..contract import contract
     from ..verdict.measures import measures
     s = res.summary()
@@ -179,8 +179,7 @@ def statistics(res, criteria: dict | None = None):
         for name in slots.in_table:         # the channels the contract puts in the table: max and min
             tag, x = slots.units[name].replace("/", "_").replace("^", "").replace(" ", "_"), res.channel(name)[sel]
             row.update({f"{name}_max_{tag}": float(x.max()), f"{name}_min_{tag}": float(x.min())})
-        fatigue = (criteria or {}).get("fatigue") or {}
-        extra, detail = measures(res, s["t_cut_s"], fatigue.get("sn_curve"))
+        extra, detail = measures(res, s["t_cut_s"])
         row.update(extra)
     return row, detail
 
@@ -244,8 +243,7 @@ def run_sweep(sweep: dict, out, executor: Executor | None = None, workers: int |
     bar = Progress(len(ids), "cases", done=len(ids) - len(todo), quiet=not progress)
     try:
         with interrupt.stopping():       # Ctrl-C: the running cases stop at their next step
-            futures = [executor.submit(run_cases, todo[i:i + k], sweep["settings"], sweep["options"], timeseries,
-                                       sweep["criteria"])
+            futures = [executor.submit(run_cases, todo[i:i + k], sweep["settings"], sweep["options"], timeseries)
                        for i in range(0, len(todo), k)]
             for fut in as_completed(futures):
                 for result in fut.result():

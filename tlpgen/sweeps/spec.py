@@ -43,7 +43,7 @@ CASE_KEYS = {"platform", "sea", "wind_speed", "turbulence_intensity", "roughness
 GENERATED_KEYS = {"dlc", "design"}     # what the dlc and design sections add to a case
 OUTPUTS = {"summary", "timeseries"}
 DEFAULT_DURATION = 600.0   # s, a case's run when the sweep file gives no duration
-ROW_FORMAT = 3             # the row's columns (tlpgen.sweeps.runner.statistics): part of every case id, so that
+ROW_FORMAT = 4             # the row's columns (tlpgen.sweeps.runner.statistics): part of every case id, so that
                            # rows of an older tlpgen are run again, not mixed with new ones
 MAX_CASES = 100_000        # cases a sweep may have (assumption: a day's work of 1-s cases on a few cores; split beyond)
 

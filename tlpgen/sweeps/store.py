@@ -50,8 +50,11 @@ def prepare(out: Path, sweep: dict, force: bool = False):
                 if path.is_file() and not path.is_symlink():
                     path.unlink()
             before = None
-    atomic_write(state, json.dumps({"hash": want, "name": sweep["name"], "cases": len(sweep["cases"]),
-                                    "ids": sweep["ids"], "criteria": sweep.get("criteria")}, indent=1).encode())
+    content = {"hash": want, "name": sweep["name"], "cases": len(sweep["cases"]), "ids": sweep["ids"],
+               "criteria": sweep.get("criteria")}
+    atomic_write(state, json.dumps({**content, "sha256": _digest(content)}, indent=1).encode())
+    from ..verdict.report import remove_old
+    remove_old(out)                          # a verdict of the cases as they were is not this run's
     for folder in (out, out / "cases", out / "timeseries"):
         remove_stale(folder)
     done, changed_by_hand = {}, []
@@ -122,6 +125,11 @@ def read_state(out) -> dict:
         raise InputError(f"sweep state {path}: is not one tlpgen wrote") from None
     if not isinstance(state, dict) or not isinstance(state.get("ids"), list):
         raise InputError(f"sweep state {path}: is not one tlpgen wrote")
+    content = {k: v for k, v in state.items() if k != "sha256"}
+    if state.get("sha256") != _digest(content) or len(state["ids"]) != state.get("cases"):
+        raise InputError(f"sweep state {path}: does not match what the sweep wrote (changed by hand, or written by an "
+                         "older tlpgen): run `tlpgen sweep` with its file into this folder again (it reruns no finished "
+                         "case)")
     return state
 
 

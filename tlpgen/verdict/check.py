@@ -68,6 +68,10 @@ def characteristic(rows, details, quantity, unit, extremes):
                       note=f"mean over seeds of each case's Rayleigh MPM over {ratio * window:.4g} s")
     else:
         chosen = over_seeds(raw, method, ratio, kept, span)
+    if ratio != 1.0 and chosen["method"] != method:
+        chosen["unconverted"] = (f"extremes.target_s = {extremes['target_s']:g} s asks for {method}, which fell back to "
+                                 f"{chosen['method']} ({chosen.get('note', '')}), and that converts no duration: more "
+                                 "seeds, or method rayleigh")
     return {**chosen, "all_methods": every, "seeds": len(rows)}
 
 
@@ -81,6 +85,10 @@ def _entry(name, value, limit, u, strict=False, note="", ext=None, factored=None
         ci = None if ext.get("ci") is None else sorted(f(x) for x in ext["ci"])
         extra.update(method=ext["method"], ci=ci,
                      all_methods={k: None if x is None else f(x) for k, x in ext["all_methods"].items()})
+        if ext.get("note"):
+            note = f"{note}; {ext['note']}" if note else ext["note"]
+        if ext.get("unconverted"):          # asked for another duration, which the fallback cannot give
+            passed, note = None, f"not assessed: {ext['unconverted']}; {note}"
     return dict(criterion=name, what=CRITERIA[name]["what"], unit=CRITERIA[name]["unit"], value=value, limit=limit,
                 utilisation=u, passed=passed, note=note, **extra)
 
@@ -103,11 +111,16 @@ def evaluate_group(rows, details, criteria) -> list:
         bottom_design = lambda extreme: tb_mean - gamma * (tb_mean + extreme)      # extreme = -T_min
         t_min = -low["value"] + 0.0
         u = gamma * (tb_mean - t_min) / (tb_mean - limit) if tb_mean > limit else math.inf
-        out.append(_entry("tendon_min_tension", bottom_design(low["value"]), limit, u, strict=True, ext=low,
-                          factored=bottom_design,
-                          note=f"T_d = T_mean - {gamma:g} (T_mean - T_min), bottom tension (top less the tendon's "
-                               f"weight {weight:.4g} N): T_mean {tb_mean:.4g} N, T_min {t_min:.4g} N, at rest "
-                               f"{t0b:.4g} N; u = {gamma:g} (T_mean - T_min) / (T_mean - limit)"))
+        slack_seeds = sum(1 for r in rows if -r["tension_low_raw_N"] <= 0.0)
+        entry = _entry("tendon_min_tension", bottom_design(low["value"]), limit, u, strict=True, ext=low,
+                       factored=bottom_design,
+                       note=f"T_d = T_mean - {gamma:g} (T_mean - T_min), bottom tension (top less the tendon's "
+                            f"weight {weight:.4g} N): T_mean {tb_mean:.4g} N, T_min {t_min:.4g} N, at rest "
+                            f"{t0b:.4g} N; u = {gamma:g} (T_mean - T_min) / (T_mean - limit)")
+        if slack_seeds and entry["passed"] is not None:      # a tendon that lost its tension fails, whatever the method
+            entry.update(passed=False, note=entry["note"] + f"; {slack_seeds} of {len(rows)} seeds went slack "
+                                                            "(bottom tension 0): fails")
+        out.append(entry)
     c, high = criteria.get("tendon_strength"), characteristic(rows, details, "tension_max", "N", ex)
     t_mean = float(np.mean([r["tension_mean_N"] for r in rows]))
     if c is not None:
@@ -208,13 +221,13 @@ def check(out) -> dict:
             label_dlc = g[0].get("dlc") or SWEEP_DLC
             dlc = d["dlcs"].setdefault(label_dlc, dict(kind=g[0].get("dlc_kind") or "sweep", groups=[], worst={}))
             # a fatigue DLC (1.2, PSF 1.0) is judged by the lifetime fatigue, not by ultimate criteria
-            entries = [] if dlc["kind"] == "fatigue" else evaluate_group(g, details, criteria)
+            entries = evaluate_group(g, details, criteria if dlc["kind"] != "fatigue" else _slack_only(criteria))
             dlc["groups"].append(dict(group=g[0].get("dlc_group") or _describe(g[0]), seeds=len(g),
                                       wind_speed_m_s=g[0].get("wind_speed_m_s"), probability=g[0].get("probability"),
                                       slack_fraction=max(r["slack_fraction"] for r in g),
                                       tension_max_N=max(r["tension_max_N"] for r in g),
                                       tension_min_N=min(r["tension_min_N"] for r in g),
-                                      damage=float(np.mean([r["damage_max"] for r in g])) if "damage_max" in g[0] else None,
+                                      damage=_damage(g, details, criteria),
                                       span_s=float(np.mean([r["fatigue_span_s"] for r in g])), criteria=entries))
             for e in entries:
                 w = dlc["worst"].get(e["criterion"])
@@ -223,6 +236,11 @@ def check(out) -> dict:
         d["fatigue"] = _fatigue(d, criteria)
         entries = [e for dlc in d["dlcs"].values() for e in dlc["worst"].values()] + ([d["fatigue"]] if d["fatigue"]
                                                                                        else [])
+        judged = {e["criterion"] for e in entries}
+        for name in CRITERIA:            # on, but no case judged it (a sweep of DLC 1.2 alone: no ultimate case)
+            if name != "fatigue" and criteria.get(name) is not None and name not in judged:
+                entries.append(dict(_entry(name, None, None, None, note="not assessed: no ultimate case (DLC 1.6, "
+                                           "6.1, or a plain sweep's) judged it"), dlc=None, group=None))
         assessed = [e for e in entries if e["passed"] is not None]
         d["not_assessed"] = list(dict.fromkeys(f"{e['criterion']} ({e['note'].removeprefix('not assessed: ')})"
                                                for e in entries if e["passed"] is None))
@@ -255,22 +273,48 @@ def _describe(r):
     return ", ".join(parts)
 
 
+def _slack_only(criteria):
+    """What a fatigue DLC is judged on besides the lifetime fatigue: slack (a TLP's tendons stay
+    taut in normal operation); the factored ultimate criteria belong to the ultimate DLCs."""
+    return {"extremes": criteria["extremes"], "slack": criteria.get("slack")}
+
+
+def _damage(rows, details, criteria):
+    """A group's Miner damage over its window, the mean over its seeds of the worst leg's, on the
+    criteria's S-N curve (from each case's rainflow cycles); None without a curve."""
+    from .fatigue import worst_leg_damage
+    curve = (criteria.get("fatigue") or {}).get("sn_curve")
+    if curve is None:
+        return None
+    return float(np.mean([worst_leg_damage((details.get(r["case"]) or {}).get("cycles") or {}, curve) for r in rows]))
+
+
 def _fatigue(d, criteria):
     """The lifetime damage of a design over its DLC 1.2 groups (tlpgen.verdict.fatigue)."""
     from .fatigue import lifetime_damage
     c = criteria.get("fatigue")
     groups = d["dlcs"].get("1.2", {}).get("groups", [])
-    if c is None or not groups:
+    if c is None:
         return None
+    missing = dict(criterion="fatigue", what=CRITERIA["fatigue"]["what"], unit="-", value=None, limit=1.0,
+                   utilisation=None, passed=None)
     if c.get("sn_curve") is None:
-        return dict(criterion="fatigue", what=CRITERIA["fatigue"]["what"], unit="-", value=None, limit=1.0,
-                    utilisation=None, passed=None, note="not assessed: give criteria.fatigue.sn_curve (a preset's "
-                                                        "name and the tendon's area)")
-    per_bin = [(g["probability"] or 0.0, g["span_s"], g["damage"] or 0.0) for g in groups]
+        return dict(missing, note="not assessed: give criteria.fatigue.sn_curve (a preset's name and the tendon's "
+                                  "area), or fatigue: false to leave it out")
+    if not groups:
+        return dict(missing, note="not assessed: the sweep has no DLC 1.2 cases (the lifetime fatigue sums DLC 1.2's "
+                                  "bins), or fatigue: false to leave it out")
+    # a bin run more than once (other windows, other turbulence) counts once: its damage rate the
+    # mean of its groups'
+    bins = {}
+    for g in groups:
+        bins.setdefault(g["wind_speed_m_s"], []).append(g)
+    per_bin = [(bs[0]["probability"] or 0.0, 1.0, float(np.mean([(g["damage"] or 0.0) / g["span_s"] for g in bs])))
+               for bs in bins.values()]
     covered = sum(p for p, _, _ in per_bin)
     damage = lifetime_damage(per_bin, c["design_life_years"])
     value = damage * c["dff"]
-    note = (f"Miner's sum over {len(groups)} bins of DLC 1.2, {c['design_life_years']:g} years, DFF {c['dff']:g}, "
+    note = (f"Miner's sum over {len(bins)} bins of DLC 1.2, {c['design_life_years']:g} years, DFF {c['dff']:g}, "
             f"S-N curve {c['sn_curve']['name']} ({c['sn_curve']['source']}), area {c['sn_curve']['area']:g} m^2")
     note += ("; the bins' probabilities are of the operating time, so the whole design life is taken as "
              "operating (idle and parked time counted as operating: conservative)")

@@ -61,13 +61,14 @@ EXTREMES = dict(method="mean_of_maxima", target_s=None,
                        "extremes are for (null: the cases' window; 10800 from 1-h windows gives 3-h extremes by "
                        "the gumbel, pot and rayleigh methods)")
 RANGES = {   # parameter -> (allowed, check)
-    "margin": ("from 0 to 0.99 (of the bottom tension at rest)", lambda v: 0 <= v < 1),
+    "margin": (">= 0 and < 1 (a share of the bottom tension at rest)", lambda v: 0 <= v < 1),
     "mbl": ("> 0 and <= 1e10 N", lambda v: 0 < v <= 1e10),
     "gamma_mean": ("from 0.5 to 5", lambda v: 0.5 <= v <= 5),
     "gamma_env": ("from 0.5 to 5", lambda v: 0.5 <= v <= 5),
     "material_factor": ("from 1 to 5", lambda v: 1 <= v <= 5),
     "limit": (">= 0", lambda v: v >= 0),
     "nacelle_acceleration.limit": ("> 0 m/s^2 and <= 100 m/s^2", lambda v: 0 < v <= 100),
+    "slack.limit": ("from 0 to 1 (a share of the time)", lambda v: 0 <= v <= 1),
     "share_of_depth": ("> 0 and <= 1", lambda v: 0 < v <= 1),
     "limit_deg": ("> 0 and <= 90 deg", lambda v: 0 < v <= 90),
     "design_life_years": ("> 0 and <= 200 years", lambda v: 0 < v <= 200),
@@ -95,7 +96,8 @@ def parse(section, source: str = "criteria") -> dict:
             out[name] = None
             continue
         if not isinstance(params, dict):
-            raise InputError(f"{source}.{name}: must be a mapping of its parameters (or false)")
+            raise InputError(f"{source}.{name}: must be a mapping of its parameters" +
+                             (" (the extremes' method cannot be turned off)" if name == "extremes" else " (or false)"))
         for key, value in params.items():
             if key in ("what", "unit") or key not in out[name]:
                 allowed = [k for k in out[name] if k not in ("what", "unit")]

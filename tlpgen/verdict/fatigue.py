@@ -113,25 +113,28 @@ def miner_damage(counts, ranges_N, curve: dict) -> float:
     return float(np.sum(counts / cycles_to_failure(curve, ranges_N / curve["area"] / 1e6)))
 
 
-def fatigue_row(t, legs: dict, curve: dict | None) -> dict:
-    """A case's fatigue columns from each leg's tension series (N) over times t (s): the 1-Hz DELs
-    for the Woehler exponents :data:`DEL_EXPONENTS` per leg (``DEL_m3_leg1_N`` ...), and with an S-N
-    curve the Miner damage of one tendon of each leg over the series (``damage_leg1``) and the
-    largest (``damage_max``)."""
+def fatigue_row(t, legs: dict) -> tuple:
+    """(a case's fatigue columns, its cycles) from each leg's tension series (N) over times t (s):
+    the 1-Hz DELs for the Woehler exponents :data:`DEL_EXPONENTS` per leg (``DEL_m3_leg1_N``
+    ...) and fatigue_span_s; cycles: per leg its binned rainflow (counts, ranges N), from which
+    design-check takes the Miner damage with the criteria's S-N curve of the day (so that a new
+    curve or area needs no new run)."""
     span = float(t[-1] - t[0]) if len(t) > 1 else 0.0
-    row = {}
-    worst = 0.0
+    row, cycles = {}, {}
     for leg, x in legs.items():
         n, s = range_counts(x)
+        cycles[str(leg)] = [n.tolist(), s.tolist()]
         for m in DEL_EXPONENTS:
             row[f"DEL_m{m}_leg{leg}_N"] = damage_equivalent_load(n, s, span, m)
-        if curve is not None:
-            row[f"damage_leg{leg}"] = d = miner_damage(n, s, curve)
-            worst = max(worst, d)
-    if curve is not None:
-        row["damage_max"] = worst
     row["fatigue_span_s"] = span
-    return row
+    return row, cycles
+
+
+def worst_leg_damage(cycles: dict, curve: dict) -> float:
+    """The Miner damage of one tendon of the worst leg of a case, from its :func:`fatigue_row`
+    cycles, on the S-N curve ``curve``."""
+    return max((miner_damage(np.asarray(n, float), np.asarray(s, float), curve) for n, s in cycles.values()),
+               default=0.0)
 
 
 def lifetime_damage(per_bin: list, design_life_years: float) -> float:

@@ -43,13 +43,14 @@ def series(res, sel) -> dict:
             "nacelle_acc": [np.abs(res.nacelle_acceleration()[sel])]}
 
 
-def measures(res, t_cut: float, curve: dict | None = None):
+def measures(res, t_cut: float):
     """(columns for the case's row, detail for its case file) of a run with channels: for each
     quantity of :data:`EXTREMES` ``<q>_raw_<unit>`` and ``<q>_mpm_<unit>`` (the largest over
     legs), tension_mean_N (top, over the legs), tendon_weight_N (w L_u), snap_max_N and the share
-    of snaps whose peak was found (snap_complete_share), the fatigue columns; detail: each
+    of snaps whose peak was found (snap_complete_share), the fatigue columns (the DELs); detail: each
     quantity's cluster peaks (the series over all legs pooled: tlpgen.verdict.extremes.upper_peaks),
-    the Rayleigh terms of its MPM (mean, sigma, up-crossings: another duration's MPM) and the
+    the Rayleigh terms of its MPM (mean, sigma, up-crossings: another duration's MPM), each leg's
+    binned rainflow cycles (the damage is design-check's, on the criteria's S-N curve) and the
     window's span, s."""
     sel = res.t >= t_cut
     t = res.t[sel]
@@ -76,6 +77,7 @@ def measures(res, t_cut: float, curve: dict | None = None):
     snaps = [e for e in res.slack_episodes() if e["start_s"] >= t_cut and e["snap_peak_N"] is not None]
     row["snap_max_N"] = max((e["snap_peak_N"] for e in snaps), default=None)
     row["snap_complete_share"] = (sum(1 for e in snaps if e["snap_complete"]) / len(snaps)) if snaps else None
-    row.update(fatigue_row(t, legs, curve))
-    return row, {"peaks": peaks, "mpm": mpm, "span_s": span}
+    fatigue, cycles = fatigue_row(t, legs)
+    row.update(fatigue)
+    return row, {"peaks": peaks, "mpm": mpm, "cycles": cycles, "span_s": span}
 

@@ -96,7 +96,13 @@ def markdown(v) -> str:
             lines.append(f"- {name}: off")
         elif name != "extremes":
             params = ", ".join(f"{k} {v_}" for k, v_ in c.items() if k not in ("what", "unit", "source", "sn_curve"))
-            lines.append(f"- {name} ({c['what']}){': ' + params if params else ''}. Source: {c['source']}")
+            if c.get("sn_curve"):
+                sn = c["sn_curve"]
+                params += (f", S-N curve {sn['name']} (m1 {sn['m1']:g}, log a1 {sn['log_a1']:g}" +
+                           (f", m2 {sn['m2']:g}, log a2 {sn['log_a2']:g} past {sn['n_switch']:g} cycles" if sn['m2'] else "")
+                           + f"; {sn['source']}), area {sn['area']:g} m^2")
+            lines.append(f"- {name} ({c['what']}){': ' + params if params else ''}. Source (of the default "
+                         f"parameters, unless the sweep file gives its own): {c['source']}")
     lines += ["", "Snap loads are the tension of the platform's motion as a tendon takes load again: the tendons' "
               "own dynamics (their mass, waves along them) are not modelled (MODEL.md section 3).",
               "The turbine's rotor thrust is not modelled (MODEL.md section 8): power-production DLCs carry the "
@@ -145,15 +151,15 @@ def plots(v, out: Path) -> list:
     if groups:
         fig, (a1, a2) = plt.subplots(1, 2, figsize=(8.4, 3.4))
         for label in dlcs:
-            pts = sorted((g["wind_speed_m_s"], g) for lab, g in groups if lab == label)
+            pts = sorted(((g["wind_speed_m_s"], g) for lab, g in groups if lab == label), key=lambda p: p[0])
             if not pts:
                 continue
             x = [p[0] for p in pts]
             a1.plot(x, [p[1]["tension_max_N"] / 1e6 for p in pts], "o-", ms=4, label=f"{label} max")
-            a1.plot(x, [p[1]["tension_min_N"] / 1e6 for p in pts], "s--", ms=4, label=f"{label} min")
+            a1.plot(x, [p[1]["tension_min_N"] / 1e6 for p in pts], "s--", ms=4, label=f"{label} min (top)")
             a2.plot(x, [100 * p[1]["slack_fraction"] for p in pts], "o-", ms=4, label=f"DLC {label}")
         a1.set_xlabel("wind speed at the hub (m/s)", fontsize=8)
-        a1.set_ylabel("tendon tension, over seeds (MN)", fontsize=8)
+        a1.set_ylabel("tendon top tension, over seeds (MN)", fontsize=8)
         a2.set_xlabel("wind speed at the hub (m/s)", fontsize=8)
         a2.set_ylabel("time a leg is slack (%)", fontsize=8)
         for a in (a1, a2):
@@ -191,6 +197,19 @@ def plots(v, out: Path) -> list:
         fig.tight_layout()
         files.append(save_figure(fig, out / "design_check_designs.png", dpi=100))
     return files
+
+
+VERDICT_FILES = ("DESIGN_CHECK.md", "design_check.json", "design_check_utilisation.png", "design_check_tension.png",
+                 "design_check_damage.png", "design_check_designs.png")
+
+
+def remove_old(out):
+    """A sweep folder's verdict files removed (they are of its cases as they were: a new run, or a
+    check that is refused, leaves none that could be read as today's)."""
+    for name in VERDICT_FILES:
+        path = Path(out) / name
+        if path.is_file() and not path.is_symlink():
+            path.unlink()
 
 
 def write(v, out) -> list:

@@ -155,3 +155,21 @@ def test_drag_linearised_rao_tends_to_the_linear_one_and_damps_resonance():
     deficit = [1 - abs(x[1, 0]) / abs(H[1, 0]) for x in (small, mid)]
     # equivalent drag damping grows with the velocity amplitude, so with the wave amplitude
     assert 0 < deficit[0] < deficit[1] and 5 < deficit[1] / deficit[0] < 15
+
+
+def test_drag_linearised_rao_at_an_undamped_resonance_matches_the_time_domain():
+    """Layer C with potential flow has no damping at the surge resonance but the radiation's and
+    the drag's: the linear RAO is thousands of m/m, the harmonic balance must converge there
+    (a relaxed iteration diverges: Newton on the force balance) and agree with the nonlinear
+    run's RAO. Measured: 65.0 against 64.4 m/m (model 1, 0.05 m); held at 5 %."""
+    from tlpgen.options import ModelOptions
+    from tlpgen.rao import drag_linearised_rao, time_domain_rao
+    pl, o = Platform.preset("model1"), ModelOptions(layer="C")
+    lin = linearize(pl, options=o)
+    scan = np.linspace(0.08, 0.2, 241)                        # the surge resonance, with A(omega)
+    w_res = float(scan[np.argmax(np.abs(linear_rao(lin, pl, scan, options=o)[0][:, 0]))])
+    H, _ = linear_rao(lin, pl, [w_res], options=o)
+    drag, _ = drag_linearised_rao(lin, pl, [w_res], 0.05, options=o)
+    td, _ = time_domain_rao(pl, [w_res], amplitude=0.05, options=o)
+    assert abs(H[0, 0]) > 1000 and abs(drag[0, 0]) < 0.05 * abs(H[0, 0])
+    assert abs(drag[0, 0]) == pytest.approx(abs(td[0, 0]), rel=0.05)

@@ -213,6 +213,12 @@ def cmd_rao(args):
     dense = rao.write_csv(table, out / f"rao_{name}_dense.csv", dense=True)
     png = rao.plot(table, out / f"rao_{name}.png", f"{platform.name}: RAOs per m of wave amplitude")
     _print(tables.rao(table))
+    opts = resolve.options_from_flags(args)
+    if opts.layer == "C" and opts.hydro_model == "potential" and args.drag_amplitude is None:
+        print("note: these linear RAOs of layer C with potential flow carry the radiation damping alone (no viscous "
+              "drag; Rayleigh's is 0 with potential flow): at the surge and heave resonances they are what an "
+              "undamped mode gives; --drag-amplitude linearises the drag there (in the CSV beside them), and the "
+              "time-domain RAOs are the nonlinear model's")
     print(f"wrote {csv}, {dense} (the linear RAOs on {len(table['dense_omega'])} frequencies), {png}")
     return EXIT_OK
 

@@ -204,11 +204,7 @@ def eigen_analysis(platform: Platform, case: LoadCase | None = None, options: Mo
     lin = linearize(platform, case)
     und = undamped_modes(lin.K, lin.M)
     damp = {m["name"]: m for m in damped_modes(lin.state_matrix(), lin.M)}
-    layer_c = ModelOptions(layer="C", hydro="morison")   # exact tethers, keel heave added mass, its own equilibrium
-    model_c = CompiledModel(platform, case, layer_c)
-    q_c = equilibrium(platform, case, options=layer_c)
-    K_C = model_c.lib.call("stiffness_c", q_c, model_c.p).reshape(3, 3)
-    c_periods = {m["name"]: m["period_s"] for m in undamped_modes(K_C, model_c.mass(q_c))}
+    c_periods, q_c = _morison_c_periods(platform, case)
     modes = []
     for m in und:
         d = damp.get(m["name"], {})
@@ -221,14 +217,26 @@ def eigen_analysis(platform: Platform, case: LoadCase | None = None, options: Mo
             "jacobian_default": lin.default}
 
 
+def _morison_c_periods(platform, case):
+    """Layer C's undamped periods with the strips' hydrodynamics (exact tethers, the keel's heave
+    added mass) at its own equilibrium, by mode name, s; and that equilibrium."""
+    layer_c = ModelOptions(layer="C", hydro="morison")
+    model_c = CompiledModel(platform, case, layer_c)
+    q_c = equilibrium(platform, case, options=layer_c)
+    K_C = model_c.lib.call("stiffness_c", q_c, model_c.p).reshape(3, 3)
+    return {m["name"]: m["period_s"] for m in undamped_modes(K_C, model_c.mass(q_c))}, q_c
+
+
 def _eigen_c(platform, case, options) -> dict:
-    """:func:`eigen_analysis` of layer C with its hydrodynamics (options.hydro_model)."""
+    """:func:`eigen_analysis` of layer C with its hydrodynamics (options.hydro_model), layer C's
+    Morison periods beside them."""
     lin = linearize(platform, case, options=options)
     hydro = CompiledModel(platform, case, options).hydro
+    morison = _morison_c_periods(platform, case)[0]
     modes = [dict(name=m["name"], period_s=m["period_s"], damped_period_s=m["period_s"] / math.sqrt(
         max(1 - m["damping_ratio"] ** 2, 1e-12)), damping_ratio=m["damping_ratio"],
-        radiation_damping_ratio=m["radiation_damping_ratio"], shape=m["shape"], period_s_layer_c=m["period_s"])
-        for m in natural_modes(lin, hydro)]
+        radiation_damping_ratio=m["radiation_damping_ratio"], shape=m["shape"],
+        period_s_layer_c=morison.get(m["name"])) for m in natural_modes(lin, hydro)]
     return {"platform": platform.name, "layer": "C", "hydro": options.hydro_model,
             "hydro_source": hydro.source if hydro is not None else None,
             "equilibrium": [float(v) for v in lin.y[:3]], "equilibrium_layer_c": [float(v) for v in lin.y[:3]],

@@ -106,6 +106,46 @@ def linear_rao(lin: Linearization, platform: Platform, omegas, options: ModelOpt
     return H, H @ tension_gradient(platform, lin.y[:3])
 
 
+def _fixed_point(Z, loads, Q, tol, max_iter, w):
+    """Z Q = loads(Q): first the relaxed iteration Q <- Q + (Z^-1 loads(Q) - Q) / 2 (enough where
+    the drag's damping is small against |Z|); if it does not converge (at an undamped resonance
+    Z^-1 is huge and the iteration diverges), Newton's method on the force balance R(Q) = Z Q -
+    loads(Q), its Jacobian by central differences of the loads, each step halved until |R| falls."""
+    start = Q
+    for _ in range(max_iter):
+        new = np.linalg.solve(Z, loads(Q))
+        if not np.all(np.isfinite(new)):
+            break
+        if float(np.max(np.abs(new - Q))) <= tol * float(np.max(np.abs(new))):
+            return new
+        Q = 0.5 * (Q + new)
+    real = lambda Q: np.r_[Q.real, Q.imag]
+    cplx = lambda z: z[:3] + 1j * z[3:]
+    R = lambda Q: real(Z @ Q - loads(Q))
+    Q = start
+    r = R(Q)
+    for _ in range(max_iter):
+        z = real(Q)
+        h = 1e-6 * max(float(np.max(np.abs(z))), 1e-3)
+        J = np.array([(R(cplx(z + h * e)) - R(cplx(z - h * e))) / (2 * h) for e in np.eye(6)]).T
+        step = np.linalg.lstsq(J, -r, rcond=None)[0]
+        for _ in range(30):                    # halve the step until the residual falls
+            trial = cplx(z + step)
+            r_trial = R(trial)
+            if np.all(np.isfinite(r_trial)) and np.linalg.norm(r_trial) < np.linalg.norm(r):
+                break
+            step = step / 2
+        else:
+            break
+        done = float(np.max(np.abs(trial - Q))) <= tol * float(np.max(np.abs(trial)))
+        Q, r = trial, r_trial
+        if done:
+            return Q
+    raise InputError(f"drag linearisation at omega = {w:.4f} rad/s did not converge ({max_iter} relaxed and "
+                     f"{max_iter} Newton iterations): the time-domain RAO (tlpgen rao without --drag-amplitude, "
+                     "rao.time_domain_rao) answers there")
+
+
 def drag_linearised_rao(lin: Linearization, platform: Platform, omegas, amplitude: float, n_samples: int = 32,
                         tol: float = 1e-8, max_iter: int = 200, options: ModelOptions | None = None):
     """RAOs with the Morison drag linearised about a wave amplitude (m), by harmonic balance:
@@ -120,24 +160,25 @@ def drag_linearised_rao(lin: Linearization, platform: Platform, omegas, amplitud
     model = CompiledModel(platform, LoadCase(wave_height=0.0), options)
     dA, B = hull_terms(model, omegas)
     X = model.hydro.at(omegas)[2] if model.hydro is not None else np.zeros((len(omegas), 3))
-    H = []
-    for w, f_lin, a, b, x in zip(omegas, excitations(platform, omegas, options=options), dA, B, X):
+    H = [None] * len(omegas)
+    previous = None
+    for k in np.argsort(omegas):      # in frequency order: each starts from its neighbour's answer
+        w, f_lin, a, b, x = omegas[k], excitations(platform, omegas[k:k + 1], options=options)[0], dA[k], B[k], X[k]
         sea = component(amplitude, w, platform.site)
         Z = impedance(lin, w, a, b)
         t = np.arange(n_samples) / n_samples * 2 * math.pi / w
         phase = np.exp(-1j * w * t)
-        Q = np.linalg.solve(Z, f_lin) * amplitude
-        for _ in range(max_iter):
+
+        def loads(Q):
+            """The first harmonic of the loads (N, N, N m) at motion Q: the strips' sampled over a
+            period, and the hull's excitation."""
             q, qd = np.real(np.outer(phase, Q)), np.real(np.outer(-1j * w * phase, Q))
             F = np.array([model.wave_loads(ti, np.concatenate([qi, qdi]), sea) for ti, qi, qdi in zip(t, q, qd)])
-            Q_new = np.linalg.solve(Z, 2 / n_samples * (np.conj(phase) @ F) + x * amplitude)
-            done = np.max(np.abs(Q_new - Q)) <= tol * np.max(np.abs(Q_new))
-            Q = 0.5 * (Q + Q_new)
-            if done:
-                break
-        else:
-            raise InputError(f"drag linearisation at omega = {w:.4f} rad/s did not converge in {max_iter} iterations")
-        H.append(Q / amplitude)
+            return 2 / n_samples * (np.conj(phase) @ F) + x * amplitude
+
+        H[k] = _fixed_point(Z, loads, np.linalg.solve(Z, f_lin) * amplitude if previous is None else previous,
+                            tol, max_iter, w) / amplitude
+        previous = H[k] * amplitude
     H = np.array(H)
     return H, H @ tension_gradient(platform, lin.y[:3])
 

@@ -245,9 +245,11 @@ def check_run(model: CompiledModel, case: LoadCase, settings: RunSettings, sea=N
         top = model.hydro.band[1]
         above = float(np.sum(components[components[:, 1] > top, 0] ** 2) / np.sum(components[:, 0] ** 2))
         if above > WAVE_SHARE:
-            warnings.warn(f"{100 * above:.2g} % of the sea's variance lies above {top:.3g} rad/s, where the hull's "
-                          f"coefficients end ({model.hydro.source}): those components get the strips' drag and no "
-                          "potential-flow excitation", stacklevel=3)
+            what = ("the wave lies" if len(components) == 1 else
+                    f"{100 * above:.3g} % of the sea's variance lies")
+            warnings.warn(f"{what} above {top:.3g} rad/s, where the hull's coefficients end ({model.hydro.source}): "
+                          f"{'it gets' if len(components) == 1 else 'those components get'} the strips' drag and no "
+                          "potential-flow excitation or radiation damping", stacklevel=3)
     shortest = shortest_wave_period(components)
     if s.dt > shortest / 10:
         raise InputError(f"dt = {s.dt:g} s: must be <= a tenth of the shortest wave period, {shortest:.4g} s, i.e. <= "

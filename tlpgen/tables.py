@@ -42,7 +42,7 @@ def run_summary(s: dict, res) -> list:
                  f"{s['max_horizontal_acceleration_nacelle']:.4g} m/s^2 at the nacelle")
     ten = s["tension"]
     what = "pushing" if res.layer == "B" else "slack"
-    line = f"tether tension: max {ten['max'] / 1e3:.1f} kN, min {ten['min'] / 1e3:.1f} kN"
+    line = f"tether tension (at the fairlead): max {ten['max'] / 1e3:.1f} kN, min {ten['min'] / 1e3:.1f} kN"
     if ten["slack_events_legs"]:
         first = ten["episodes"][0]
         snaps = [g["max_snap_N"] for g in ten["legs"] if g["max_snap_N"] is not None]
@@ -85,6 +85,11 @@ def spectral(out: dict, c: dict) -> list:
     return lines
 
 
+def _no_minus_zero(ratio):
+    """A damping ratio that rounds to -0.00 % (a BEM's noise at its band's edge) shown as 0."""
+    return 0.0 if ratio is not None and -5e-5 < ratio < 0 else ratio
+
+
 def eigen(out: dict, equilibrium_shown) -> list:
     """The lines of `tlpgen eigen`: per mode the undamped and damped periods, the damping ratio,
     layer C's period with Morison hydrodynamics (the strips' added mass; `--layer C` gives layer
@@ -100,7 +105,7 @@ def eigen(out: dict, equilibrium_shown) -> list:
         shape = ", ".join(f"{v:.4g}" for v in shown_shape)
         num = lambda v, w, f, scale=1.0: f"{scale * v:{w}.{f}f}" if v is not None else f"{'-':>{w}}"
         lines.append(f"{m['name']:7}{num(m['period_s'], 12, 4)}{num(m['damped_period_s'], 12, 4)}"
-                     f"{num(m['damping_ratio'], 9, 2, 100)}%{num(m['period_s_layer_c'], 14, 4)}   ({shape})")
+                     f"{num(_no_minus_zero(m['damping_ratio']), 9, 2, 100)}%{num(m['period_s_layer_c'], 14, 4)}   ({shape})")
     # below -1e-4 of critical: past the noise of a BEM's damping at its band's edge (heave's, -1e-6 there)
     unstable = [m["name"] for m in out["modes"] if m["damping_ratio"] is not None and m["damping_ratio"] < -1e-4]
     if unstable:
@@ -109,7 +114,8 @@ def eigen(out: dict, equilibrium_shown) -> list:
                      "the linearised platform is unstable there (check its tendons and damping)")
     if out.get("hydro") == "potential":
         lines.append(f"layer C with potential flow ({out['hydro_source']}): the periods where omega^2 (M + A(omega)) "
-                     "meets K; the damping the radiation's there and Rayleigh's; the layer C column repeats the period")
+                     "meets K; the damping the radiation's there and Rayleigh's (no viscous drag: a linear answer); "
+                     "the C Morison column, layer C's periods with the strips' hydrodynamics instead")
     d = out["jacobian_max_rel_diff"]
     lines.append(f"Jacobians (default {out['jacobian_default']}): SymPy vs CasADi {d['sympy_vs_casadi']:.2e}, "
                  f"SymPy vs finite differences {d['sympy_vs_fd']:.2e} (largest difference relative to its row)")

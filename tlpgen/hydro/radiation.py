@@ -207,8 +207,8 @@ def fit(coefficients, tol: float = FIT_TOL, max_states: int = MAX_STATES) -> Rad
         if max(eA, eB) > tol:
             if i == j == 1 and float(np.abs(B[:, 1, 1]).max()) < NEGLIGIBLE * scale_B11:
                 left.append(f"{label}: heave's radiation damping peaks at {100 * np.abs(B[:, 1, 1]).max() / scale_B11:.2g} "
-                            f"% of surge's and fits no better than {100 * max(eA, eB):.2g} %: left out (its added "
-                            "mass A_inf is kept)")
+                            f"% of surge's and fits no better than {100 * max(eA, eB):.2g} % (its added mass A_inf "
+                            "is kept)")
                 continue
             if max(eA, eB) > max(FIT_LIMIT, tol):
                 raise InputError(f"radiation memory: {label} fits its A and B no better than {100 * max(eA, eB):.3g} % "

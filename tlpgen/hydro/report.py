@@ -25,8 +25,13 @@ def report(platform, coefficients, out=None):
     if "convergence" in info:
         c = info["convergence"]
         lines.append(f"mesh convergence: the largest change from half the mesh is {100 * c['largest_change']:.2g} % "
-                     f"({c['entry']}, at {', '.join(f'{w:.3g}' for w in c['omegas'])} rad/s); solved in "
-                     f"{info.get('seconds', 0):g} s; {info.get('solver', '')}")
+                     f"({c['entry']}, at {', '.join(f'{w:.3g}' for w in c['omegas'])} rad/s); the solve took "
+                     f"{info.get('seconds', 0):.0f} s when it was made (shipped or cached sets are loaded, not solved "
+                     f"again); {info.get('solver', '')}")
+    above = [m for m in modes if m["omega"] > coefficients.band[1]]
+    for m in above:
+        lines.append(f"note: the {m['name']} mode ({m['omega']:.3g} rad/s) is above the band: there the hull has "
+                     "its A_inf and no radiation damping or excitation")
     at = [m["omega"] for m in modes]      # the strips' excitation against the BEM hull's with the spokes' strips
     strip = {h: excitations(platform, at, options=ModelOptions(layer="C", hydro=h)) for h in ("morison", "mcf")}
     total = excitations(platform, at, options=potential)

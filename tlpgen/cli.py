@@ -161,7 +161,8 @@ def cmd_design_check(args):
     from . import tables
     from .verdict import check, report
     if Path(args.dir).is_dir():
-        report.remove_old(args.dir)            # a check that is refused leaves no verdict of before
+        from .files import remove_named
+        remove_named(args.dir, report.VERDICT_FILES)      # a check that is refused leaves no verdict of before
     verdict = check.check(args.dir)
     files = report.write(verdict, args.dir)
     if args.json:
@@ -205,15 +206,15 @@ def cmd_rao(args):
     _require("--drag-amplitude", args.drag_amplitude, "> 0 m", lambda v: v > 0)
     out = _out(args)
     platform = resolve.platform(args.model)
+    opts = resolve.options_from_flags(args)
     table = rao.rao_table(platform, n=args.n, amplitude=args.amplitude if args.amplitude is not None else RAO_AMPLITUDE,
                           time_domain=not args.linear_only, progress=True, drag_amplitude=args.drag_amplitude,
-                          options=resolve.options_from_flags(args))
+                          options=opts)
     name = safe_name(platform.name)
     csv = rao.write_csv(table, out / f"rao_{name}.csv")
     dense = rao.write_csv(table, out / f"rao_{name}_dense.csv", dense=True)
     png = rao.plot(table, out / f"rao_{name}.png", f"{platform.name}: RAOs per m of wave amplitude")
     _print(tables.rao(table))
-    opts = resolve.options_from_flags(args)
     if opts.layer == "C" and opts.hydro_model == "potential" and args.drag_amplitude is None:
         print("note: these linear RAOs of layer C with potential flow carry the radiation damping alone (no viscous "
               "drag; Rayleigh's is 0 with potential flow): at the surge and heave resonances they are what an "
@@ -231,19 +232,17 @@ def cmd_hydro(args):
     if args.solve and platform.hydro.wamit:
         raise InputError(f"--solve: {platform.name}'s coefficients are its WAMIT files ({platform.hydro.wamit}); "
                          "remove hydro.wamit from the platform file to solve its hull")
-    mesh = args.mesh or (mesh_for(platform) if not platform.hydro.wamit else "default")
+    runs_mesh = "default" if platform.hydro.wamit else mesh_for(platform)
+    mesh = args.mesh or runs_mesh
     if args.solve:
         from .hydro.bem import solve
-        raw = solve(platform, mesh, progress=True)
-        path = store.cache_path(platform, mesh)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        raw.save(path)
+        raw = store.save_cached(platform, mesh, solve(platform, mesh, progress=True))
         coefficients = raw.about(platform.derived.z_G)       # what was solved now, not a shipped set
         raw.check(platform)
     else:
         coefficients = store.coefficients(platform, mesh, progress=True)
-    if not platform.hydro.wamit and mesh != mesh_for(platform):
-        print(f"note: runs of {platform.name} use its {mesh_for(platform)} mesh's coefficients "
+    if not platform.hydro.wamit and mesh != runs_mesh:
+        print(f"note: runs of {platform.name} use its {runs_mesh} mesh's coefficients "
               f"(tlpgen.compiled.mesh_for); the {mesh} mesh's are for comparison")
     out = _out(args)
     from .hydro.report import report

@@ -192,6 +192,15 @@ def remove_files(folder, suffix: str):
                 os.unlink(entry.path)
 
 
+def remove_named(folder, names):
+    """The regular files of ``folder`` with these names removed (a link of that name is left: it
+    is not the tool's to remove, nor to follow)."""
+    for name in names:
+        path = Path(folder) / name
+        if path.is_file() and not path.is_symlink():
+            path.unlink()
+
+
 def atomic_write(path, data: bytes) -> Path:
     """Write bytes whole or not at all (:func:`atomic`)."""
     with atomic(path) as fh:

@@ -160,10 +160,11 @@ def drag_linearised_rao(lin: Linearization, platform: Platform, omegas, amplitud
     model = CompiledModel(platform, LoadCase(wave_height=0.0), options)
     dA, B = hull_terms(model, omegas)
     X = model.hydro.at(omegas)[2] if model.hydro is not None else np.zeros((len(omegas), 3))
+    F_lin = excitations(platform, omegas, options=options)
     H = [None] * len(omegas)
     previous = None
     for k in np.argsort(omegas):      # in frequency order: each starts from its neighbour's answer
-        w, f_lin, a, b, x = omegas[k], excitations(platform, omegas[k:k + 1], options=options)[0], dA[k], B[k], X[k]
+        w, f_lin, a, b, x = omegas[k], F_lin[k], dA[k], B[k], X[k]
         sea = component(amplitude, w, platform.site)
         Z = impedance(lin, w, a, b)
         t = np.arange(n_samples) / n_samples * 2 * math.pi / w

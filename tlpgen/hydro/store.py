@@ -67,7 +67,12 @@ def _find(platform, mesh, progress):
     if not progress:
         print(f"tlpgen: {platform.name}'s hull has no potential-flow coefficients yet: solving it with Capytaine "
               f"({mesh} mesh, a minute or more, once; then cached in {cached.parent})", file=sys.stderr, flush=True)
-    coefficients = solve(platform, mesh, progress=progress)
-    cached.parent.mkdir(parents=True, exist_ok=True)
-    coefficients.save(cached)
+    return save_cached(platform, mesh, solve(platform, mesh, progress=progress))
+
+
+def save_cached(platform, mesh: str, coefficients: HydroCoefficients) -> HydroCoefficients:
+    """A hull's solved coefficients written into the cache (its folder made), returned."""
+    path = cache_path(platform, mesh)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    coefficients.save(path)
     return coefficients

@@ -31,14 +31,19 @@ from ..schema import checked
 MAX_DESIGNS = 10_000      # designs a sweep may have (assumption: with its load cases, a day's work)
 
 
-def fields_of(cls=None) -> dict:
-    """Every platform field a design may set, by its YAML name -> (section or None, field)."""
+def _designable() -> dict:
+    """Every platform field a design may set, by its YAML name -> (section or None, its
+    dataclasses.Field, whose metadata holds its unit and range: tlpgen.schema.param)."""
     from ..params import Platform, Hydro, Site, Turbine
-    out = {f.name: (None, f.name) for f in dataclasses.fields(Platform)
-           if f.name not in ("name", "turbine", "hydro", "site")}
+    out = {f.name: (None, f) for f in dataclasses.fields(Platform) if f.name not in ("name", "turbine", "hydro", "site")}
     for sec, klass in (("turbine", Turbine), ("hydro", Hydro), ("site", Site)):
-        out.update({f"{sec}.{f.name}": (sec, f.name) for f in dataclasses.fields(klass) if f.name != "wamit"})
+        out.update({f"{sec}.{f.name}": (sec, f) for f in dataclasses.fields(klass) if f.name != "wamit"})
     return out
+
+
+def fields_of() -> dict:
+    """Every platform field a design may set, by its YAML name -> (section or None, field)."""
+    return {key: (section, f.name) for key, (section, f) in _designable().items()}
 
 
 def parse(data, source: str) -> list:
@@ -72,7 +77,7 @@ def parse(data, source: str) -> list:
             for key in d:
                 _field(key, known, f"{source}.list design {i + 1}")
         designs += [dict(d) for d in listed]
-    metas = _metadata()
+    metas = {key: f.metadata for key, (_, f) in _designable().items()}
     for i, d in enumerate(designs):
         for key, value in d.items():
             if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float))):
@@ -94,17 +99,6 @@ def parse(data, source: str) -> list:
     return designs or [{}]
 
 
-def _metadata() -> dict:
-    """Each designable field's schema metadata (unit, range: tlpgen.schema.param), by YAML name."""
-    from ..params import Platform, Hydro, Site, Turbine
-    classes = {None: Platform, "turbine": Turbine, "hydro": Hydro, "site": Site}
-    out = {}
-    for key, (section, name) in fields_of().items():
-        f = next(f for f in dataclasses.fields(classes[section]) if f.name == name)
-        out[key] = dict(f.metadata)
-    return out
-
-
 def _field(key, known, where):
     if key not in known:
         raise InputError(f"{where}: unknown platform field {key!r}; allowed: {', '.join(sorted(known))}")
@@ -118,8 +112,9 @@ def apply(record: dict, design: dict, source: str = "design"):
     if not design:
         return Platform.from_dict(record, source=source), None
     data = json.loads(json.dumps(record))
+    fields = fields_of()
     for key, value in design.items():
-        section, name = fields_of()[key]
+        section, name = fields[key]
         (data if section is None else data[section])[name] = value
     if "pretension" in design and "tendon_length" not in design:
         data["tendon_length"] = None

@@ -11,7 +11,8 @@ import sys
 from pathlib import Path
 
 from ..errors import InputError
-from ..files import atomic, atomic_write, output_dir, own_folder, read_bytes, read_text, remove_files, remove_stale
+from ..files import (atomic, atomic_write, output_dir, own_folder, read_bytes, read_text, remove_files, remove_named,
+                     remove_stale)
 
 STATE_FILE = "sweep.json"
 TABLES = ("results.parquet", "results.csv")
@@ -45,16 +46,13 @@ def prepare(out: Path, sweep: dict, force: bool = False):
                                  "to replace it")
             remove_files(out / "cases", ".json")
             remove_files(out / "timeseries", ".out")
-            for table in TABLES:                 # the other sweep's tables: stale until this one writes its own
-                path = out / table
-                if path.is_file() and not path.is_symlink():
-                    path.unlink()
+            remove_named(out, TABLES)            # the other sweep's tables: stale until this one writes its own
             before = None
     content = {"hash": want, "name": sweep["name"], "cases": len(sweep["cases"]), "ids": sweep["ids"],
                "criteria": sweep.get("criteria")}
     atomic_write(state, json.dumps({**content, "sha256": _digest(content)}, indent=1).encode())
-    from ..verdict.report import remove_old
-    remove_old(out)                          # a verdict of the cases as they were is not this run's
+    from ..verdict.report import VERDICT_FILES
+    remove_named(out, VERDICT_FILES)         # a verdict of the cases as they were is not this run's
     for folder in (out, out / "cases", out / "timeseries"):
         remove_stale(folder)
     done, changed_by_hand = {}, []

@@ -4,7 +4,7 @@ grouped (a design, a DLC and its conditions: the cases that differ only in their
 group's characteristic extremes are taken by the criteria's method (tlpgen.verdict.extremes),
 every criterion (tlpgen.verdict.criteria) evaluated per group, per DLC (its worst group) and per
 design (its worst DLC), the tendons' lifetime fatigue summed over DLC 1.2's bins (a fatigue DLC
-is judged by fatigue alone: its partial safety factor is 1.0, not an ultimate check); written as
+is judged by fatigue and slack: its partial safety factor is 1.0, not an ultimate check); written as
 DESIGN_CHECK.md, design_check.json and plots. A design's verdict is PASS when every criterion
 was assessed and passes, FAIL when one fails or the design is infeasible, INCOMPLETE when none
 fails but one could not be assessed (a missing input, part of the fatigue bins); the sweep's
@@ -220,7 +220,7 @@ def check(out) -> dict:
         for key, g in groups.items():
             label_dlc = g[0].get("dlc") or SWEEP_DLC
             dlc = d["dlcs"].setdefault(label_dlc, dict(kind=g[0].get("dlc_kind") or "sweep", groups=[], worst={}))
-            # a fatigue DLC (1.2, PSF 1.0) is judged by the lifetime fatigue, not by ultimate criteria
+            # a fatigue DLC (1.2, PSF 1.0) is judged by the lifetime fatigue and slack, not by ultimate criteria
             entries = evaluate_group(g, details, criteria if dlc["kind"] != "fatigue" else _slack_only(criteria))
             dlc["groups"].append(dict(group=g[0].get("dlc_group") or _describe(g[0]), seeds=len(g),
                                       wind_speed_m_s=g[0].get("wind_speed_m_s"), probability=g[0].get("probability"),
@@ -296,14 +296,12 @@ def _fatigue(d, criteria):
     groups = d["dlcs"].get("1.2", {}).get("groups", [])
     if c is None:
         return None
-    missing = dict(criterion="fatigue", what=CRITERIA["fatigue"]["what"], unit="-", value=None, limit=1.0,
-                   utilisation=None, passed=None)
     if c.get("sn_curve") is None:
-        return dict(missing, note="not assessed: give criteria.fatigue.sn_curve (a preset's name and the tendon's "
-                                  "area), or fatigue: false to leave it out")
+        return _entry("fatigue", None, 1.0, None, note="not assessed: give criteria.fatigue.sn_curve (a preset's "
+                                                        "name and the tendon's area), or fatigue: false to leave it out")
     if not groups:
-        return dict(missing, note="not assessed: the sweep has no DLC 1.2 cases (the lifetime fatigue sums DLC 1.2's "
-                                  "bins), or fatigue: false to leave it out")
+        return _entry("fatigue", None, 1.0, None, note="not assessed: the sweep has no DLC 1.2 cases (the lifetime "
+                                                        "fatigue sums DLC 1.2's bins), or fatigue: false to leave it out")
     # a bin run more than once (other windows, other turbulence) counts once: its damage rate the
     # mean of its groups'
     bins = {}
@@ -318,10 +316,8 @@ def _fatigue(d, criteria):
             f"S-N curve {c['sn_curve']['name']} ({c['sn_curve']['source']}), area {c['sn_curve']['area']:g} m^2")
     note += ("; the bins' probabilities are of the operating time, so the whole design life is taken as "
              "operating (idle and parked time counted as operating: conservative)")
-    passed = value <= 1.0
-    if covered < 1 - 1e-3 and passed:      # a part of the bins can fail a design, never pass it
-        passed = None
-        note = (f"not assessed: the bins run carry {100 * covered:.3g} % of the operating time (run every bin of "
-                f"DLC 1.2); over those, {note}")
-    return dict(criterion="fatigue", what=CRITERIA["fatigue"]["what"], unit="-", value=value, limit=1.0,
-                utilisation=value, passed=passed, note=note, damage=damage, covered=covered)
+    entry = _entry("fatigue", value, 1.0, value, note=note, damage=damage, covered=covered)
+    if covered < 1 - 1e-3 and entry["passed"]:      # a part of the bins can fail a design, never pass it
+        entry.update(passed=None, note=f"not assessed: the bins run carry {100 * covered:.3g} % of the operating "
+                                       f"time (run every bin of DLC 1.2); over those, {note}")
+    return entry

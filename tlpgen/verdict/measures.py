@@ -33,14 +33,16 @@ def bottom_tension(res, top):
     return np.maximum(bottom, 0.0) if getattr(res.options, "layer", "B") == "C" else bottom
 
 
-def series(res, sel) -> dict:
-    """The window's series behind :data:`EXTREMES`: per leg top tension (max over legs taken
-    after), minus the bottom tension (its maximum is minus the minimum), |surge|, |pitch|,
-    |nacelle acceleration|."""
+def series(res, sel) -> tuple:
+    """The window's series behind :data:`EXTREMES` (per leg top tension, the max over legs taken
+    after; minus the bottom tension, whose maximum is minus the minimum; |surge|, |pitch|,
+    |nacelle acceleration|), and the motions' signed series (surge, pitch, nacelle acceleration)
+    by the same names."""
     legs = [res.channel(n)[sel] for n in contract().leg_channels]
-    return {"tension_max": legs, "tension_low": [-bottom_tension(res, x) for x in legs],
-            "surge_abs": [np.abs(res.q[sel, 0])], "pitch_abs": [np.abs(res.q[sel, 2])],
-            "nacelle_acc": [np.abs(res.nacelle_acceleration()[sel])]}
+    signed = {"surge_abs": res.q[sel, 0], "pitch_abs": res.q[sel, 2], "nacelle_acc": res.nacelle_acceleration()[sel]}
+    out = {"tension_max": legs, "tension_low": [-bottom_tension(res, x) for x in legs]}
+    out.update({name: [np.abs(x)] for name, x in signed.items()})
+    return out, signed
 
 
 def measures(res, t_cut: float):
@@ -56,16 +58,12 @@ def measures(res, t_cut: float):
     t = res.t[sel]
     span = float(t[-1] - t[0]) if len(t) > 1 else 0.0
     row, peaks, mpm = {}, {}, {}
-    for name, xs in series(res, sel).items():
+    extremes, signed = series(res, sel)
+    for name, xs in extremes.items():
         unit = EXTREMES[name]
         row[f"{name}_raw_{unit}"] = float(max(x.max() for x in xs))
         # |x| of an oscillation about zero is not Gaussian: the MPM of x and of -x, the larger
-        if name in ("surge_abs", "pitch_abs", "nacelle_acc"):
-            signed = {"surge_abs": res.q[sel, 0], "pitch_abs": res.q[sel, 2],
-                      "nacelle_acc": res.nacelle_acceleration()[sel]}[name]
-            xs_mpm = [signed, -signed]
-        else:
-            xs_mpm = xs
+        xs_mpm = [signed[name], -signed[name]] if name in signed else xs
         best = max((rayleigh_mpm(x) for x in xs_mpm), key=lambda m: m["value"])
         row[f"{name}_mpm_{unit}"] = best["value"]
         mpm[name] = {k: best[k] for k in ("mean", "sigma", "crossings") if k in best}

@@ -84,11 +84,11 @@ def markdown(v) -> str:
                              f"{e['group']} |")
         fatigue_only = [label for label, dlc in d["dlcs"].items() if dlc["kind"] == "fatigue"]
         if fatigue_only:
-            lines += ["", f"DLC {', '.join(fatigue_only)} (fatigue, PSF 1.0) is judged by the lifetime fatigue alone."]
+            lines += ["", f"DLC {', '.join(fatigue_only)} (fatigue, PSF 1.0) is judged by the lifetime fatigue and by "
+                          "slack, not by the factored ultimate criteria."]
         f = d.get("fatigue")
         if f:
             lines += ["", f"Fatigue: {f['what']} = {_num(f['value'])} against 1: {_u(f)}. {f['note']}."]
-        lines.append("")
         lines.append("")
     lines += ["## Criteria", ""]
     for name, c in v["criteria"].items():
@@ -199,17 +199,10 @@ def plots(v, out: Path) -> list:
     return files
 
 
+# what design-check writes into a sweep folder: removed by a sweep run and by a check that is refused
+# (they are of the cases as they were), so that none can be read as today's
 VERDICT_FILES = ("DESIGN_CHECK.md", "design_check.json", "design_check_utilisation.png", "design_check_tension.png",
                  "design_check_damage.png", "design_check_designs.png")
-
-
-def remove_old(out):
-    """A sweep folder's verdict files removed (they are of its cases as they were: a new run, or a
-    check that is refused, leaves none that could be read as today's)."""
-    for name in VERDICT_FILES:
-        path = Path(out) / name
-        if path.is_file() and not path.is_symlink():
-            path.unlink()
 
 
 def write(v, out) -> list:

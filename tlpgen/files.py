@@ -211,17 +211,31 @@ def atomic_write(path, data: bytes) -> Path:
 FIGURE_FORMATS = ("png", "pdf", "svg")
 
 
+def figure(*grid, figsize=None, margins=None, **subplots):
+    """(a matplotlib Figure, its axes as ``Figure.subplots(*grid, **subplots)`` gives them),
+    without pyplot: no GUI backend and no figure manager, so nothing to close and pyplot's import
+    (about 0.4 s) saved; :func:`save_figure` draws it with the format's own canvas (Agg for PNG).
+    ``margins``: (left, bottom, right, top, space between axes), inches, a fixed layout instead
+    of ``tight_layout``'s (which draws the figure once more to measure it)."""
+    from matplotlib.figure import Figure
+    fig = Figure(figsize=figsize)
+    if margins is not None:
+        (w, h), (left, bottom, right, top, space) = fig.get_size_inches(), margins
+        rows, cols = (tuple(grid) + (1, 1))[:2]
+        # matplotlib's spaces are fractions of an axes' width and height
+        width, height = (w - left - right - (cols - 1) * space) / cols, (h - bottom - top - (rows - 1) * space) / rows
+        fig.subplots_adjust(left=left / w, bottom=bottom / h, right=1 - right / w, top=1 - top / h,
+                            wspace=space / width, hspace=space / height)
+    return fig, fig.subplots(*grid, **subplots)
+
+
 def save_figure(fig, path, dpi: int = 100) -> Path:
-    """A matplotlib figure saved whole or not at all (:func:`atomic`), as its name's suffix says
-    (FIGURE_FORMATS), and closed."""
-    import matplotlib.pyplot as plt
-    try:
-        path = check_target(path)
-        fmt = path.suffix.lower().lstrip(".")
-        if fmt not in FIGURE_FORMATS:
-            raise InputError(f"figure {path}: its name must end in .{', .'.join(FIGURE_FORMATS)}")
-        with atomic(path) as fh:
-            fig.savefig(fh, format=fmt, dpi=dpi)
-    finally:
-        plt.close(fig)
+    """A :func:`figure` saved whole or not at all (:func:`atomic`), as its name's suffix says
+    (FIGURE_FORMATS)."""
+    path = check_target(path)
+    fmt = path.suffix.lower().lstrip(".")
+    if fmt not in FIGURE_FORMATS:
+        raise InputError(f"figure {path}: its name must end in .{', .'.join(FIGURE_FORMATS)}")
+    with atomic(path) as fh:
+        fig.savefig(fh, format=fmt, dpi=dpi)
     return Path(path)

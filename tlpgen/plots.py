@@ -10,18 +10,11 @@ import numpy as np
 
 from .contract import contract
 from .display import plotted
-from .files import save_figure
+from .files import figure, save_figure
 from .params import DOF
 
 PLOT_POINTS = 4000   # points per trace of a time-history plot: a longer run is drawn by its extremes
 LEG_STYLES = ("-", "--", ":", "-.")
-
-
-def _pyplot():
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    return plt
 
 
 def title(res) -> str:
@@ -80,10 +73,9 @@ def time_histories(res, path, max_points: int = PLOT_POINTS) -> Path:
     panel each in its own line style (those that coincide named), the legs' slack (or, in model
     B, pushing) intervals shaded on their panel with the zero line. A long run is drawn by the
     extremes of max_points / 2 intervals, so that no peak is lost."""
-    plt = _pyplot()
     rows = panels(res)
     legs = set(contract().leg_channels)
-    fig, axes = plt.subplots(len(rows), 1, figsize=(10, 2 + 1.7 * len(rows)), sharex=True)
+    fig, axes = figure(len(rows), 1, figsize=(10, 2 + 1.7 * len(rows)), sharex=True)
     for ax, (label, traces, names) in zip(np.atleast_1d(axes), rows):
         for k, (trace, v) in enumerate(traces):
             t, y = decimate_extremes(res.t, v, max_points)
@@ -98,7 +90,7 @@ def time_histories(res, path, max_points: int = PLOT_POINTS) -> Path:
             ax.legend(fontsize=7, ncol=4, loc="upper right", title_fontsize=7,
                       title=("; ".join(f"{a} and {b} coincide" for a, b in pairs) + " (symmetric)") if pairs else None)
         if legs & set(names):
-            _shade_slack(ax, res, plt)
+            _shade_slack(ax, res)
     what = "pushing" if res.layer == "B" else "slack"
     notes = (["dotted: end of the wave ramp"] if res.ramp else ["a sudden start (no ramp)"]) + \
         ([f"shaded: a leg {what}"] if res.has_channels else [])
@@ -109,10 +101,11 @@ def time_histories(res, path, max_points: int = PLOT_POINTS) -> Path:
     return save_figure(fig, Path(path), dpi=110)
 
 
-def _shade_slack(ax, res, plt):
+def _shade_slack(ax, res):
     """The zero line and each leg's slack (or pushing) intervals, one shaded band per leg."""
+    from matplotlib import rcParams
     ax.axhline(0.0, color="k", lw=0.8)
-    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    colours = rcParams["axes.prop_cycle"].by_key()["color"]
     episodes = res.slack_episodes()
     for leg in range(1, len(contract().leg_channels) + 1):   # a collection per leg, not a patch per episode
         mine = [(e["start_s"], e["end_s"] if e["end_s"] is not None else float(res.t[-1]))
@@ -133,13 +126,12 @@ def spectra(res, path, t_cut: float | None = None) -> Path:
     surge, heave and pitch (deg^2 s/rad), each on a log axis spanning SPECTRUM_DECADES decades
     below its largest value (a target spectrum underflowing at low omega is not drawn down to
     1e-300)."""
-    plt = _pyplot()
     sp = res.spectra(t_cut)
     w = sp["omega"]
     target = res.sea.spectrum(w) if res.sea is not None else None
     target = None if target is None else np.asarray(target, float)
     names = [n for n in ("wave_elevation", *DOF) if n in sp]
-    fig, axes = plt.subplots(len(names), 1, figsize=(9, 2.4 * len(names)), sharex=True)
+    fig, axes = figure(len(names), 1, figsize=(9, 2.4 * len(names)), sharex=True)
     for ax, name in zip(np.atleast_1d(axes), names):
         values = sp[name][1:] * ((180 / np.pi) ** 2 if name == "pitch" else 1.0)
         ax.semilogy(w[1:], values, lw=0.8, label="time domain (Welch)")

@@ -20,7 +20,7 @@ from .options import ModelOptions
 from .linear import Linearization, damped_modes, linearize
 from .params import LoadCase, Platform
 from .waves import component
-from .files import atomic, save_figure
+from .files import atomic, figure, save_figure
 
 SIGNIFICANT_OMEGA = 0.66    # rad/s, the paper's significant wave frequency (Section 3.4)
 FIGURE8_LENGTHS = (0.3 * 135, 3.0 * 135)   # m: 0.3 to 3 m wave lengths at model scale 1:135
@@ -299,11 +299,8 @@ def write_csv(table, path, dense: bool = False):
 
 def plot(table, path, title):
     """PNG of |RAO| of surge, heave, pitch and forward-leg tension: linear curve, time-domain marks."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     w, wd = table["omega"], table["dense_omega"]
-    fig, axes = plt.subplots(2, 2, figsize=(10, 7), sharex=True)
+    fig, axes = figure(2, 2, figsize=(10, 7), sharex=True)
     specs = [("surge (m/m)", 0, 1), ("heave (m/m)", 1, 1), ("pitch (deg/m)", 2, 180 / np.pi), ("tension (kN/m)", None, 1e-3)]
     for ax, (label, i, scale) in zip(axes.ravel(), specs):
         lin = table["linear_dense"][:, i] if i is not None else table["linear_dense_tension"]

@@ -10,7 +10,7 @@ import math
 import numpy as np
 
 from .errors import InputError
-from .files import save_figure
+from .files import figure, save_figure
 
 MIN_TURBULENT_SPEED = 0.1   # m/s: the mean a turbulent wind needs (Kaimal's length over it)
 SAMPLE_BYTES = 96     # bytes a turbulence sample takes while it is drawn (its spectrum, phases, transform)
@@ -89,13 +89,10 @@ def from_csv(path):
 
 def plot_series(dt, u, mean_speed, intensity, path, hub_height=90.0):
     """PNG: the series against its mean (the paper's Figure 4) and its spectrum against Kaimal's."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     from scipy.signal import welch
     t = np.arange(u.size) * dt
     f, S = welch(u, fs=1 / dt, nperseg=min(u.size, 4096))
-    fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 7))
+    fig, (a1, a2) = figure(2, 1, figsize=(9, 7))
     a1.plot(t, mean_speed + u, lw=0.5)
     a1.axhline(mean_speed, color="k", lw=1)
     a1.set_xlabel("time (s)")

@@ -70,13 +70,10 @@ def strip_curves(platform, coefficients):
 def plot(coefficients, fit, strips, path, title):
     """PNG: A, B and |X| of surge and pitch against omega, the radiation fit's A and B, the strip
     theories' |X|."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from ..files import save_figure
+    from ..files import figure, save_figure
     w = coefficients.omega
     K = fit.K(w)
-    fig, axes = plt.subplots(3, 2, figsize=(10, 9), sharex=True)
+    fig, axes = figure(3, 2, figsize=(10, 9), sharex=True)
     for col, (i, name, unit_a, unit_b, unit_x) in enumerate(((0, "surge", "kg", "N s/m", "N/m"),
                                                               (2, "pitch", "kg m^2", "N m s", "N m/m"))):
         a, b, x = axes[0, col], axes[1, col], axes[2, col]

@@ -350,11 +350,16 @@ SWEEP_32 = {"name": "bench", "platforms": ["model1"], "run": {"duration": 300.0,
             "outputs": ["summary"]}
 
 
+VERDICT_WORKERS = 2
+
+
 def verdict_share(rows, quick=False):
     """The verdict's post-processing against a sweep's time, on the example DLC set
-    (tlpgen/examples/dlc_mit_nrel_tlp.yaml; quick: two bins, one seed, 2 min): the cases'
-    statistics, extremes and rainflow (their post_time_s over their wall time) and
-    `tlpgen design-check` (in process, over the sweep's wall time)."""
+    (tlpgen/examples/dlc_mit_nrel_tlp.yaml; quick: two bins, one seed, 2 min), in wall-clock
+    seconds of the sweep: the cases' statistics, extremes and rainflow (their post_time_s, summed
+    over the cases and shared by the sweep's VERDICT_WORKERS workers, which run them side by
+    side) and `tlpgen design-check` (in process, after the sweep), over the sweep's wall time.
+    Beside it, the cases' post-processing over their own run (post_time_s over wall_time_s)."""
     import tempfile
     from importlib.resources import files
     from ..sweeps import load, run_sweep
@@ -370,7 +375,7 @@ def verdict_share(rows, quick=False):
         spec = parse(data, source=str(example), base=example.parent)
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
-        res = run_sweep(spec, Path(tmp), workers=2, progress=False)
+        res = run_sweep(spec, Path(tmp), workers=VERDICT_WORKERS, progress=False)
         sweep_s = time.perf_counter() - t0
         t0 = time.perf_counter()
         report.write(check.check(tmp), tmp)
@@ -378,8 +383,8 @@ def verdict_share(rows, quick=False):
     ok = [r for r in res["rows"] if r["status"] == "ok"]
     post, wall = sum(r["post_time_s"] for r in ok), sum(r["wall_time_s"] for r in ok)
     rows.update(verdict_cases=len(ok), verdict_sweep_s=sweep_s, verdict_check_s=check_s,
-                verdict_case_post_share=post / wall, verdict_check_share=check_s / sweep_s,
-                verdict_share=post / wall + check_s / sweep_s)
+                verdict_case_post_s=post / VERDICT_WORKERS, verdict_case_post_share=post / wall,
+                verdict_share=(post / VERDICT_WORKERS + check_s) / sweep_s)
 
 
 def sweep_throughput(rows, rounds=3, definition=SWEEP_32):
@@ -543,10 +548,10 @@ def main(argv=None):
          f"{r['potential_ratio_max']:.2f}); pitch std {r['potential_pitch_std_rad']['potential']:.4f} rad vs "
          f"{r['potential_pitch_std_rad']['morison']:.4f}",
          f"{r['potential_run_s_potential']:.2f} s", f"{r['potential_ratio_median']:.2f}"),
-        (f"design verdict's post-processing, DLC example ({r['verdict_cases']} cases, 2 workers): per case (statistics, "
-         f"extremes, rainflow) over the case's run / design-check ({r['verdict_check_s']:.1f} s) over the sweep "
-         f"({r['verdict_sweep_s']:.0f} s)", f"{100 * r['verdict_share']:.1f} %",
-         f"{100 * r['verdict_case_post_share']:.1f} % + {100 * r['verdict_check_share']:.1f} %"),
+        (f"design verdict's post-processing, DLC example ({r['verdict_cases']} cases, {VERDICT_WORKERS} workers): the "
+         f"cases' statistics, extremes and rainflow ({r['verdict_case_post_s']:.2f} s of the sweep's wall time; "
+         f"{100 * r['verdict_case_post_share']:.1f} % of a case's run) + design-check ({r['verdict_check_s']:.2f} s), "
+         f"over the sweep ({r['verdict_sweep_s']:.1f} s)", f"{100 * r['verdict_share']:.1f} %", "share"),
         (f"wave-load quadrature error, grid {r['grid']['n_column']}/{r['grid']['n_spoke']}/{r['grid']['n_keel']} "
          f"vs 64/32/32, worst of 3 platforms x 3 load cases ({r['wave_load_quadrature_worst_case']})",
          f"{r['wave_load_quadrature_rel_err']:.1e}", "relative"),

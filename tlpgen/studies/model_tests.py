@@ -14,7 +14,7 @@ from ..linear import equilibrium
 from ..params import LoadCase, Platform
 from ..scaling import scale_case, scale_platform, scale_result_back
 from ..sim import simulate
-from ..files import atomic_write, save_figure
+from ..files import atomic_write, figure, save_figure
 
 LAMBDA = 135.0
 # Table 9: surge (m, prototype scale) at headings (deg), for H = 3 m and 6.6 m, T = 9.5 s
@@ -117,10 +117,7 @@ def wind_sweep(speeds=(0.0, 3.0, 6.0, 9.0, 12.0), lam=LAMBDA, workers=2, duratio
 
 
 def _plots(head, wind, out):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    fig, axes = plt.subplots(2, 2, figsize=(10, 7), sharex=True)
+    fig, axes = figure(2, 2, figsize=(10, 7), sharex=True)
     headings = sorted({b for b, _ in head})
     for ax, (key, label) in zip(axes.ravel(), (("surge_amplitude", "surge amplitude (m)"),
                                                 ("heave_amplitude", "heave amplitude (m)"),
@@ -137,7 +134,7 @@ def _plots(head, wind, out):
         ax.set_xlabel("wave heading to the forward leg (deg)")
     fig.tight_layout()
     save_figure(fig, out / "heading_sweep.png", dpi=100)
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+    fig, ax = figure(figsize=(7, 4.5))
     speeds = sorted({v for v, _ in wind})
     for j, H in enumerate(HEIGHTS):
         ax.plot(speeds, [wind[(v, H)]["surge_amplitude"] for v in speeds], "-", label=f"ours amplitude, H = {H} m")

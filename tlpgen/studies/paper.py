@@ -14,7 +14,7 @@ from ..options import PRINTED_READINGS, ModelOptions
 from ..params import Platform, load_case
 from ..progress import Progress
 from ..sim import simulate
-from ..files import atomic_write, save_figure
+from ..files import atomic_write, figure, save_figure
 
 # Tables 4, 5, 6: [load case][model] = (surge m, heave m, pitch rad, max horizontal acceleration m/s^2)
 PAPER = {
@@ -313,10 +313,7 @@ def report(results, out_dir: Path, duration: float) -> str:
 
 
 def bar_chart(results, path):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    fig, axes = plt.subplots(3, 4, figsize=(14, 9))
+    fig, axes = figure(3, 4, figsize=(14, 9))
     for r, case in enumerate((1, 2, 3)):
         for c, (q, unit) in enumerate(QUANTITIES):
             ax = axes[r, c]

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
-from ..files import atomic_write, save_figure
+from ..files import atomic_write, figure, save_figure
 from .store import read_table
 
 # The statistics reported: column -> (what, unit shown, factor from the column's unit)
@@ -37,9 +37,8 @@ def _sea_label(r):
 
 def report(out) -> list:
     """REPORT.md and a PNG per statistic in the sweep's folder ``out``; returns the files written."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib import rcParams
+    from matplotlib.lines import Line2D
     from scipy import stats as st
     out = Path(out)
     rows = [r for r in read_table(out) if r.get("status") == "ok"]
@@ -52,7 +51,7 @@ def report(out) -> list:
     swept = [k for k in INPUTS if len({json.dumps(r.get(k)) for r in rows}) > 1]
     seas = sorted({_sea_label(r) for r in rows})
     seeds = sorted({r.get("seed") for r in rows}, key=str)
-    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    colours = rcParams["axes.prop_cycle"].by_key()["color"]
     lines = [f"# Sweep report: {out}", "", f"{len(rows)} finished cases; swept: "
              f"{', '.join(INPUTS[k][0] for k in swept) or 'only the sea states and seeds'}; "
              f"{len(seas)} sea states, {len(seeds)} seeds.", ""]
@@ -61,7 +60,7 @@ def report(out) -> list:
         if not all(stat in r for r in rows):
             continue
         axes_keys = swept or ["sea"]
-        fig, axes = plt.subplots(1, len(axes_keys), figsize=(4.2 * len(axes_keys), 3.4), squeeze=False)
+        fig, axes = figure(1, len(axes_keys), figsize=(4.2 * len(axes_keys), 3.4), squeeze=False)
         for ax, key in zip(axes[0], axes_keys):
             for r in rows:
                 x = seas.index(_sea_label(r)) if key == "sea" else r.get(key)
@@ -75,8 +74,8 @@ def report(out) -> list:
             ax.set_ylabel(f"{what} ({unit})", fontsize=8)
             ax.tick_params(labelsize=7)
             ax.grid(alpha=0.3)
-        handles = [plt.Line2D([], [], color=colours[i % len(colours)], marker="o", ls="", mfc="none") for i in range(len(seas))]
-        handles += [plt.Line2D([], [], color="k", marker=MARKERS[i % len(MARKERS)], ls="", mfc="none") for i in range(len(seeds))]
+        handles = [Line2D([], [], color=colours[i % len(colours)], marker="o", ls="", mfc="none") for i in range(len(seas))]
+        handles += [Line2D([], [], color="k", marker=MARKERS[i % len(MARKERS)], ls="", mfc="none") for i in range(len(seeds))]
         fig.legend(handles, seas + [f"seed {s}" for s in seeds], fontsize=6, loc="upper center", ncol=4, frameon=False)
         fig.tight_layout(rect=(0, 0, 1, 0.85))
         png = save_figure(fig, out / f"report_{stat}.png", dpi=100)

@@ -80,8 +80,8 @@ def over_seeds(maxima, method: str, ratio: float = 1.0, kept=None, span: float |
     if method == "mean_of_maxima":
         ci = None
         if len(m) > 1:
-            from scipy import stats
-            half = stats.t.ppf(0.5 + CONFIDENCE / 2, len(m) - 1) * m.std(ddof=1) / math.sqrt(len(m))
+            from scipy.special import stdtrit     # Student's t quantile (scipy.stats's t.ppf, without its import)
+            half = stdtrit(len(m) - 1, 0.5 + CONFIDENCE / 2) * m.std(ddof=1) / math.sqrt(len(m))
             ci = (float(m.mean() - half), float(m.mean() + half))
         note = "" if ratio == 1.0 else "duration ratio not applied (the seeds' own maxima)"
         return {**out, "value": float(m.mean()), "ci": ci, "note": note}
@@ -93,10 +93,10 @@ def over_seeds(maxima, method: str, ratio: float = 1.0, kept=None, span: float |
 
 
 def _gumbel(m, ratio, out):
-    from scipy import stats
     if len(m) < 5 or not np.ptp(m) > 0:
         return {**out, "value": float(m.mean()), "method": "mean_of_maxima",
                 "note": "Gumbel needs 5 or more seeds with different maxima: the mean of the maxima"}
+    from scipy import stats
     loc, scale = stats.gumbel_r.fit(m)
     rng = np.random.default_rng(BOOTSTRAP_SEED)
     boot = []

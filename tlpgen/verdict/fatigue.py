@@ -118,11 +118,13 @@ def fatigue_row(t, legs: dict) -> tuple:
     the 1-Hz DELs for the Woehler exponents :data:`DEL_EXPONENTS` per leg (``DEL_m3_leg1_N``
     ...) and fatigue_span_s; cycles: per leg its binned rainflow (counts, ranges N), from which
     design-check takes the Miner damage with the criteria's S-N curve of the day (so that a new
-    curve or area needs no new run)."""
+    curve or area needs no new run). A leg whose series equals one counted before (legs mirrored
+    across the plane of the motion carry the same tension) takes its cycles."""
     span = float(t[-1] - t[0]) if len(t) > 1 else 0.0
-    row, cycles = {}, {}
+    row, cycles, counted = {}, {}, []
     for leg, x in legs.items():
-        n, s = range_counts(x)
+        n, s = next((c for y, c in counted if np.array_equal(x, y)), None) or range_counts(x)
+        counted.append((x, (n, s)))
         cycles[str(leg)] = [n.tolist(), s.tolist()]
         for m in DEL_EXPONENTS:
             row[f"DEL_m{m}_leg{leg}_N"] = damage_equivalent_load(n, s, span, m)

@@ -9,7 +9,7 @@ import json
 import math
 from pathlib import Path
 
-from ..files import atomic_write, save_figure
+from ..files import atomic_write, figure, save_figure
 
 ORDER = ("tendon_min_tension", "tendon_strength", "snap_load", "slack", "offset", "nacelle_acceleration", "pitch")
 
@@ -112,9 +112,6 @@ def markdown(v) -> str:
 
 def plots(v, out: Path) -> list:
     """The verdict's PNGs in ``out``."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     files = []
     feasible = [d for d in v["designs"] if not d.get("infeasible")]
     if not feasible:
@@ -125,7 +122,8 @@ def plots(v, out: Path) -> list:
     names = [n for n in ORDER if any(n in d["dlcs"][k]["worst"] for k in dlcs)]
     fat = d.get("fatigue") if (d.get("fatigue") or {}).get("passed") is not None else None
     if names:
-        fig, ax = plt.subplots(figsize=(min(12.0, max(5.0, 0.45 * (len(names) + 1) * len(dlcs) + 2)), 3.6))
+        fig, ax = figure(figsize=(min(12.0, max(5.0, 0.45 * (len(names) + 1) * len(dlcs) + 2)), 3.6),
+                         margins=(0.55, 0.75, 0.1, 0.25, 0))
         width = 0.8 / max(len(dlcs), 1)
         for j, label in enumerate(dlcs):
             entries = [d["dlcs"][label]["worst"].get(n) or {} for n in names]
@@ -145,11 +143,10 @@ def plots(v, out: Path) -> list:
         ax.set_ylabel("utilisation (clipped at 5)", fontsize=8)
         ax.set_title(d["design"], fontsize=8)
         ax.legend(fontsize=7)
-        fig.tight_layout()
         files.append(save_figure(fig, out / "design_check_utilisation.png", dpi=100))
     groups = [(label, g) for label, dlc in d["dlcs"].items() for g in dlc["groups"] if g["wind_speed_m_s"] is not None]
     if groups:
-        fig, (a1, a2) = plt.subplots(1, 2, figsize=(8.4, 3.4))
+        fig, (a1, a2) = figure(1, 2, figsize=(8.4, 3.4), margins=(0.55, 0.45, 0.1, 0.1, 0.75))
         for label in dlcs:
             pts = sorted(((g["wind_speed_m_s"], g) for lab, g in groups if lab == label), key=lambda p: p[0])
             if not pts:
@@ -165,22 +162,20 @@ def plots(v, out: Path) -> list:
         for a in (a1, a2):
             a.legend(fontsize=6)
             a.grid(alpha=0.3)
-        fig.tight_layout()
         files.append(save_figure(fig, out / "design_check_tension.png", dpi=100))
     bins = d["dlcs"].get("1.2", {}).get("groups", [])
     if fat and bins and all(g["damage"] is not None for g in bins):
-        fig, ax = plt.subplots(figsize=(5.0, 3.2))
+        fig, ax = figure(figsize=(5.0, 3.2), margins=(0.75, 0.45, 0.1, 0.1, 0))
         life = v["criteria"]["fatigue"]["design_life_years"] * 365.25 * 86400.0
         ax.bar([g["wind_speed_m_s"] for g in bins],
                [(g["probability"] or 0.0) * life / g["span_s"] * g["damage"] for g in bins], 1.2)
         ax.set_xlabel("wind speed bin (m/s)", fontsize=8)
         ax.set_ylabel("lifetime damage of the bin", fontsize=8)
         ax.grid(alpha=0.3)
-        fig.tight_layout()
         files.append(save_figure(fig, out / "design_check_damage.png", dpi=100))
     keys = list(dict.fromkeys(k for d_ in v["designs"] for k in d_["values"]))
     if len(v["designs"]) > 1 and keys:
-        fig, ax = plt.subplots(figsize=(5.0, 3.8))
+        fig, ax = figure(figsize=(5.0, 3.8), margins=(0.7, 0.45, 0.45, 0.5, 0))
         kx, ky = keys[0], keys[1] if len(keys) > 1 else None
         for d_ in v["designs"]:
             x = d_["values"].get(kx)
@@ -194,7 +189,6 @@ def plots(v, out: Path) -> list:
         ax.set_ylabel(ky or "", fontsize=8)
         ax.set_title("designs: filled green pass, red fail, grey x infeasible; label: slack share", fontsize=7)
         ax.grid(alpha=0.3)
-        fig.tight_layout()
         files.append(save_figure(fig, out / "design_check_designs.png", dpi=100))
     return files
 

@@ -19,7 +19,7 @@ def jacobian_functions(ns, strips: m.Strips, flat=None):
     """name -> ([(argument, [symbols])], outputs): ``jacobian_still`` (6 x 6, row-major) of the
     still-water right-hand side with steady wind u_turb; ``stiffness_b``, ``stiffness_c``,
     ``tensions_jacobian`` (d/dq of the restoring forces and the legs' tensions); ``tether_stiffness``
-    (3 x 3) of the tethers alone for TETHER_PARAMETERS."""
+    (3 x 3) of the tethers alone for TETHER_PARAMETERS; the design tangents ``*_qp``."""
     q, qd = state_symbols(ns)
     y, u_turb = q + qd, ns.symbol("u_turb")
     still = stages.compose(ns, strips, [], 0.0, y, u_turb, flat)
@@ -28,13 +28,21 @@ def jacobian_functions(ns, strips: m.Strips, flat=None):
     tp = [ns.symbol(f"tp_{n}") for n in TETHER_PARAMETERS]
     T = SimpleNamespace(**dict(zip(TETHER_PARAMETERS, tp)))
     Q = m.tethers_generalised(ns, q, T, about_x=T.x_ref)
+    restoring, eta_c = m.restoring_c(ns, q, P), ns.symbol("eta_c")
     return {
         # the tethers' linearised restoring matrix K = -dQ/dq about any reference point (tlpgen.tethers)
         "tether_stiffness": ([("q", q), ("tp", tp)], ns.jacobian_dag([-v for v in Q], q)),
         "jacobian_still": ([("y", y), ("u_turb", [u_turb]), ("p", p)], ns.jacobian_dag(still["f"], y)),
         "stiffness_b": ([("q", q), ("p", p)], ns.jacobian_dag(m.restoring_b(ns, q, P), q)),
-        "stiffness_c": ([("q", q), ("p", p)], ns.jacobian_dag(m.restoring_c(ns, q, P), q)),
+        "stiffness_c": ([("q", q), ("p", p)], ns.jacobian_dag(restoring, q)),
         "tensions_jacobian": ([("q", q), ("p", p)], ns.jacobian_dag(m.leg_tensions(ns, q, P), q)),
+        # design tangents (tlpgen.gradients): d/d[q, p] of layer C's restoring forces, of its
+        # stiffness (row-major 3 x 3, flattened), of the mass matrix and of the legs' tensions
+        "restoring_c_qp": ([("q", q), ("p", p)], ns.jacobian_dag(restoring, q + p)),
+        "stiffness_c_qp": ([("q", q), ("p", p)], ns.jacobian_dag(ns.derivatives(restoring, q), q + p)),
+        "mass_qp": ([("q", q), ("eta_c", [eta_c]), ("p", p)],
+                    ns.jacobian_dag([v for row in m.mass_matrix(ns, q, eta_c, P) for v in row], q + p)),
+        "tensions_qp": ([("q", q), ("p", p)], ns.jacobian_dag(m.leg_tensions(ns, q, P), q + p)),
     }
 
 

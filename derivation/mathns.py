@@ -88,13 +88,13 @@ class SymPyMath:
         where differentiating the whole trees and then eliminating common subexpressions took
         minutes for the still-water right-hand side."""
         sp = self.sp
-        temps, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("c_"), order="none")
+        temps, reduced = sp.cse([sp.sympify(e) for e in exprs], symbols=sp.numbered_symbols("c_"), order="none")
         index = {v: j for j, v in enumerate(vars_)}
         deriv, out, names = {}, list(temps), sp.numbered_symbols("d_")
 
         def grad(e):
             used = [s for s in e.free_symbols if s in index or s in deriv]
-            partial = {s: sp.diff(e, s) for s in used}
+            partial = {s: self._diff(e, s) for s in used}
             rows = []
             for j in range(len(vars_)):
                 terms = [partial[s] for s in used if index.get(s) == j]
@@ -112,6 +112,18 @@ class SymPyMath:
                     syms.append(d)
             deriv[s] = syms
         return Dag(out, [g if g is not None else sp.Integer(0) for e in reduced for g in grad(e)])
+
+    def derivatives(self, exprs, vars_):
+        """d exprs / d vars (row-major) as plain expressions, to be differentiated again."""
+        return [self._diff(e, v) for e in exprs for v in vars_]
+
+    def _diff(self, e, v):
+        """d e / d v, a branch's condition taken as constant: a flag parameter or the slack
+        switch selects a branch, its own derivative is none (SymPy leaves Derivative(flag > 0.5))."""
+        sp = self.sp
+        d = sp.diff(e, v)
+        return d.replace(lambda x: isinstance(x, sp.Derivative) and x.expr.is_Relational, lambda x: sp.Integer(0)) \
+            if d.has(sp.Derivative) else d
 
     def jacobian_at_zero(self, exprs, vars_):
         """d exprs / d vars evaluated at vars = 0 (list of rows)."""
@@ -152,6 +164,8 @@ class CasadiMath:
         """d exprs / d vars, row-major flat list (CasADi's algorithmic derivative is already a graph)."""
         J = self.ca.jacobian(self.ca.vertcat(*exprs), self.ca.vertcat(*vars_))
         return [J[i, j] for i in range(len(exprs)) for j in range(len(vars_))]
+
+    derivatives = jacobian_dag       # CasADi's derivatives are expressions already
 
     def jacobian_at_zero(self, exprs, vars_):
         """d exprs / d vars evaluated at vars = 0 (list of rows)."""

@@ -425,7 +425,9 @@ def test_cases_that_differ_in_more_than_their_seeds_are_not_pooled(tmp_path, cap
     verdict = check(tmp_path / "ti")
     groups = verdict["designs"][0]["dlcs"]["sweep"]["groups"]
     assert len(groups) == 4 and all(g["seeds"] == 2 for g in groups)
-    assert (tmp_path / "ti" / "design_check_tension.png") in report.write(verdict, tmp_path / "ti")   # one wind speed
+    written = report.write(verdict, tmp_path / "ti")       # one wind speed: no plot against it (and no crash)
+    assert (tmp_path / "ti" / "design_check_utilisation.png") in written
+    assert (tmp_path / "ti" / "design_check_tension.png") not in written
 
 
 def test_the_rayleigh_method_converts_the_duration():
@@ -481,3 +483,24 @@ def test_a_new_sn_curve_needs_no_new_run(tmp_path, capsys):
         main(["design-check", str(tmp_path / "sn"), "--json"])
         damage.append(json.loads(capsys.readouterr().out)["designs"][0]["fatigue"]["damage"])
     assert "0 run now" in out and damage[1] >= 1e3 * damage[0] > 0
+
+
+def test_design_check_of_a_list_whose_designs_set_different_fields(tmp_path, capsys):
+    """A design list may set different fields, and values that differ in the 6th digit: each is a
+    design of its own, and the designs map draws those that set its fields (a review's crash)."""
+    from tlpgen.cli import main
+    body = {"name": "m", "platforms": ["model1"], "run": {"dt": 0.1, "layer": "C"},
+            "list": [{"sea": {"WaveMod": 2, "WaveHs": 1.0, "WaveTp": 8.0}, "window": 60}],
+            "design": {"list": [{"pretension": 5.0e6}, {"pretension": 5.00001e6}, {"tether_ea": 2.0e9}]},
+            "criteria": {"tendon_strength": False, "fatigue": False}}
+    assert main(["sweep", str(_sweep(tmp_path, body)), "--out", str(tmp_path / "m"), "--workers", "1"]) == 0
+    capsys.readouterr()
+    assert main(["design-check", str(tmp_path / "m"), "--json"]) in (0, 4)
+    assert len(json.loads(capsys.readouterr().out)["designs"]) == 3
+    assert (tmp_path / "m" / "DESIGN_CHECK.md").is_file()      # no design sets both fields: no map, no crash
+
+
+def test_dlc_wind_speeds_that_are_not_numbers_are_bad_input():
+    from tlpgen.sweeps.dlc import _bins
+    with pytest.raises(InputError, match=r"cases\[0\]\.wind_speeds: \[11\.0\] is not a number"):
+        _bins({"bins": [{"wind_speed": 11.0}]}, [[11.0]], "dlc.cases[0]")

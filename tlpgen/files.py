@@ -229,6 +229,14 @@ def figure(*grid, figsize=None, margins=None, **subplots):
     return fig, fig.subplots(*grid, **subplots)
 
 
+def fit_text(text: str, width_in: float, fontsize: float) -> str:
+    """``text`` wrapped at spaces to lines that fit ``width_in`` inches at ``fontsize`` points (a
+    character about 0.55 of the size wide): a title on a fixed layout is not clipped at the edges."""
+    import textwrap
+    per_line = max(20, int(width_in * 72 / (0.55 * fontsize)))
+    return "\n".join(textwrap.fill(line, per_line) for line in text.split("\n"))
+
+
 def save_figure(fig, path, dpi: int = 100) -> Path:
     """A :func:`figure` saved whole or not at all (:func:`atomic`), as its name's suffix says
     (FIGURE_FORMATS)."""

@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
 
+from .dual import sqrt
 from .errors import SEED_MAX, InputError, check_number
 from .schema import check, param
 
@@ -311,7 +312,7 @@ def unstretched_length(pretension, ea, span, weight):
         raise InputError(f"platform.tendon_weight = {weight:g} N/m: no tendon of EA {ea:g} N over {span:g} m carries "
                          f"{pretension:.6g} N at its top under that weight (it would hang below its anchor): a "
                          "lighter tendon, or a larger pretension")
-    return 2 * ea * span / (b + math.sqrt(disc))
+    return 2 * ea * span / (b + sqrt(disc))
 
 
 def _section(cls, value, key, source):

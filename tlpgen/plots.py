@@ -10,7 +10,7 @@ import numpy as np
 
 from .contract import contract
 from .display import plotted
-from .files import figure, save_figure
+from .files import figure, fit_text, save_figure
 from .params import DOF
 
 PLOT_POINTS = 4000   # points per trace of a time-history plot: a longer run is drawn by its extremes
@@ -95,8 +95,9 @@ def time_histories(res, path, max_points: int = PLOT_POINTS) -> Path:
     notes = (["dotted: end of the wave ramp"] if res.ramp else ["a sudden start (no ramp)"]) + \
         ([f"shaded: a leg {what}"] if res.has_channels else [])
     np.atleast_1d(axes)[-1].set_xlabel("time (s); " + "; ".join(notes))
-    np.atleast_1d(axes)[0].set_title(title(res) + (f"\n{len(res.t)} rows drawn as the extremes of {max_points // 2} "
-                                                   "intervals" if len(res.t) > max_points else ""), fontsize=9)
+    np.atleast_1d(axes)[0].set_title(fit_text(title(res) + (f"\n{len(res.t)} rows drawn as the extremes of "
+                                                            f"{max_points // 2} intervals" if len(res.t) > max_points
+                                                            else ""), 0.9 * 10, 9), fontsize=9)
     fig.subplots_adjust(left=0.08, right=0.98, top=0.93, bottom=0.07, hspace=0.12)   # no tight_layout's extra draw
     return save_figure(fig, Path(path), dpi=110)
 
@@ -146,8 +147,9 @@ def spectra(res, path, t_cut: float | None = None) -> Path:
         ax.set_ylabel(f"{label}\n({unit})", fontsize=8)
         ax.set_xlim(0, min(4.0, w[-1]))
         ax.grid(alpha=0.3, which="both")
-    np.atleast_1d(axes)[0].set_title(f"{title(res)}: one-sided spectra from t = "
-                                     f"{res.default_cut() if t_cut is None else t_cut:g} s", fontsize=9)
+    np.atleast_1d(axes)[0].set_title(fit_text(f"{title(res)}: one-sided spectra from t = "
+                                              f"{res.default_cut() if t_cut is None else t_cut:g} s", 0.85 * 9, 9),
+                                     fontsize=9)
     np.atleast_1d(axes)[-1].set_xlabel("omega (rad/s)")
     fig.subplots_adjust(left=0.13, right=0.98, top=0.94, bottom=0.08, hspace=0.15)
     return save_figure(fig, Path(path), dpi=110)

@@ -353,38 +353,52 @@ SWEEP_32 = {"name": "bench", "platforms": ["model1"], "run": {"duration": 300.0,
 VERDICT_WORKERS = 2
 
 
-def verdict_share(rows, quick=False):
-    """The verdict's post-processing against a sweep's time, on the example DLC set
-    (tlpgen/examples/dlc_mit_nrel_tlp.yaml; quick: two bins, one seed, 2 min), in wall-clock
-    seconds of the sweep: the cases' statistics, extremes and rainflow (their post_time_s, summed
-    over the cases and shared by the sweep's VERDICT_WORKERS workers, which run them side by
-    side) and `tlpgen design-check` (in process, after the sweep), over the sweep's wall time.
-    Beside it, the cases' post-processing over their own run (post_time_s over wall_time_s)."""
+def verdict_share(rows, quick=False, rounds=2):
+    """The verdict's post-processing against a sweep's time, as a user meets it: `tlpgen sweep`
+    of the example DLC set (tlpgen/examples/dlc_mit_nrel_tlp.yaml; quick: two bins, one seed,
+    2 min) and then `tlpgen design-check`, each a new process, timed whole. The post-processing
+    is the cases' statistics, extremes and rainflow (their post_time_s summed and shared by the
+    sweep's VERDICT_WORKERS workers, which run them side by side) and the whole design-check
+    (its start, imports, the criteria, the report and plots), over the sweep's time; the median of
+    ``rounds``. Beside it, the cases' post-processing over their own run (post_time_s over
+    wall_time_s)."""
+    import statistics
+    import subprocess
+    import sys
     import tempfile
     from importlib.resources import files
-    from ..sweeps import load, run_sweep
-    from ..verdict import check, report
+    from ..sweeps.store import read_table
     from ..yamlio import load_file
     example = Path(str(files("tlpgen.examples") / "dlc_mit_nrel_tlp.yaml"))
-    spec = load(example)
-    if quick:
-        data = load_file(example, "sweep file")
-        data["dlc"] = {**data["dlc"], "metocean": str(example.parent / data["dlc"]["metocean"]), "window": 120,
-                       "cases": [{"dlc": "1.2", "seeds": 1, "wind_speeds": [11.0, 25.0]}]}
-        from ..sweeps import parse
-        spec = parse(data, source=str(example), base=example.parent)
+    shares, runs = [], []
     with tempfile.TemporaryDirectory() as tmp:
-        t0 = time.perf_counter()
-        res = run_sweep(spec, Path(tmp), workers=VERDICT_WORKERS, progress=False)
-        sweep_s = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        report.write(check.check(tmp), tmp)
-        check_s = time.perf_counter() - t0
-    ok = [r for r in res["rows"] if r["status"] == "ok"]
-    post, wall = sum(r["post_time_s"] for r in ok), sum(r["wall_time_s"] for r in ok)
-    rows.update(verdict_cases=len(ok), verdict_sweep_s=sweep_s, verdict_check_s=check_s,
-                verdict_case_post_s=post / VERDICT_WORKERS, verdict_case_post_share=post / wall,
-                verdict_share=(post / VERDICT_WORKERS + check_s) / sweep_s)
+        if quick:
+            data = load_file(example, "sweep file")
+            data["dlc"] = {**data["dlc"], "metocean": str(example.parent / data["dlc"]["metocean"]), "window": 120,
+                           "cases": [{"dlc": "1.2", "seeds": 1, "wind_speeds": [11.0, 25.0]}]}
+            example = Path(tmp) / "quick.yaml"
+            example.write_text(json.dumps(data))          # YAML reads JSON
+        for k in range(1 if quick else rounds):
+            out = Path(tmp) / f"out{k}"
+
+            def timed(*args):
+                t0 = time.perf_counter()
+                done = subprocess.run([sys.executable, "-m", "tlpgen", *args], capture_output=True, text=True)
+                if done.returncode not in (0, 4):
+                    raise RuntimeError(f"tlpgen {' '.join(args)}: exit {done.returncode}: {done.stderr[-2000:]}")
+                return time.perf_counter() - t0
+            sweep_s = timed("sweep", str(example), "--out", str(out), "--workers", str(VERDICT_WORKERS))
+            check_s = timed("design-check", str(out))
+            ok = [r for r in read_table(out) if r["status"] == "ok"]
+            post, wall = sum(r["post_time_s"] for r in ok), sum(r["wall_time_s"] for r in ok)
+            shares.append((post / VERDICT_WORKERS + check_s) / sweep_s)
+            runs.append(dict(sweep_s=sweep_s, check_s=check_s, case_post_s=post / VERDICT_WORKERS,
+                             case_post_share=post / wall, cases=len(ok)))
+    mid = runs[shares.index(statistics.median_low(shares))]
+    rows.update(verdict_cases=mid["cases"], verdict_sweep_s=mid["sweep_s"], verdict_check_s=mid["check_s"],
+                verdict_case_post_s=mid["case_post_s"], verdict_case_post_share=mid["case_post_share"],
+                verdict_share=statistics.median_low(shares), verdict_share_range=(min(shares), max(shares)),
+                verdict_rounds=len(shares))
 
 
 def sweep_throughput(rows, rounds=3, definition=SWEEP_32):
@@ -548,10 +562,12 @@ def main(argv=None):
          f"{r['potential_ratio_max']:.2f}); pitch std {r['potential_pitch_std_rad']['potential']:.4f} rad vs "
          f"{r['potential_pitch_std_rad']['morison']:.4f}",
          f"{r['potential_run_s_potential']:.2f} s", f"{r['potential_ratio_median']:.2f}"),
-        (f"design verdict's post-processing, DLC example ({r['verdict_cases']} cases, {VERDICT_WORKERS} workers): the "
-         f"cases' statistics, extremes and rainflow ({r['verdict_case_post_s']:.2f} s of the sweep's wall time; "
-         f"{100 * r['verdict_case_post_share']:.1f} % of a case's run) + design-check ({r['verdict_check_s']:.2f} s), "
-         f"over the sweep ({r['verdict_sweep_s']:.1f} s)", f"{100 * r['verdict_share']:.1f} %", "share"),
+        (f"design verdict's post-processing, DLC example ({r['verdict_cases']} cases, {VERDICT_WORKERS} workers), "
+         f"`tlpgen sweep` then `tlpgen design-check` as commands: the cases' statistics, extremes and rainflow "
+         f"({r['verdict_case_post_s']:.2f} s of the sweep's wall time; {100 * r['verdict_case_post_share']:.1f} % of "
+         f"a case's run) + the whole design-check ({r['verdict_check_s']:.2f} s), over the sweep "
+         f"({r['verdict_sweep_s']:.1f} s), median of {r['verdict_rounds']} (min {100 * r['verdict_share_range'][0]:.1f}, "
+         f"max {100 * r['verdict_share_range'][1]:.1f})", f"{100 * r['verdict_share']:.1f} %", "share"),
         (f"wave-load quadrature error, grid {r['grid']['n_column']}/{r['grid']['n_spoke']}/{r['grid']['n_keel']} "
          f"vs 64/32/32, worst of 3 platforms x 3 load cases ({r['wave_load_quadrature_worst_case']})",
          f"{r['wave_load_quadrature_rel_err']:.1e}", "relative"),

@@ -46,6 +46,12 @@ def fields_of() -> dict:
     return {key: (section, f.name) for key, (section, f) in _designable().items()}
 
 
+def unit_of(key: str) -> str | None:
+    """The unit of a design field by its YAML name (its schema's), None for an unknown one."""
+    field = _designable().get(key)
+    return field[1].metadata.get("unit") if field else None
+
+
 def parse(data, source: str) -> list:
     """The design section's designs: a list of mappings field -> value (the grid's combinations,
     then the list's), each field known and each value a number (or null where the field may be
@@ -148,6 +154,10 @@ def _ballast(data) -> float:
 
 
 def label(design: dict) -> str:
-    """A design as short text: 'pretension=3.5e+06, tether_ea=1.5e+09' ('as given' when empty)."""
-    return ", ".join(f"{k}={v:.4g}" if isinstance(v, (int, float)) else f"{k}={v}" for k, v in design.items()) \
-        or "as given"
+    """A design as short text: 'pretension=3.5e+06, tether_ea=1.5e+09' ('as given' when empty),
+    each number in the fewest digits (4 or more) that give it back exactly, so that two designs
+    have two labels."""
+    def number(v):
+        return next(t for t in (f"{v:.{n}g}" for n in range(4, 18)) if float(t) == v)
+    return ", ".join(f"{k}={number(v)}" if isinstance(v, (int, float)) and not isinstance(v, bool) else f"{k}={v}"
+                     for k, v in design.items()) or "as given"

@@ -166,6 +166,8 @@ def _bins(table, speeds, where):
     have = {b["wind_speed"]: b for b in table["bins"]}
     out = []
     for v in speeds:
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise InputError(f"{where}.wind_speeds: {v!r} is not a number: give the table's wind speeds, m/s")
         if v not in have:
             raise InputError(f"{where}.wind_speeds: {v!r} m/s is not a bin of the table "
                              f"({', '.join(f'{s:g}' for s in have)})")

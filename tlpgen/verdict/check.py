@@ -40,9 +40,10 @@ def _group_key(r):
 
 
 def design_label(r) -> str:
-    """A row's design: its platform and design values."""
+    """A row's design: its platform and design values (tlpgen.sweeps.design.label)."""
+    from ..sweeps.design import label
     design = {k[7:]: v for k, v in r.items() if k.startswith("design_") and v is not None}
-    return r.get("platform", "") + ("" if not design else " (" + ", ".join(f"{k}={v:.4g}" for k, v in design.items()) + ")")
+    return r.get("platform", "") + ("" if not design else f" ({label(design)})")
 
 
 def characteristic(rows, details, quantity, unit, extremes):

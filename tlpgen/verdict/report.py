@@ -9,7 +9,7 @@ import json
 import math
 from pathlib import Path
 
-from ..files import atomic_write, figure, save_figure
+from ..files import atomic_write, figure, fit_text, save_figure
 
 ORDER = ("tendon_min_tension", "tendon_strength", "snap_load", "slack", "offset", "nacelle_acceleration", "pitch")
 
@@ -110,6 +110,25 @@ def markdown(v) -> str:
     return "\n".join(lines) + "\n"
 
 
+CLIP = 5.0      # utilisation drawn up to this, a larger one written above its bar
+
+
+def _dlc_name(label: str) -> str:
+    """A legend's name of a DLC, or of a plain sweep's cases (their group "sweep")."""
+    return "the sweep's cases" if label == "sweep" else f"DLC {label}"
+
+
+def _clipped(ax, x, value):
+    ax.annotate(f"{value:.3g}", (x, CLIP), textcoords="offset points", xytext=(0, 2), ha="center", fontsize=6)
+
+
+def _with_unit(key: str) -> str:
+    """A design field's name and unit (its schema's) for an axis."""
+    from ..sweeps.design import unit_of
+    unit = unit_of(key)
+    return f"{key} ({unit})" if unit and unit != "-" else key
+
+
 def plots(v, out: Path) -> list:
     """The verdict's PNGs in ``out``."""
     files = []
@@ -121,40 +140,47 @@ def plots(v, out: Path) -> list:
     dlcs = list(d["dlcs"])
     names = [n for n in ORDER if any(n in d["dlcs"][k]["worst"] for k in dlcs)]
     fat = d.get("fatigue") if (d.get("fatigue") or {}).get("passed") is not None else None
+    which = (f"the design of largest utilisation, of {len(feasible)}: " if len(feasible) > 1 else "") + d["design"]
     if names:
-        fig, ax = figure(figsize=(min(12.0, max(5.0, 0.45 * (len(names) + 1) * len(dlcs) + 2)), 3.6),
-                         margins=(0.55, 0.75, 0.1, 0.25, 0))
+        width_in = min(12.0, max(5.0, 0.45 * (len(names) + 1) * len(dlcs) + 2))
+        fig, ax = figure(figsize=(width_in, 3.6), margins=(0.55, 0.75, 0.1, 0.4, 0))
         width = 0.8 / max(len(dlcs), 1)
         for j, label in enumerate(dlcs):
             entries = [d["dlcs"][label]["worst"].get(n) or {} for n in names]
             xs = [i + j * width for i in range(len(names))]
-            ax.bar(xs, [min(e.get("utilisation") or 0.0, 5.0) for e in entries], width, label=f"DLC {label}",
+            ax.bar(xs, [min(e.get("utilisation") or 0.0, CLIP) for e in entries], width, label=_dlc_name(label),
                    color=f"C{j}")
             for x, e in zip(xs, entries):      # a criterion that fails with no utilisation (slack against 0)
+                if (e.get("utilisation") or 0.0) > CLIP:
+                    _clipped(ax, x, e["utilisation"])
                 if e.get("passed") is False and e.get("utilisation") is None:
                     ax.plot(x, 1.05, "x", color=f"C{j}", ms=8)
                     ax.annotate("fails", (x, 1.05), textcoords="offset points", xytext=(0, 6), ha="center", fontsize=6)
         if fat:
-            ax.bar(len(names) + width * (len(dlcs) - 1) / 2, min(fat["utilisation"], 5.0), width, color="grey",
-                   label="fatigue (DLC 1.2, life x DFF)")
+            x = len(names) + width * (len(dlcs) - 1) / 2
+            ax.bar(x, min(fat["utilisation"], CLIP), width, color="grey", label="fatigue (DLC 1.2, life x DFF)")
+            if fat["utilisation"] > CLIP:
+                _clipped(ax, x, fat["utilisation"])
         ticks = [n.replace("_", "\n") for n in names] + (["fatigue"] if fat else [])
         ax.set_xticks([i + width * (len(dlcs) - 1) / 2 for i in range(len(ticks))], ticks, fontsize=7)
         ax.axhline(1.0, color="k", lw=1, ls="--", label="limit")
-        ax.set_ylabel("utilisation (clipped at 5)", fontsize=8)
-        ax.set_title(d["design"], fontsize=8)
+        ax.set_ylabel(f"utilisation (clipped at {CLIP:g})", fontsize=8)
+        ax.set_ylim(0, CLIP * 1.15)
+        ax.set_title(fit_text(which, width_in - 0.65, 8), fontsize=8)
         ax.legend(fontsize=7)
         files.append(save_figure(fig, out / "design_check_utilisation.png", dpi=100))
     groups = [(label, g) for label, dlc in d["dlcs"].items() for g in dlc["groups"] if g["wind_speed_m_s"] is not None]
-    if groups:
-        fig, (a1, a2) = figure(1, 2, figsize=(8.4, 3.4), margins=(0.55, 0.45, 0.1, 0.1, 0.75))
-        for label in dlcs:
+    if len({g["wind_speed_m_s"] for _, g in groups}) > 1:     # against wind speed: more than one
+        fig, (a1, a2) = figure(1, 2, figsize=(8.4, 3.6), margins=(0.55, 0.45, 0.1, 0.4, 0.75))
+        for j, label in enumerate(dlcs):
             pts = sorted(((g["wind_speed_m_s"], g) for lab, g in groups if lab == label), key=lambda p: p[0])
             if not pts:
                 continue
             x = [p[0] for p in pts]
-            a1.plot(x, [p[1]["tension_max_N"] / 1e6 for p in pts], "o-", ms=4, label=f"{label} max")
-            a1.plot(x, [p[1]["tension_min_N"] / 1e6 for p in pts], "s--", ms=4, label=f"{label} min (top)")
-            a2.plot(x, [100 * p[1]["slack_fraction"] for p in pts], "o-", ms=4, label=f"DLC {label}")
+            a1.plot(x, [p[1]["tension_max_N"] / 1e6 for p in pts], "o-", ms=4, color=f"C{j}", label=f"{label} max")
+            a1.plot(x, [p[1]["tension_min_N"] / 1e6 for p in pts], "s--", ms=4, color=f"C{j}", label=f"{label} min (top)")
+            a2.plot(x, [100 * p[1]["slack_fraction"] for p in pts], "o-", ms=4, color=f"C{j}", label=_dlc_name(label))
+        fig.suptitle(fit_text(which, 8.0, 8), fontsize=8)
         a1.set_xlabel("wind speed at the hub (m/s)", fontsize=8)
         a1.set_ylabel("tendon top tension, over seeds (MN)", fontsize=8)
         a2.set_xlabel("wind speed at the hub (m/s)", fontsize=8)
@@ -174,19 +200,23 @@ def plots(v, out: Path) -> list:
         ax.grid(alpha=0.3)
         files.append(save_figure(fig, out / "design_check_damage.png", dpi=100))
     keys = list(dict.fromkeys(k for d_ in v["designs"] for k in d_["values"]))
-    if len(v["designs"]) > 1 and keys:
+    kx, ky = (keys + [None, None])[:2]
+    # the map of the first two design fields, of the designs that set them (a list may set others)
+    mapped = [d_ for d_ in v["designs"] if all(d_["values"].get(k) is not None for k in (kx, ky) if k)]
+    if len(mapped) > 1 and kx:
         fig, ax = figure(figsize=(5.0, 3.8), margins=(0.7, 0.45, 0.45, 0.5, 0))
-        kx, ky = keys[0], keys[1] if len(keys) > 1 else None
-        for d_ in v["designs"]:
+        for d_ in mapped:
             x = d_["values"].get(kx)
             y = d_["values"].get(ky) if ky else 0.0
             slack = max((g["slack_fraction"] for dlc in d_["dlcs"].values() for g in dlc["groups"]), default=None)
             style = ("x", "grey") if d_.get("infeasible") else ("o", "tab:green") if d_["passed"] else ("o", "tab:red")
             ax.plot(x, y, style[0], color=style[1], ms=9, mfc="none" if not d_["passed"] else style[1])
             if slack is not None:
-                ax.annotate(f"{100 * slack:.2g} %", (x, y), textcoords="offset points", xytext=(6, 4), fontsize=6)
-        ax.set_xlabel(kx, fontsize=8)
-        ax.set_ylabel(ky or "", fontsize=8)
+                ax.annotate(f"{100 * slack:.2g} %", (x, y), textcoords="offset points", xytext=(6, 4), fontsize=7)
+        ax.set_xlabel(_with_unit(kx), fontsize=8)
+        ax.set_ylabel(_with_unit(ky) if ky else "", fontsize=8)
+        if not ky:
+            ax.set_yticks([])
         ax.set_title("designs: filled green pass, red fail, grey x infeasible; label: slack share", fontsize=7)
         ax.grid(alpha=0.3)
         files.append(save_figure(fig, out / "design_check_designs.png", dpi=100))

@@ -1,0 +1,164 @@
+"""Exact design gradients of layer C at rest (MODEL.md section 10.2): the still-water
+equilibrium q* (m, m, rad), the legs' top tensions there (N) and the undamped natural periods
+(s) of layer C's Morison model, with their derivatives with respect to platform fields.
+
+Three exact pieces are chained. The parameter vector p of the generated model depends on the
+fields through :class:`tlpgen.params.Derived` and :func:`tlpgen.inputs.parameter_values`,
+evaluated once with dual numbers (tlpgen.dual: forward mode, every field at once). The model's
+derivatives d/d[q, p] of the restoring force R, of the stiffness K = dR/dq, of the mass matrix M
+and of the tensions T are generated to C by ``make derive`` (``restoring_c_qp``,
+``stiffness_c_qp``, ``mass_qp``, ``tensions_qp``; SymPy's and CasADi's). The equilibrium
+R(q*, p) = 0 moves by the implicit function theorem, dq* = -R_q^-1 R_p dp; a period T = 2 pi /
+sqrt(lambda) of K phi = lambda M phi by the eigenvalue's derivative d lambda = psi^T (dK -
+lambda dM) phi / psi^T M phi (psi the left eigenvector: K need not be symmetric about G).
+
+A derivative is partial: the other fields stay as they are (a sweep's design rules, the ballast
+that follows a pretension, are not applied). Potential-flow coefficients come from a BEM solve
+of the hull's mesh, which has no derivative here: their layer is refused."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import scipy.linalg
+
+from .compiled import CompiledModel
+from .dual import Dual, value_and_tangent
+from .errors import InputError
+from .inputs import parameter_values
+from .linear import equilibrium, undamped_modes
+from .options import ModelOptions
+from .params import DOF, Derived, Platform
+
+# the platform fields a gradient may be taken along (those the parameter map reads as numbers)
+FIELDS = ("diameter", "draft", "mass", "cg_z", "pitch_inertia", "spoke_length", "tether_ea", "fairlead_radius",
+          "pretension", "tendon_length", "tendon_weight")
+MORISON_C = ModelOptions(layer="C", hydro="morison")
+
+
+class _Seeded:
+    """A platform read through, the seeded fields as Duals, its Derived computed from them."""
+
+    def __init__(self, platform: Platform, seeds: dict):
+        self._platform, self._seeds = platform, seeds
+        self.derived = Derived.of(self)
+
+    def __getattr__(self, name):
+        seeds = self.__dict__["_seeds"]
+        return seeds[name] if name in seeds else getattr(self.__dict__["_platform"], name)
+
+
+def check_fields(platform: Platform, fields) -> tuple:
+    """The fields as a tuple, each one of :data:`FIELDS` that the platform gives as a number."""
+    fields = tuple(fields) if not isinstance(fields, str) else (fields,)
+    if not fields:
+        raise InputError("fields: give at least one platform field to differentiate along")
+    for f in fields:
+        if f not in FIELDS:
+            raise InputError(f"fields: {f!r} is not a field a gradient is taken along: one of {', '.join(FIELDS)}")
+        if getattr(platform, f) is None:
+            raise InputError(f"fields: {platform.name}'s {f} is null (computed from its other fields): a gradient "
+                             f"along it needs it given (pretension and tendon_length each define the tendons)")
+    if len(set(fields)) != len(fields):
+        raise InputError(f"fields: {', '.join(fields)}: each field once")
+    return fields
+
+
+def parameter_tangents(model: CompiledModel, fields) -> np.ndarray:
+    """dp/d fields (n_p x n) of the model's parameter vector, exact (dual numbers through the
+    one parameter map); the damping entries c11, c33, c55, which no quantity here reads, are 0."""
+    n = len(fields)
+    seeded = _Seeded(model.platform, {f: Dual(getattr(model.platform, f), np.eye(n)[i]) for i, f in enumerate(fields)})
+    values = parameter_values(seeded, model.case, model.options)
+    return np.array([value_and_tangent(values[name], n)[1] for name in model.lib.parameter_names])
+
+
+def _split(J, n_q=3):
+    return J[:, :n_q], J[:, n_q:]
+
+
+def at_rest(platform: Platform, fields=(), options: ModelOptions | None = None, backend: str = "sympy") -> dict:
+    """Layer C at rest and its derivatives along ``fields`` (:data:`FIELDS`): equilibrium q* (m,
+    m, rad) and d q*/d field (3 x n), tension per leg (N) and its derivatives (legs x n), the
+    undamped natural periods by mode name (s) and theirs (n each). ``options``: layer C with
+    Morison or MacCamy-Fuchs hydrodynamics (default Morison)."""
+    options = options or MORISON_C
+    if not isinstance(options, ModelOptions) or options.layer != "C" or options.hydro_model == "potential":
+        raise InputError("gradients: layer C with Morison or MacCamy-Fuchs hydrodynamics (hydro = morison or mcf): "
+                         "potential-flow coefficients come from a BEM solve with no derivative along the hull's fields")
+    fields = check_fields(platform, fields) if fields else ()
+    model = CompiledModel(platform, None, options, 0.0, backend)
+    lib, p = model.lib, model.p
+    q = equilibrium(platform, None, options=options, backend=backend)
+    K, M = lib.call("stiffness_c", q, p).reshape(3, 3), model.mass(q)
+    tension = lib.call("tensions", q, p)
+    out = dict(fields=fields, equilibrium=q, tension=tension, backend=backend)
+    modes = undamped_modes(K, M)
+    out["periods"] = {m["name"]: m["period_s"] for m in modes}
+    if not fields:
+        return out
+    n, n_p = len(fields), len(p)
+    P = parameter_tangents(model, fields)
+    Rq, Rp = _split(lib.call("restoring_c_qp", q, p).reshape(3, 3 + n_p))
+    dq = -np.linalg.solve(Rq, Rp @ P)                                  # the implicit function theorem
+    Tq, Tp = _split(lib.call("tensions_qp", q, p).reshape(-1, 3 + n_p))
+    Kq, Kp = _split(lib.call("stiffness_c_qp", q, p).reshape(9, 3 + n_p))
+    Mq, Mp = _split(lib.call("mass_qp", q, [0.0], p).reshape(9, 3 + n_p))
+    dK = (Kq @ dq + Kp @ P).reshape(3, 3, n)
+    dM = (Mq @ dq + Mp @ P).reshape(3, 3, n)
+    lam, left, right = scipy.linalg.eig(K, M, left=True, right=True)
+    d_periods = {}
+    for mode in modes:
+        i = int(np.argmin(np.abs(np.sqrt(lam.real.clip(0)) - mode["omega"])))
+        psi, phi, li = left[:, i], right[:, i], lam[i].real
+        dlam = np.real(np.einsum("i,ijk,j->k", psi.conj(), dK - li * dM, phi) / (psi.conj() @ M @ phi))
+        d_periods[mode["name"]] = -math.pi * li ** -1.5 * dlam            # T = 2 pi lambda^-1/2
+    out.update(field_values=[getattr(platform, f) for f in fields], d_equilibrium=dq, d_tension=Tq @ dq + Tp @ P,
+               d_periods=d_periods)
+    return out
+
+
+def finite_differences(platform: Platform, fields, options: ModelOptions | None = None, step: float = 1e-3,
+                       backend: str = "sympy") -> dict:
+    """Central differences of :func:`at_rest`'s values along each field, Richardson-extrapolated
+    over a relative ``step`` and its half ((4 D(h/2) - D(h)) / 3: an error of order h^4, where a
+    plain central difference's h^2 alone is 1e-4 of surge's period derivative at h = 1e-3):
+    d_equilibrium, d_tension, d_periods as :func:`at_rest` gives them, the reference of the tests
+    and of the gradient check."""
+    import dataclasses
+    fields = check_fields(platform, fields)
+
+    def central(f, h):
+        x = getattr(platform, f)
+        hi, lo = (at_rest(dataclasses.replace(platform, **{f: x + s}), (), options, backend) for s in (h, -h))
+        return dict(d_equilibrium=(hi["equilibrium"] - lo["equilibrium"]) / (2 * h),
+                    d_tension=(hi["tension"] - lo["tension"]) / (2 * h),
+                    d_periods={k: (hi["periods"][k] - lo["periods"][k]) / (2 * h) for k in hi["periods"]})
+    cols = []
+    for f in fields:
+        h = step * max(abs(getattr(platform, f)), 1.0)
+        coarse, fine = central(f, h), central(f, h / 2)
+        cols.append({k: ({n: (4 * fine[k][n] - coarse[k][n]) / 3 for n in fine[k]} if isinstance(fine[k], dict)
+                         else (4 * fine[k] - coarse[k]) / 3) for k in fine})
+    return dict(fields=fields, d_equilibrium=np.array([c["d_equilibrium"] for c in cols]).T,
+                d_tension=np.array([c["d_tension"] for c in cols]).T,
+                d_periods={k: np.array([c["d_periods"][k] for c in cols]) for k in cols[0]["d_periods"]})
+
+
+# what a gradient check calls zero: a quantity's change per unit relative change of a field
+# below 1e-9 of its value, or, for the equilibrium (whose surge and pitch at rest are 0 by
+# symmetry, their derivatives on both sides rounding noise), below 1e-4 m or rad (1 um for a 1 %
+# change of the field)
+NEGLIGIBLE, NEGLIGIBLE_POSITION = 1e-9, 1e-4
+
+
+def relative_error(exact: dict, fd: dict) -> float:
+    """The largest difference of two gradients (:func:`at_rest`'s with its values, and another's),
+    each quantity's (a DOF of the equilibrium, a leg's tension, a period) relative to its largest
+    change per unit relative change of a field, x df/dx, or to :data:`NEGLIGIBLE` of its value
+    (:data:`NEGLIGIBLE_POSITION` for the equilibrium)."""
+    x = np.abs(np.asarray(exact["field_values"], float))
+    rows = [(exact["d_equilibrium"][i], fd["d_equilibrium"][i], NEGLIGIBLE_POSITION / NEGLIGIBLE) for i in range(3)]
+    rows += [(exact["d_tension"][i], fd["d_tension"][i], exact["tension"][i]) for i in range(len(exact["tension"]))]
+    rows += [(exact["d_periods"][k], fd["d_periods"][k], exact["periods"][k]) for k in exact["d_periods"]]
+    return float(max(np.max(np.abs(a - b) * x) / max(np.max(np.abs(b) * x), NEGLIGIBLE * abs(v)) for a, b, v in rows))

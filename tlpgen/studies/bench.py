@@ -401,6 +401,33 @@ def verdict_share(rows, quick=False, rounds=2):
                 verdict_rounds=len(shares))
 
 
+def gradient_cost(rows, rounds=5, repeats=20):
+    """tlpgen.gradients at rest on the MIT/NREL TLP: the time of the values with their exact
+    gradient over 1, 4 and 8 fields, and of Richardson-extrapolated central differences of the
+    same (4 evaluations a field), over the time of the values alone (one evaluation); medians of
+    ``rounds`` interleaved rounds of ``repeats`` calls each."""
+    from ..gradients import at_rest, finite_differences
+    pl = Platform.preset("mit_nrel_tlp")
+    fields = ["diameter", "draft", "tether_ea", "tendon_length", "mass", "fairlead_radius", "cg_z", "pitch_inertia"]
+    at_rest(pl, fields)                                    # the libraries loaded
+
+    def per_call(fn):
+        t0 = time.perf_counter()
+        for _ in range(repeats):
+            fn()
+        return (time.perf_counter() - t0) / repeats
+    ratios = {n: {"exact": [], "fd": []} for n in (1, 4, 8)}
+    evals = []
+    for _ in range(rounds):
+        one = per_call(lambda: at_rest(pl))
+        evals.append(one)
+        for n in ratios:
+            ratios[n]["exact"].append(per_call(lambda: at_rest(pl, fields[:n])) / one)
+            ratios[n]["fd"].append(per_call(lambda: finite_differences(pl, fields[:n])) / one)
+    rows.update(gradient_eval_s=float(np.median(evals)),
+                gradient_cost={str(n): {k: float(np.median(v)) for k, v in r.items()} for n, r in ratios.items()})
+
+
 def sweep_throughput(rows, rounds=3, definition=SWEEP_32):
     """Cases per second of the same sweep (32 cases of 300 s) on 1 and 2 local threads and on a
     2-worker Dask LocalCluster (started before the clock), in interleaved rounds, each into a
@@ -488,6 +515,9 @@ def main(argv=None):
     verdict_share(rows, quick=not big)
     keep()
     print("  verdict timed", flush=True)
+    gradient_cost(rows, args.rounds, 20 if big else 2)
+    keep()
+    print("  gradients timed", flush=True)
     rows["wave_load_quadrature_rel_err"], rows["wave_load_quadrature_worst_case"] = \
         quadrature_error(n_states=20 if big else 1)
     r = rows
@@ -568,6 +598,10 @@ def main(argv=None):
          f"a case's run) + the whole design-check ({r['verdict_check_s']:.2f} s), over the sweep "
          f"({r['verdict_sweep_s']:.1f} s), median of {r['verdict_rounds']} (min {100 * r['verdict_share_range'][0]:.1f}, "
          f"max {100 * r['verdict_share_range'][1]:.1f})", f"{100 * r['verdict_share']:.1f} %", "share"),
+        *[(f"design gradient at rest (equilibrium, tensions, periods; MIT/NREL TLP) over {n} field{'s' if n > 1 else ''}: "
+           f"exact / Richardson central differences, over one evaluation ({1e3 * r['gradient_eval_s']:.1f} ms)",
+           f"{g['exact']:.2f} / {g['fd']:.1f}", "cost")
+          for n, g in ((int(k), v) for k, v in r["gradient_cost"].items())],
         (f"wave-load quadrature error, grid {r['grid']['n_column']}/{r['grid']['n_spoke']}/{r['grid']['n_keel']} "
          f"vs 64/32/32, worst of 3 platforms x 3 load cases ({r['wave_load_quadrature_worst_case']})",
          f"{r['wave_load_quadrature_rel_err']:.1e}", "relative"),

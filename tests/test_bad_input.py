@@ -132,6 +132,11 @@ CLI_CASES = [
     (["sweep-report", "{d}"], "{d}: no results.parquet (run `tlpgen sweep` into it first)"),
     (["design-check", "{d}"], "{d}: no sweep.json (run `tlpgen sweep` into it first)"),
     (["design-check", "{d}/missing"], "{d}/missing: no sweep.json"),
+    (["optimize", "{d}/missing.yaml"], "optimisation file {d}/missing.yaml: cannot be read (No such file or directory)"),
+    (["optimize", "{d}/broken.yaml"], "optimisation file {d}/broken.yaml: malformed YAML at line 3, column 1"),
+    (["optimize", "{d}/unknown.yaml"], "{d}/unknown.yaml: unknown key 'grid'; allowed: check, constraints"),
+    (["optimize", str(ROOT / "tlpgen" / "examples" / "optimize_model1.yaml"), "--workers", "0"],
+     "--workers = 0: must be an integer from 1 to 1024"),
 ]
 
 # argparse's own refusals: exit 2 and a usage line naming the option
@@ -144,6 +149,7 @@ ARGPARSE_CASES = [
     (["sim", "--sea", "storm"], "--sea"),
     (["rao", "--n", "many"], "--n"),
     (["sweep"], "file"),
+    (["optimize"], "file"),
     (["teleport"], "teleport"),
 ]
 
@@ -533,7 +539,8 @@ def test_a_seed_outside_the_generators_range_is_refused_in_the_api(seed):
 # past them, ends in a run or one line with exit 2 (or 3: a run that stopped), never a traceback.
 EDGES = ("inf", "-inf", "nan", "1e308", "-1e308", "1e-308", "0", "-0", "1e400", "99999999999999999999999")
 SHORT = {"sim": ["--duration", "20", "--dt", "0.1"], "spectral": ["--duration", "0"], "wind": ["--duration", "10"],
-         "rao": ["--linear-only", "--n", "2"], "eigen": [], "scale": [], "paper": [], "model-tests": [], "sweep": []}
+         "rao": ["--linear-only", "--n", "2"], "eigen": [], "scale": [], "paper": [], "model-tests": [], "sweep": [],
+         "optimize": [str(ROOT / "tlpgen" / "examples" / "optimize_model1.yaml"), "--no-check"]}
 
 
 def _number_flags():
@@ -557,7 +564,8 @@ def _edge_cases(d):
             i = SHORT[command].index(flag)
             base = SHORT[command][:i] + SHORT[command][i + 2:]
         extra = {"sweep": [f"{d}/ok_sweep.yaml"], "rao": ["--out", f"{d}/rao"], "wind": ["--out", f"{d}/wind"],
-                 "paper": ["--out", f"{d}/paper"], "model-tests": ["--out", f"{d}/mt"]}.get(command, [])
+                 "paper": ["--out", f"{d}/paper"], "model-tests": ["--out", f"{d}/mt"],
+                 "optimize": ["--out", f"{d}/optimize"]}.get(command, [])
         if command == "sim" and flag.startswith(("--hs", "--tp", "--gamma", "--seed", "--low", "--high", "--wave",
                                                  "--nd")):
             extra = ["--sea", "jonswap"]

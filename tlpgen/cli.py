@@ -172,6 +172,38 @@ def cmd_design_check(args):
     return EXIT_OK if verdict["passed"] else EXIT_DESIGN_FAILS
 
 
+def cmd_optimize(args):
+    from .files import output_dir
+    from .optimizer import check_gradients, load, optimize
+    from .optimizer import report
+    from .optimizer.spec import describe
+    from .optimizer.verify import check_optimum
+    _require("--workers", args.workers, "an integer from 1 to 1024", lambda v: 1 <= v <= 1024)
+    spec = load(args.file)
+    if args.check_gradients:
+        g = check_gradients(spec)
+        _print([f"gradient check (at rest: equilibrium, tensions, natural periods): max relative error "
+                f"{g['at_rest']:.2e} over {g['variables']} design variables",
+                "gradient check (frequency domain, the spectral answer): not available (not built yet)",
+                "gradient check (time domain): not available (not built yet)"])
+        return EXIT_OK
+    out = output_dir(args.out if args.out is not None else Path("out") / "optimize" / spec["name"])
+    print(f"optimising {spec['name']}: {describe(spec['objective'])[0]} of {spec['platform'].name} over "
+          f"{', '.join(spec['fields'])} (SLSQP, exact gradients at rest)", flush=True)
+    result = optimize(spec, progress=lambda line: print(line, flush=True))
+    verdict = None
+    if spec["check"] is not None and result["converged"] and not args.no_check:
+        print(f"the optimum in the time domain: {spec['check']} into {out / 'check'}", flush=True)
+        verdict, _ = check_optimum(spec, result["x"], out, workers=args.workers)
+    s = report.summary(spec, result, verdict, None)
+    files = report.write(s, out)
+    _print(report.markdown(s).splitlines()[2:])
+    print("wrote " + ", ".join(str(p) for p in files))
+    if not result["converged"]:
+        return EXIT_FAILED_CASES
+    return EXIT_OK if verdict is None or verdict["passed"] else EXIT_DESIGN_FAILS
+
+
 def cmd_sweep_report(args):
     from .sweeps import report
     print("wrote " + ", ".join(str(p) for p in report(args.dir)))
@@ -371,6 +403,16 @@ def parser():
     dck.add_argument("dir", help="the sweep's output folder")
     dck.add_argument("--json", action="store_true", help="print the verdict as JSON")
     dck.set_defaults(func=cmd_design_check)
+    opt = sub.add_parser("optimize", help="size a platform by SLSQP with exact gradients at rest, then judge the "
+                         "optimum in the time domain (the file's check sweep); exit 0 converged and passed, 1 not "
+                         "converged, 4 the check is not a pass")
+    opt.add_argument("file", help="the optimisation file (YAML; see tlpgen/examples/optimize_model1.yaml)")
+    opt.add_argument("--out", default=None, help="folder for the report (default out/optimize/<name>)")
+    opt.add_argument("--check-gradients", action="store_true",
+                     help="only compare the gradients at the start with central differences, and print it")
+    opt.add_argument("--no-check", action="store_true", help="leave the time-domain check out")
+    opt.add_argument("--workers", type=int, default=None, help="parallel cases of the check sweep (default: the CPUs)")
+    opt.set_defaults(func=cmd_optimize)
     eig = sub.add_parser("eigen", help="natural periods, mode shapes and damping from the linearised model")
     eig.add_argument("--model", default="1", help=MODEL_HELP)
     eig.add_argument("--load-case", type=int, default=None, help="linearise under this case's mean wind (1, 2 or 3)")

@@ -1,0 +1,152 @@
+"""`tlpgen optimize` (tlpgen.optimizer): the example converges to one design from different
+starts, the optimum satisfies its active constraints and the first-order conditions, the
+gradients it uses match central differences, its time-domain check runs, and every bad file is
+one line with exit 2."""
+import json
+from importlib.resources import files
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from tlpgen import InputError
+from tlpgen.cli import main
+from tlpgen.optimizer import check_gradients, load, optimize, parse
+from tlpgen.optimizer.solve import evaluate
+
+EXAMPLE = Path(str(files("tlpgen.examples") / "optimize_model1.yaml"))
+
+
+def _example():
+    from tlpgen.yamlio import load_file
+    return load_file(EXAMPLE, "optimisation file")       # YAML 1.2's numbers (0.75e9), as tlpgen reads them
+
+
+def test_the_example_converges_to_one_design_from_three_starts():
+    spec = load(EXAMPLE)
+    runs = [optimize(spec, start=s, progress=None) for s in (None, [23.0, 3.5e9], [16.0, 0.9e9])]
+    assert all(r["converged"] for r in runs)
+    x = np.array([r["x"] for r in runs])
+    assert np.max(np.abs(x - x[0]) / x[0]) < 1e-6
+    best = runs[0]["at_optimum"]
+    # the active constraints: the pretension at its minimum, the pitch period at its maximum
+    assert np.allclose(best["rest"]["tension"], 6.0e6, rtol=1e-7)
+    assert best["rest"]["periods"]["pitch"] == pytest.approx(3.9, rel=1e-7)
+    # first-order conditions: the objective's gradient is a non-negative combination of the active
+    # constraints' (each margin's gradient points into the feasible side)
+    active = np.abs(best["margins"] / best["scales"]) < 1e-6
+    A = best["d_margins"][active].T
+    lam, *_ = np.linalg.lstsq(A, best["d_objective"], rcond=None)
+    assert np.all(lam >= -1e-9 * np.abs(lam).max())
+    assert np.linalg.norm(A @ lam - best["d_objective"]) < 1e-6 * np.linalg.norm(best["d_objective"])
+
+
+def test_the_optimisers_gradients_match_central_differences():
+    spec = load(EXAMPLE)
+    assert check_gradients(spec)["at_rest"] < 1e-6
+    x = np.array(spec["start"])
+    e = evaluate(spec, x)
+    for j in range(len(x)):
+        h = 1e-4 * x[j]
+        hi, lo = (evaluate(spec, x + s * h * np.eye(len(x))[j]) for s in (1, -1))
+        assert e["d_objective"][j] == pytest.approx((hi["objective"] - lo["objective"]) / (2 * h), rel=1e-6)
+        fd = (hi["margins"] - lo["margins"]) / (2 * h)
+        # a derivative that is 0 (model 1's tension along EA: the balance sets it) against the
+        # differences' rounding: 1e-9 of the limit per unit relative change is zero
+        assert np.all(np.abs(e["d_margins"][:, j] - fd) <= 1e-5 * np.abs(fd) + 1e-9 * e["scales"] / abs(x[j]))
+
+
+def test_optimize_cli_writes_its_report_and_runs_the_check(tmp_path, capsys):
+    assert main(["optimize", str(EXAMPLE), "--out", str(tmp_path / "o")]) == 0
+    text = capsys.readouterr().out
+    assert "converged" in text and "Time-domain check" in text and "PASS" in text
+    report = json.loads((tmp_path / "o" / "optimize.json").read_text())
+    assert report["converged"] and report["check"]["passed"]
+    assert (tmp_path / "o" / "check" / "DESIGN_CHECK.md").is_file()
+    assert (tmp_path / "o" / "convergence.png").stat().st_size > 1000
+    # the check ran the optimum: its design values are the report's
+    rows = [json.loads(p.read_text()) for p in (tmp_path / "o" / "check" / "cases").glob("*.json")]
+    assert rows and all(abs(r["row"]["design_diameter"] - report["optimum"]["values"]["diameter"]) < 1e-4 * 20
+                        for r in rows)
+
+
+def test_check_gradients_prints_one_line_per_path(capsys):
+    assert main(["optimize", str(EXAMPLE), "--check-gradients"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].startswith("gradient check (at rest: equilibrium, tensions, natural periods): max relative error")
+    assert float(lines[0].split("error ")[1].split()[0]) < 1e-6
+    assert any(line.startswith("gradient check (time domain)") for line in lines)
+
+
+@pytest.mark.parametrize("change, message", [
+    ({"unknown": 1}, "unknown key 'unknown'"),
+    ({"variables": {"diameter": [24.0, 14.0]}}, r"variables.diameter\[1\]"),
+    ({"variables": {"diameter": [14.0]}}, "must be \\[lower, upper\\]"),
+    ({"variables": {"diameter": ["a", 20]}}, r"variables.diameter\[0\]"),
+    ({"variables": {"turbine.hub_height": [80, 100]}}, "not a field a gradient is taken along"),
+    ({"variables": {}}, "variables: must be a mapping"),
+    ({"variables": {"pretension": [3e6, 7e6]}}, "pretension is null"),
+    ({"start": {"diameter": 99.0}}, "start.diameter"),
+    ({"start": {"draft": 40.0}}, "start: unknown key 'draft'"),
+    ({"objective": "cost"}, "objective: unknown key 'cost'"),
+    ({"objective": {"displacement": -1.0}}, "objective.displacement"),
+    ({"objective": []}, "objective: must be one of"),
+    ({"constraints": {"tension_min": -5}}, "constraints.tension_min"),
+    ({"constraints": {"offset_max": 3}}, "constraints: unknown key 'offset_max'"),
+    ({"hydro": "potential"}, "hydro = 'potential'"),
+    ({"platform": "model9"}, "platform preset 'model9'"),
+    ({"check": "missing.yaml"}, "check: .*missing.yaml is not a file"),
+    ({"check": 3}, "check = 3"),
+    ({"variables": {"diameter": [1.0, 2.0]}}, "buoyancy"),
+])
+def test_bad_optimisation_files_are_one_line_and_exit_2(tmp_path, capsys, change, message):
+    data = {**_example(), **change}
+    if "check" not in change:
+        data["check"] = str(EXAMPLE.parent / "optimize_model1_check.yaml")
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump(data))
+    assert main(["optimize", str(path), "--out", str(tmp_path / "o"), "--no-check"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "Traceback" not in err[0]
+    import re
+    assert re.search(message, err[0]), err[0]
+
+
+def test_a_check_sweep_with_its_own_design_is_refused(tmp_path):
+    from tlpgen.yamlio import load_file
+    sweep = load_file(EXAMPLE.parent / "optimize_model1_check.yaml", "sweep file")
+    sweep["design"] = {"list": [{"diameter": 20.0}]}
+    (tmp_path / "c.yaml").write_text(yaml.safe_dump(sweep))
+    spec = parse({**_example(), "check": str(tmp_path / "c.yaml")}, base=EXAMPLE.parent)
+    from tlpgen.optimizer.verify import check_optimum
+    with pytest.raises(InputError, match="leave its design section out"):
+        check_optimum(spec, spec["start"], tmp_path / "o", workers=1, progress=False)
+
+
+def test_the_openmdao_component_declares_the_exact_partials():
+    """The OpenMDAO component's partials are the exact gradients, and OpenMDAO's own central
+    differences of its outputs agree with them."""
+    import openmdao.api as om
+    from tlpgen import Platform
+    from tlpgen.gradients import at_rest
+    from tlpgen.optimizer.component import AtRest
+    pl = Platform.preset("mit_nrel_tlp")
+    fields = ["diameter", "tether_ea", "tendon_length"]
+    prob = om.Problem()
+    prob.model.add_subsystem("tlp", AtRest(platform=pl, fields=fields), promotes=["*"])
+    prob.setup(force_alloc_complex=False)
+    prob.set_val("diameter", 18.5)
+    prob.run_model()
+    ref = at_rest(pl.replace(diameter=18.5), fields)
+    assert prob.get_val("period_pitch")[0] == pytest.approx(ref["periods"]["pitch"], rel=1e-12)
+    totals = prob.compute_totals(["period_pitch", "tension"], fields)
+    for j, f in enumerate(fields):
+        assert totals["period_pitch", f][0, 0] == pytest.approx(ref["d_periods"]["pitch"][j], rel=1e-12)
+        assert np.allclose(totals["tension", f][:, 0], ref["d_tension"][:, j], rtol=1e-12, atol=0)
+    data = prob.check_partials(method="fd", form="central", step=1e-5, step_calc="rel_legacy", out_stream=None)
+    for (of, wrt), d in data["tlp"].items():
+        calc, fd = np.asarray(d["J_fwd"]), np.asarray(d["J_fd"])
+        scale = np.abs(fd).max()
+        if scale > 0:
+            assert np.abs(calc - fd).max() <= 1e-4 * scale, (of, wrt)

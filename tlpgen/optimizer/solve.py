@@ -1,0 +1,131 @@
+"""The optimisation: SLSQP (scipy.optimize) over the variables scaled to [0, 1] by their bounds,
+the objective and the constraints at rest with their exact gradients (tlpgen.gradients), one
+evaluation per design; and the gradient check against central differences."""
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from ..dual import Dual, value_and_tangent
+from ..errors import InputError
+from ..gradients import _Seeded, at_rest, finite_differences, relative_error
+from .spec import CONSTRAINTS
+
+MAX_ITER = 100      # SLSQP's iterations
+E_STEEL = 2.1e11    # Pa: steel's Young's modulus (assumption: steel tendons; EA / E is their steel area)
+FTOL = 1e-9         # SLSQP's tolerance on the scaled objective (1 at the start)
+
+
+def platform_at(spec: dict, x) -> "Platform":
+    """The platform with the variables at x (their units); a design no platform can have is bad
+    input naming it."""
+    values = dict(zip(spec["fields"], (float(v) for v in x)))
+    try:
+        return dataclasses.replace(spec["platform"], **values)
+    except InputError as exc:
+        raise InputError(f"the design {_label(values)} (the start, or a step of the optimiser) is none a platform can "
+                         f"have: {exc}; narrow the bounds") from None
+
+
+def _label(values: dict) -> str:
+    return ", ".join(f"{k}={v:.6g}" for k, v in values.items())
+
+
+def evaluate(spec: dict, x) -> dict:
+    """At the design x: the objective, each constraint's margin g (>= 0 where it holds, in its
+    unit) and their gradients along the variables, the quantities at rest (tlpgen.gradients)."""
+    platform = platform_at(spec, x)
+    rest = at_rest(platform, spec["fields"], spec["options"])
+    n = len(spec["fields"])
+    seeded = _Seeded(platform, {f: Dual(getattr(platform, f), np.eye(n)[i]) for i, f in enumerate(spec["fields"])})
+    named = quantities(seeded)
+    f, df = 0.0, np.zeros(n)
+    for name, weight in spec["objective"].items():
+        value, tangent = value_and_tangent(named[name], n)
+        f, df = f + weight * value, df + weight * tangent
+    g, dg, names, scales = [], [], [], []
+    for name, limit in spec["constraints"].items():
+        _, what, side = CONSTRAINTS[name]
+        if what == "tension":                      # every leg's
+            values, grads = rest["tension"], rest["d_tension"]
+            labels = [f"{name} (leg {i + 1})" for i in range(len(values))]
+        else:
+            values, grads, labels = [rest["periods"][what]], [rest["d_periods"][what]], [name]
+        for v, d, label in zip(values, grads, labels):
+            g.append(v - limit if side == "min" else limit - v)
+            dg.append(np.asarray(d) if side == "min" else -np.asarray(d))
+            names.append(label)
+            scales.append(limit)
+    return dict(x=np.asarray(x, float), objective=f, d_objective=df, margins=np.array(g), d_margins=np.array(dg),
+                names=names, scales=np.array(scales), rest=rest,
+                quantities={k: value_and_tangent(v, n)[0] for k, v in named.items()})
+
+
+def quantities(p) -> dict:
+    """The objective's named quantities of a platform (its fields may be Duals: tlpgen.dual):
+    displacement V (m^3), pretension T0 (N per tether), hull_area pi D d + pi D^2 / 4 (m^2: the
+    wetted wall and the keel, a steel-mass proxy at a given wall thickness) and tendon_steel
+    n_t L_u EA / E_STEEL (m^3: the tendons' steel, their EA over steel's modulus their area)."""
+    dv = p.derived
+    return dict(displacement=dv.V, pretension=dv.T0, hull_area=math.pi * p.diameter * p.draft + dv.A_c,
+                tendon_steel=p.n_tethers * dv.L_u * p.tether_ea / E_STEEL)
+
+
+def optimize(spec: dict, start=None, progress=print) -> dict:
+    """Minimise the objective over the variables' box subject to the constraints, from ``start``
+    (default the file's): dict(x, start, evaluations, history (one row per iteration, 0 the start:
+    objective, the worst margin as a share of its limit), converged (and every margin >= 0 within 1e-6 of its limit),
+    message, at_start, at_optimum). The objective is scaled by its start value, each margin by
+    its limit."""
+    from scipy.optimize import minimize
+    lo, hi = (np.array(b, float) for b in zip(*spec["bounds"]))
+    span = hi - lo
+    x0 = np.asarray(spec["start"] if start is None else start, float)
+    first = evaluate(spec, x0)
+    f0 = abs(first["objective"]) or 1.0
+    cache, history = {}, []
+
+    def at(u):
+        key = tuple(np.round(u, 15))
+        if key not in cache:
+            cache.clear()
+            cache[key] = evaluate(spec, lo + span * np.asarray(u, float))
+        return cache[key]
+
+    def fun(u):
+        e = at(u)
+        return e["objective"] / f0, e["d_objective"] * span / f0
+
+    # each margin as a share of its limit
+    constraints = [{"type": "ineq", "fun": lambda u, i=i: at(u)["margins"][i] / first["scales"][i],
+                    "jac": lambda u, i=i: at(u)["d_margins"][i] * span / first["scales"][i]}
+                   for i in range(len(first["names"]))]
+
+    def step(u, e=None):
+        e = e or at(u)
+        share = e["margins"] / e["scales"]
+        worst = float(share.min()) if len(share) else math.inf
+        history.append(dict(iteration=len(history), objective=e["objective"], worst_margin=worst,
+                            x=[float(v) for v in e["x"]]))
+        if progress:
+            progress(f"  iteration {len(history) - 1:3d}: objective {e['objective']:.6g}, worst margin "
+                     f"{100 * worst:.3g} % of its limit" + (f" ({e['names'][int(np.argmin(share))]})" if len(share) else ""))
+    step(None, first)                                   # iteration 0: the start
+    res = minimize(fun, (x0 - lo) / span, jac=True, method="SLSQP", bounds=[(0.0, 1.0)] * len(x0),
+                   constraints=constraints, callback=step, options=dict(maxiter=MAX_ITER, ftol=FTOL))
+    x = lo + span * np.clip(res.x, 0.0, 1.0)
+    final = evaluate(spec, x)
+    feasible = bool(np.all(final["margins"] >= -1e-6 * final["scales"]))
+    return dict(x=x, start=x0, converged=bool(res.success) and feasible, message=str(res.message),
+                evaluations=int(res.nfev), iterations=int(res.nit), history=history, at_start=first, at_optimum=final)
+
+
+def check_gradients(spec: dict, x=None) -> dict:
+    """The gradients at x (default the start) against Richardson-extrapolated central differences
+    (tlpgen.gradients.finite_differences): the largest relative error over the variables."""
+    platform = platform_at(spec, spec["start"] if x is None else x)
+    exact = at_rest(platform, spec["fields"], spec["options"])
+    fd = finite_differences(platform, spec["fields"], spec["options"])
+    return dict(at_rest=relative_error(exact, fd), variables=len(spec["fields"]))

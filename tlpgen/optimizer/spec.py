@@ -1,0 +1,122 @@
+"""An optimisation file, checked before anything runs::
+
+    name: optimize_model1
+    platform: model1              # a preset or a platform file (relative to this file)
+    hydro: morison                # layer C's hydrodynamics: morison or mcf (potential flow has no gradient)
+    variables:                    # platform fields (tlpgen.gradients.FIELDS) and their bounds, the field's unit
+      diameter: [12.0, 24.0]
+      draft: [30.0, 60.0]
+    start: {diameter: 20.0}       # optional: a start inside the bounds (default: the platform's, clipped)
+    objective: displacement       # displacement (m^3), pretension (N per tether at rest), hull_area (m^2),
+                                  # tendon_steel (m^3), or a mapping of them to weights (their sum is minimised)
+    constraints:                  # each optional; at rest, at layer C's still-water equilibrium
+      tension_min: 4.0e6          # N: every leg's top tension per tether, at least
+      heave_period_max: 3.5       # s: the natural periods, outside the wave band
+      pitch_period_max: 4.5
+      surge_period_min: 25.0
+    check: optimize_check.yaml    # optional: a sweep file (its platform the same) run on the optimum
+
+Each value is checked against its range, every unknown key refused naming the allowed ones."""
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..errors import InputError, check_keys, check_number
+from ..gradients import FIELDS, check_fields
+from ..options import ModelOptions
+
+KEYS = {"name", "platform", "hydro", "variables", "start", "objective", "constraints", "check"}
+OBJECTIVES = {"displacement": "m^3", "pretension": "N", "hull_area": "m^2", "tendon_steel": "m^3"}   # tlpgen.optimizer.solve.quantities
+# constraint -> (its unit, the quantity it bounds, "min" or "max")
+CONSTRAINTS = {"tension_min": ("N", "tension", "min"), "heave_period_max": ("s", "heave", "max"),
+               "pitch_period_max": ("s", "pitch", "max"), "surge_period_min": ("s", "surge", "min"),
+               "heave_period_min": ("s", "heave", "min"), "pitch_period_min": ("s", "pitch", "min"),
+               "surge_period_max": ("s", "surge", "max")}
+HYDRO = ("morison", "mcf")
+
+
+def load(path) -> dict:
+    """An optimisation file (YAML), checked (:func:`parse`)."""
+    from ..yamlio import load_file
+    path = Path(path)
+    return parse(load_file(path, "optimisation file"), source=str(path), base=path.parent)
+
+
+def parse(data, source: str = "optimize", base: Path = Path(".")) -> dict:
+    """The file's mapping checked and resolved: dict(name, platform (Platform), options
+    (ModelOptions, layer C), fields, bounds (n x 2), start (n), objective, constraints
+    {name: limit}, check (a sweep file's Path or None))."""
+    from .. import resolve
+    from ..files import safe_name
+    if not isinstance(data, dict):
+        raise InputError(f"{source}: must be a mapping of {', '.join(sorted(KEYS))}")
+    check_keys(source, data, KEYS)
+    for key in ("platform", "variables", "objective"):
+        if key not in data:
+            raise InputError(f"{source}: {key} is missing")
+    name = safe_name(str(data.get("name", Path(source).stem)), "optimize")
+    platform_spec = str(data["platform"])
+    if resolve.is_platform_file(platform_spec) and not Path(platform_spec).is_absolute():
+        platform_spec = str(base / platform_spec)       # the check sweep reads it from its own folder
+    platform = resolve.platform(platform_spec)
+    hydro = data.get("hydro", "morison")
+    if hydro not in HYDRO:
+        raise InputError(f"{source}.hydro = {hydro!r}: must be one of {', '.join(HYDRO)} (potential-flow "
+                         "coefficients have no gradient along the hull's fields)")
+    variables = data["variables"]
+    if not isinstance(variables, dict) or not variables:
+        raise InputError(f"{source}.variables: must be a mapping of platform fields ({', '.join(FIELDS)}) to "
+                         "[lower, upper] bounds")
+    fields = check_fields(platform, list(variables))
+    bounds = []
+    for f in fields:
+        b = variables[f]
+        where = f"{source}.variables.{f}"
+        if not isinstance(b, (list, tuple)) or len(b) != 2:
+            raise InputError(f"{where}: must be [lower, upper] in the field's unit")
+        lo = check_number(f"{where}[0]", b[0], "a finite number", lambda v: True)
+        hi = check_number(f"{where}[1]", b[1], f"a finite number > the lower bound {lo:g}", lambda v: v > lo)
+        bounds.append((lo, hi))
+    start_given = data.get("start") or {}
+    if not isinstance(start_given, dict):
+        raise InputError(f"{source}.start: must be a mapping of the variables to start values")
+    check_keys(f"{source}.start", start_given, fields)
+    start = []
+    for f, (lo, hi) in zip(fields, bounds):
+        if f in start_given:
+            start.append(check_number(f"{source}.start.{f}", start_given[f], f"from {lo:g} to {hi:g}",
+                                      lambda v: lo <= v <= hi))
+        else:
+            start.append(min(max(float(getattr(platform, f)), lo), hi))
+    objective = data["objective"]
+    if isinstance(objective, str):
+        objective = {objective: 1.0}
+    if not isinstance(objective, dict) or not objective:
+        raise InputError(f"{source}.objective: must be one of {', '.join(OBJECTIVES)}, or a mapping of them to weights "
+                         "(the sum of weight x quantity is minimised)")
+    check_keys(f"{source}.objective", objective, OBJECTIVES)
+    objective = {k: check_number(f"{source}.objective.{k}", w, "> 0 (a weight per unit of the quantity)",
+                                 lambda v: v > 0) for k, w in objective.items()}
+    given = data.get("constraints") or {}
+    if not isinstance(given, dict):
+        raise InputError(f"{source}.constraints: must be a mapping of {', '.join(CONSTRAINTS)} to limits")
+    check_keys(f"{source}.constraints", given, CONSTRAINTS)
+    constraints = {k: check_number(f"{source}.constraints.{k}", v, f"> 0 {CONSTRAINTS[k][0]}", lambda v: v > 0,
+                                   CONSTRAINTS[k][0]) for k, v in given.items()}
+    check = data.get("check")
+    if check is not None:
+        if not isinstance(check, str) or not check.endswith((".yaml", ".yml")):
+            raise InputError(f"{source}.check = {check!r}: must be a sweep file (.yaml) to run on the optimum")
+        check = Path(check) if Path(check).is_absolute() else base / check
+        if not check.is_file():
+            raise InputError(f"{source}.check: {check} is not a file")
+    return dict(name=name, source=source, platform=platform, platform_spec=platform_spec, options=ModelOptions(layer="C", hydro=hydro),
+                fields=fields, bounds=bounds, start=start, objective=objective, constraints=constraints, check=check)
+
+
+def describe(objective: dict) -> tuple:
+    """(the objective as text, its unit): 'displacement', 'm^3'; or the weighted sum's terms."""
+    if len(objective) == 1 and next(iter(objective.values())) == 1.0:
+        name = next(iter(objective))
+        return name, OBJECTIVES[name]
+    return " + ".join(f"{w:g} x {k} ({OBJECTIVES[k]})" for k, w in objective.items()), "weighted"

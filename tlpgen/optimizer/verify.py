@@ -1,0 +1,35 @@
+"""The optimum judged in the time domain: the optimisation's check sweep (a sweep file, its
+cases, run settings and criteria) run on the optimum's design and judged by `design-check`
+(tlpgen.verdict), into ``OUT/check``."""
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..errors import InputError
+
+
+def optimum_values(spec: dict, x) -> dict:
+    """The optimum's design, each value to 6 significant digits (what the report shows, and the
+    check runs)."""
+    return {f: float(f"{v:.6g}") for f, v in zip(spec["fields"], x)}
+
+
+def check_optimum(spec: dict, x, out: Path, workers: int | None = None, progress: bool = True) -> dict:
+    """(the verdict, the files it wrote) of the check sweep on the design x: the sweep file's
+    platforms replaced by the optimisation's platform and its design section by the optimum's
+    values (a design list of one)."""
+    from ..sweeps import parse, run_sweep
+    from ..verdict import check, report
+    from ..yamlio import load_file
+    path = Path(spec["check"])
+    data = load_file(path, "sweep file")
+    if not isinstance(data, dict):
+        raise InputError(f"{path}: must be a mapping (a sweep file)")
+    if data.get("design") is not None:
+        raise InputError(f"{path}: the check sweep's design is the optimum's: leave its design section out")
+    data = {**data, "platforms": [spec["platform_spec"]], "design": {"list": [optimum_values(spec, x)]}}
+    sweep = parse(data, source=str(path), base=path.parent)
+    folder = Path(out) / "check"
+    run_sweep(sweep, folder, workers=workers, force=True, progress=progress)   # the folder is the optimisation's own
+    verdict = check.check(folder)
+    return verdict, report.write(verdict, folder)

@@ -498,6 +498,10 @@ def test_design_check_of_a_list_whose_designs_set_different_fields(tmp_path, cap
     assert main(["design-check", str(tmp_path / "m"), "--json"]) in (0, 4)
     assert len(json.loads(capsys.readouterr().out)["designs"]) == 3
     assert (tmp_path / "m" / "DESIGN_CHECK.md").is_file()      # no design sets both fields: no map, no crash
+    # the sweep's report plots against the design variables, and pools no seeds across designs
+    assert main(["sweep-report", str(tmp_path / "m")]) == 0
+    text = (tmp_path / "m" / "REPORT.md").read_text()
+    assert "swept: pretension, tether_ea" in text
 
 
 def test_dlc_wind_speeds_that_are_not_numbers_are_bad_input():

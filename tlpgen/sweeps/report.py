@@ -1,6 +1,7 @@
 """`tlpgen sweep-report`: REPORT.md and plots of a sweep's table: each statistic against each swept
-input (its name and unit on the axes, pitch in degrees; one colour per sea state, one marker per
-seed), and over seeds the mean of the seed maxima and, from 5 seeds, a Gumbel fit of them."""
+input, design variables included (its name and unit on the axes, pitch in degrees; one colour per
+sea state, one marker per seed), and over seeds (the cases that differ in nothing else) the mean
+of the seed maxima and, from 5 seeds, a Gumbel fit of them."""
 from __future__ import annotations
 
 import json
@@ -30,6 +31,14 @@ SEA_KEYS = ("sea_WaveMod", "sea_WaveHs_m", "sea_WaveTp_s")
 MARKERS = "osD^v<>ph*"
 
 
+def design_inputs(rows) -> dict:
+    """The design variables of a sweep's rows (their design_<field> columns) as inputs: column ->
+    (the field's name, its unit)."""
+    from .design import unit_of
+    keys = sorted({k for r in rows for k in r if k.startswith("design_")})
+    return {k: (k[len("design_"):], unit_of(k[len("design_"):]) or "-") for k in keys}
+
+
 def _sea_label(r):
     mod = {0: "still", 1: "regular", 2: "JONSWAP", 4: "spectrum", 5: "record"}.get(r.get("sea_WaveMod"), "sea")
     return f"{mod} {r.get('sea_WaveHs_m', '')} m / {r.get('sea_WaveTp_s', '')} s"
@@ -48,12 +57,16 @@ def report(out) -> list:
                 r.pop(stat)
     if not rows:
         raise InputError(f"{out}: no finished case to report")
-    swept = [k for k in INPUTS if len({json.dumps(r.get(k)) for r in rows}) > 1]
+    inputs = {**INPUTS, **design_inputs(rows)}
+    swept = [k for k in inputs if len({json.dumps(r.get(k)) for r in rows}) > 1]
     seas = sorted({_sea_label(r) for r in rows})
     seeds = sorted({r.get("seed") for r in rows}, key=str)
     colours = rcParams["axes.prop_cycle"].by_key()["color"]
+    if len(seas) > len(colours):            # one colour per sea state while there are colours for them
+        from matplotlib import colormaps
+        colours = list(colormaps["tab20"].colors)
     lines = [f"# Sweep report: {out}", "", f"{len(rows)} finished cases; swept: "
-             f"{', '.join(INPUTS[k][0] for k in swept) or 'only the sea states and seeds'}; "
+             f"{', '.join(inputs[k][0] for k in swept) or 'only the sea states and seeds'}; "
              f"{len(seas)} sea states, {len(seeds)} seeds.", ""]
     files = []
     for stat, (what, unit, factor) in REPORT_STATS.items():
@@ -64,13 +77,15 @@ def report(out) -> list:
         for ax, key in zip(axes[0], axes_keys):
             for r in rows:
                 x = seas.index(_sea_label(r)) if key == "sea" else r.get(key)
+                if x is None:               # a design that does not set this variable
+                    continue
                 ax.plot(x, r[stat] * factor, MARKERS[seeds.index(r.get("seed")) % len(MARKERS)],
                         color=colours[seas.index(_sea_label(r)) % len(colours)], ms=5, mfc="none")
             if key == "sea":
                 ax.set_xticks(range(len(seas)), seas, rotation=20, fontsize=6)
                 ax.set_xlabel("sea state", fontsize=8)
             else:
-                ax.set_xlabel(f"{INPUTS[key][0]} ({INPUTS[key][1]})", fontsize=8)
+                ax.set_xlabel(f"{inputs[key][0]} ({inputs[key][1]})", fontsize=8)
             ax.set_ylabel(f"{what} ({unit})", fontsize=8)
             ax.tick_params(labelsize=7)
             ax.grid(alpha=0.3)
@@ -83,7 +98,7 @@ def report(out) -> list:
         lines.append(f"![{what} ({unit})]({png.name})")
     groups = {}
     for r in rows:        # over seeds: the cases that differ only in the seed
-        key = json.dumps({k: r.get(k) for k in (*INPUTS, *SEA_KEYS, "platform")}, sort_keys=True)
+        key = json.dumps({k: r.get(k) for k in (*inputs, *SEA_KEYS, "platform")}, sort_keys=True)
         groups.setdefault(key, []).append(r)
     seeded = {k: g for k, g in groups.items() if len(g) > 1}
     if seeded:
@@ -91,7 +106,7 @@ def report(out) -> list:
                   "| case (inputs) | seeds | statistic | mean of seed maxima | Gumbel location | Gumbel scale |",
                   "|---|---|---|---|---|---|"]
         for key, g in seeded.items():
-            label = _sea_label(g[0]) + "".join(f", {INPUTS[k][0]} {g[0].get(k)} {INPUTS[k][1]}" for k in swept)
+            label = _sea_label(g[0]) + "".join(f", {inputs[k][0]} {g[0].get(k)} {inputs[k][1]}" for k in swept)
             for stat in ("surge_max_m", "pitch_max_rad", "tension_max_N"):
                 what, unit, factor = REPORT_STATS[stat]
                 if not all(stat in r for r in g):

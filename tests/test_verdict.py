@@ -441,7 +441,7 @@ def test_the_rayleigh_method_converts_the_duration():
     assert three["value"] == pytest.approx(5.0 + math.sqrt(2 * math.log(1200)))
 
 
-def test_a_fatigue_dlc_is_judged_by_fatigue_alone_and_part_of_its_bins_passes_nothing(tmp_path, capsys):
+def test_a_fatigue_dlc_is_judged_by_fatigue_and_slack_and_part_of_its_bins_passes_nothing(tmp_path, capsys):
     """DLC 1.2 over one of the table's two bins (60 % of the operating time), run twice (two
     windows: the bin counts once): its groups carry slack alone, no ultimate criterion (PSF 1.0),
     which are then not assessed; fatigue over part of the bins is not assessed either, so the
@@ -508,3 +508,10 @@ def test_dlc_wind_speeds_that_are_not_numbers_are_bad_input():
     from tlpgen.sweeps.dlc import _bins
     with pytest.raises(InputError, match=r"cases\[0\]\.wind_speeds: \[11\.0\] is not a number"):
         _bins({"bins": [{"wind_speed": 11.0}]}, [[11.0]], "dlc.cases[0]")
+
+
+def test_a_first_seed_whose_last_seed_is_past_the_range_is_refused_naming_it(tmp_path):
+    from tlpgen.sweeps.dlc import expand
+    (tmp_path / "m.yaml").write_text(yaml.safe_dump(TABLE))
+    with pytest.raises(InputError, match=r"first_seed = 4294967295: with 3 seeds the last would be 4294967297"):
+        expand({"metocean": "m.yaml", "cases": [{"dlc": "1.2", "seeds": 3, "first_seed": 2 ** 32 - 1}]}, "dlc", tmp_path)

@@ -33,7 +33,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..errors import InputError, check_keys, check_number, check_records, check_seed
+from ..errors import SEED_MAX, InputError, check_keys, check_number, check_records, check_seed
 
 DLCS = {
     "1.2": dict(kind="fatigue", sea="normal", wind="NTM", safety_factor=1.0,
@@ -133,6 +133,9 @@ def expand(section, source: str, base: Path) -> list:
         if isinstance(seeds, bool) or not isinstance(seeds, int) or not 1 <= seeds <= 100:
             raise InputError(f"{at}.seeds = {seeds!r}: must be a whole number from 1 to 100")
         first = check_seed(f"{at}.first_seed", e.get("first_seed", 1))
+        if first + seeds - 1 > SEED_MAX:
+            raise InputError(f"{at}.first_seed = {first}: with {seeds} seeds the last would be {first + seeds - 1}, past "
+                             f"the largest seed {SEED_MAX}: at most {SEED_MAX - seeds + 1}")
         win = _window(e.get("window", window), f"{at}.window")
         if d["sea"] == "extreme":
             if table["extreme"] is None:

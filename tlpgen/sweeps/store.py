@@ -115,6 +115,8 @@ def read_cases(out, ids) -> tuple:
 def read_state(out) -> dict:
     """A sweep folder's state (sweep.json: its definition's hash, name, case ids, criteria)."""
     path = Path(out) / STATE_FILE
+    if Path(out).exists() and not Path(out).is_dir():
+        raise InputError(f"{out}: is a file, not a sweep's folder")
     if not (path.exists() or path.is_symlink()):
         raise InputError(f"{out}: no {STATE_FILE} (run `tlpgen sweep` into it first)")
     try:

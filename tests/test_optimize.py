@@ -150,3 +150,12 @@ def test_the_openmdao_component_declares_the_exact_partials():
         scale = np.abs(fd).max()
         if scale > 0:
             assert np.abs(calc - fd).max() <= 1e-4 * scale, (of, wrt)
+
+
+def test_forward_differences_reach_the_same_design_with_many_more_evaluations():
+    spec = load(EXAMPLE)
+    exact, fd = (optimize(spec, progress=None, gradients=g) for g in ("exact", "differences"))
+    assert fd["converged"] and np.max(np.abs(fd["x"] - exact["x"]) / exact["x"]) < 1e-6
+    assert fd["model_evaluations"] > 5 * exact["model_evaluations"]
+    with pytest.raises(InputError, match="gradients = 'cs'"):
+        optimize(spec, gradients="cs")

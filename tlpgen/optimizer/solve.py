@@ -33,12 +33,16 @@ def _label(values: dict) -> str:
     return ", ".join(f"{k}={v:.6g}" for k, v in values.items())
 
 
-def evaluate(spec: dict, x) -> dict:
+def evaluate(spec: dict, x, exact: bool = True) -> dict:
     """At the design x: the objective, each constraint's margin g (>= 0 where it holds, in its
-    unit) and their gradients along the variables, the quantities at rest (tlpgen.gradients)."""
+    unit) and (``exact``) their gradients along the variables, the quantities at rest
+    (tlpgen.gradients)."""
     platform = platform_at(spec, x)
-    rest = at_rest(platform, spec["fields"], spec["options"])
+    rest = at_rest(platform, spec["fields"] if exact else (), spec["options"])
     n = len(spec["fields"])
+    if not exact:      # zero tangents where a gradient would be
+        rest = {**rest, "d_tension": np.zeros((len(rest["tension"]), n)),
+                "d_periods": {k: np.zeros(n) for k in rest["periods"]}}
     seeded = _Seeded(platform, {f: Dual(getattr(platform, f), np.eye(n)[i]) for i, f in enumerate(spec["fields"])})
     named = quantities(seeded)
     f, df = 0.0, np.zeros(n)
@@ -73,34 +77,39 @@ def quantities(p) -> dict:
                 tendon_steel=p.n_tethers * dv.L_u * p.tether_ea / E_STEEL)
 
 
-def optimize(spec: dict, start=None, progress=print) -> dict:
+def optimize(spec: dict, start=None, progress=print, gradients: str = "exact") -> dict:
     """Minimise the objective over the variables' box subject to the constraints, from ``start``
     (default the file's): dict(x, start, evaluations, history (one row per iteration, 0 the start:
     objective, the worst margin as a share of its limit), converged (and every margin >= 0 within 1e-6 of its limit),
-    message, at_start, at_optimum). The objective is scaled by its start value, each margin by
-    its limit."""
+    message, at_start, at_optimum, model_evaluations). The objective is scaled by its start value,
+    each margin by its limit. ``gradients``: "exact" (tlpgen.gradients) or "differences"
+    (scipy's forward differences of the values, for comparison: make bench)."""
+    if gradients not in ("exact", "differences"):
+        raise InputError(f"gradients = {gradients!r}: must be exact or differences")
+    exact = gradients == "exact"
     from scipy.optimize import minimize
     lo, hi = (np.array(b, float) for b in zip(*spec["bounds"]))
     span = hi - lo
     x0 = np.asarray(spec["start"] if start is None else start, float)
     first = evaluate(spec, x0)
     f0 = abs(first["objective"]) or 1.0
-    cache, history = {}, []
+    cache, history, count = {}, [], [0]
 
     def at(u):
         key = tuple(np.round(u, 15))
         if key not in cache:
             cache.clear()
-            cache[key] = evaluate(spec, lo + span * np.asarray(u, float))
+            cache[key] = evaluate(spec, lo + span * np.asarray(u, float), exact)
+            count[0] += 1
         return cache[key]
 
     def fun(u):
         e = at(u)
-        return e["objective"] / f0, e["d_objective"] * span / f0
+        return (e["objective"] / f0, e["d_objective"] * span / f0) if exact else e["objective"] / f0
 
     # each margin as a share of its limit
     constraints = [{"type": "ineq", "fun": lambda u, i=i: at(u)["margins"][i] / first["scales"][i],
-                    "jac": lambda u, i=i: at(u)["d_margins"][i] * span / first["scales"][i]}
+                    **({"jac": lambda u, i=i: at(u)["d_margins"][i] * span / first["scales"][i]} if exact else {})}
                    for i in range(len(first["names"]))]
 
     def step(u, e=None):
@@ -113,13 +122,14 @@ def optimize(spec: dict, start=None, progress=print) -> dict:
             progress(f"  iteration {len(history) - 1:3d}: objective {e['objective']:.6g}, worst margin "
                      f"{100 * worst:.3g} % of its limit" + (f" ({e['names'][int(np.argmin(share))]})" if len(share) else ""))
     step(None, first)                                   # iteration 0: the start
-    res = minimize(fun, (x0 - lo) / span, jac=True, method="SLSQP", bounds=[(0.0, 1.0)] * len(x0),
+    res = minimize(fun, (x0 - lo) / span, jac=True if exact else "2-point", method="SLSQP", bounds=[(0.0, 1.0)] * len(x0),
                    constraints=constraints, callback=step, options=dict(maxiter=MAX_ITER, ftol=FTOL))
     x = lo + span * np.clip(res.x, 0.0, 1.0)
     final = evaluate(spec, x)
     feasible = bool(np.all(final["margins"] >= -1e-6 * final["scales"]))
     return dict(x=x, start=x0, converged=bool(res.success) and feasible, message=str(res.message),
-                evaluations=int(res.nfev), iterations=int(res.nit), history=history, at_start=first, at_optimum=final)
+                evaluations=int(res.nfev), iterations=int(res.nit), history=history, at_start=first, at_optimum=final,
+                model_evaluations=count[0] + 1)
 
 
 def check_gradients(spec: dict, x=None) -> dict:

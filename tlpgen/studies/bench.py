@@ -428,6 +428,28 @@ def gradient_cost(rows, rounds=5, repeats=20):
                 gradient_cost={str(n): {k: float(np.median(v)) for k, v in r.items()} for n, r in ratios.items()})
 
 
+def optimize_cost(rows, rounds=5):
+    """tlpgen/examples/optimize_model1.yaml solved (no time-domain check) with the exact gradients
+    and with scipy's forward differences of the same values, in interleaved rounds: the time
+    (median) and the model evaluations of each, and the designs' largest relative difference."""
+    from importlib.resources import files
+    from ..optimizer import load, optimize
+    spec = load(Path(str(files("tlpgen.examples") / "optimize_model1.yaml")))
+    optimize(spec, progress=None)                          # the libraries loaded
+    times, runs = {"exact": [], "differences": []}, {}
+    for _ in range(rounds):
+        for kind in times:
+            t0 = time.perf_counter()
+            runs[kind] = optimize(spec, progress=None, gradients=kind)
+            times[kind].append(time.perf_counter() - t0)
+    a, b = runs["exact"]["x"], runs["differences"]["x"]
+    rows.update(optimize_s={k: float(np.median(v)) for k, v in times.items()},
+                optimize_evaluations={k: r["model_evaluations"] for k, r in runs.items()},
+                optimize_iterations={k: r["iterations"] for k, r in runs.items()},
+                optimize_ratio=float(np.median(np.array(times["differences"]) / np.array(times["exact"]))),
+                optimize_design_difference=float(np.max(np.abs(a - b) / np.abs(a))))
+
+
 def sweep_throughput(rows, rounds=3, definition=SWEEP_32):
     """Cases per second of the same sweep (32 cases of 300 s) on 1 and 2 local threads and on a
     2-worker Dask LocalCluster (started before the clock), in interleaved rounds, each into a
@@ -516,6 +538,7 @@ def main(argv=None):
     keep()
     print("  verdict timed", flush=True)
     gradient_cost(rows, args.rounds, 20 if big else 2)
+    optimize_cost(rows, args.rounds)
     keep()
     print("  gradients timed", flush=True)
     rows["wave_load_quadrature_rel_err"], rows["wave_load_quadrature_worst_case"] = \
@@ -602,6 +625,12 @@ def main(argv=None):
            f"exact / Richardson central differences, over one evaluation ({1e3 * r['gradient_eval_s']:.1f} ms)",
            f"{g['exact']:.2f} / {g['fd']:.1f}", "cost")
           for n, g in ((int(k), v) for k, v in r["gradient_cost"].items())],
+        (f"optimize_model1 (2 variables, no time-domain check): exact gradients "
+         f"({r['optimize_evaluations']['exact']} evaluations, {r['optimize_iterations']['exact']} iterations) / "
+         f"scipy's forward differences ({r['optimize_evaluations']['differences']} evaluations, "
+         f"{r['optimize_iterations']['differences']} iterations; designs within {r['optimize_design_difference']:.0e})",
+         f"{1e3 * r['optimize_s']['exact']:.0f} / {1e3 * r['optimize_s']['differences']:.0f} ms",
+         f"{r['optimize_ratio']:.1f}"),
         (f"wave-load quadrature error, grid {r['grid']['n_column']}/{r['grid']['n_spoke']}/{r['grid']['n_keel']} "
          f"vs 64/32/32, worst of 3 platforms x 3 load cases ({r['wave_load_quadrature_worst_case']})",
          f"{r['wave_load_quadrature_rel_err']:.1e}", "relative"),

@@ -124,16 +124,17 @@ def test_a_check_sweep_with_its_own_design_is_refused(tmp_path):
         check_optimum(spec, spec["start"], tmp_path / "o", workers=1, progress=False)
 
 
-def test_the_openmdao_component_declares_the_exact_partials():
+def test_the_openmdao_component_declares_the_exact_partials(tmp_path, monkeypatch):
     """The OpenMDAO component's partials are the exact gradients, and OpenMDAO's own central
     differences of its outputs agree with them."""
+    monkeypatch.chdir(tmp_path)          # OpenMDAO writes its <problem>_out folder where it runs
     import openmdao.api as om
     from tlpgen import Platform
     from tlpgen.gradients import at_rest
     from tlpgen.optimizer.component import AtRest
     pl = Platform.preset("mit_nrel_tlp")
     fields = ["diameter", "tether_ea", "tendon_length"]
-    prob = om.Problem()
+    prob = om.Problem(reports=False)
     prob.model.add_subsystem("tlp", AtRest(platform=pl, fields=fields), promotes=["*"])
     prob.setup(force_alloc_complex=False)
     prob.set_val("diameter", 18.5)

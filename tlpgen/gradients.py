@@ -36,7 +36,7 @@ FIELDS = ("diameter", "draft", "mass", "cg_z", "pitch_inertia", "spoke_length", 
 MORISON_C = ModelOptions(layer="C", hydro="morison")
 
 
-class _Seeded:
+class Seeded:
     """A platform read through, the seeded fields as Duals, its Derived computed from them."""
 
     def __init__(self, platform: Platform, seeds: dict):
@@ -68,7 +68,7 @@ def parameter_tangents(model: CompiledModel, fields) -> np.ndarray:
     """dp/d fields (n_p x n) of the model's parameter vector, exact (dual numbers through the
     one parameter map); the damping entries c11, c33, c55, which no quantity here reads, are 0."""
     n = len(fields)
-    seeded = _Seeded(model.platform, {f: Dual(getattr(model.platform, f), np.eye(n)[i]) for i, f in enumerate(fields)})
+    seeded = Seeded(model.platform, {f: Dual(getattr(model.platform, f), np.eye(n)[i]) for i, f in enumerate(fields)})
     values = parameter_values(seeded, model.case, model.options)
     return np.array([value_and_tangent(values[name], n)[1] for name in model.lib.parameter_names])
 

@@ -10,7 +10,7 @@ import numpy as np
 
 from ..dual import Dual, value_and_tangent
 from ..errors import InputError
-from ..gradients import _Seeded, at_rest, finite_differences, relative_error
+from ..gradients import Seeded, at_rest, finite_differences, relative_error
 from .spec import CONSTRAINTS
 
 MAX_ITER = 100      # SLSQP's iterations
@@ -43,7 +43,7 @@ def evaluate(spec: dict, x, exact: bool = True) -> dict:
     if not exact:      # zero tangents where a gradient would be
         rest = {**rest, "d_tension": np.zeros((len(rest["tension"]), n)),
                 "d_periods": {k: np.zeros(n) for k in rest["periods"]}}
-    seeded = _Seeded(platform, {f: Dual(getattr(platform, f), np.eye(n)[i]) for i, f in enumerate(spec["fields"])})
+    seeded = Seeded(platform, {f: Dual(getattr(platform, f), np.eye(n)[i]) for i, f in enumerate(spec["fields"])})
     named = quantities(seeded)
     f, df = 0.0, np.zeros(n)
     for name, weight in spec["objective"].items():

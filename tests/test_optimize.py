@@ -31,8 +31,8 @@ def test_the_example_converges_to_one_design_from_three_starts():
     assert np.max(np.abs(x - x[0]) / x[0]) < 1e-6
     best = runs[0]["at_optimum"]
     # the active constraints: the pretension at its minimum, the pitch period at its maximum
-    assert np.allclose(best["rest"]["tension"], 6.0e6, rtol=1e-7)
-    assert best["rest"]["periods"]["pitch"] == pytest.approx(3.9, rel=1e-7)
+    assert np.allclose(best["rest"]["tension"], spec["constraints"]["tension_min"], rtol=1e-7)
+    assert best["rest"]["periods"]["pitch"] == pytest.approx(spec["constraints"]["pitch_period_max"], rel=1e-7)
     # first-order conditions: the objective's gradient is a non-negative combination of the active
     # constraints' (each margin's gradient points into the feasible side)
     active = np.abs(best["margins"] / best["scales"]) < 1e-6
@@ -81,7 +81,11 @@ def test_check_gradients_prints_one_line_per_path(capsys):
 
 @pytest.mark.parametrize("change, message", [
     ({"unknown": 1}, "unknown key 'unknown'"),
-    ({"variables": {"diameter": [24.0, 14.0]}}, r"variables.diameter\[1\]"),
+    ({"variables": {"diameter": [24.0, 16.0]}}, r"variables.diameter: the upper bound 16 must be > the lower bound 24"),
+    ({"variables": {"diameter": [16.0, 1e300]}}, r"variables.diameter\[1\] = 1e\+300 m: must be > 0 and <= 1000 m"),
+    ({"variables": {"diameter": [-5.0, 24.0]}}, r"variables.diameter\[0\] = -5 m: must be > 0"),
+    ({"variables": {"diameter": [14.0, 24.0]}}, "the corner diameter=14 of the bounds is no platform .*buoyancy"),
+    ({"constraints": {"heave_period_min": 2.5, "heave_period_max": 1.5}}, "heave_period_min = 2.5 s must be < "),
     ({"variables": {"diameter": [14.0]}}, "must be \\[lower, upper\\]"),
     ({"variables": {"diameter": ["a", 20]}}, r"variables.diameter\[0\]"),
     ({"variables": {"turbine.hub_height": [80, 100]}}, "not a field a gradient is taken along"),
@@ -98,7 +102,6 @@ def test_check_gradients_prints_one_line_per_path(capsys):
     ({"platform": "model9"}, "platform preset 'model9'"),
     ({"check": "missing.yaml"}, "check: .*missing.yaml is not a file"),
     ({"check": 3}, "check = 3"),
-    ({"variables": {"diameter": [1.0, 2.0]}}, "buoyancy"),
 ])
 def test_bad_optimisation_files_are_one_line_and_exit_2(tmp_path, capsys, change, message):
     data = {**_example(), **change}
@@ -113,15 +116,52 @@ def test_bad_optimisation_files_are_one_line_and_exit_2(tmp_path, capsys, change
     assert re.search(message, err[0]), err[0]
 
 
-def test_a_check_sweep_with_its_own_design_is_refused(tmp_path):
+@pytest.mark.parametrize("change, message", [
+    ({"design": {"list": [{"diameter": 20.0}]}}, "leave its design section out"),
+    ({"platforms": ["model2"]}, r"platforms = \['model2'\]: the check sweep runs the optimisation's platform"),
+    ({"run": {"dt": 0.1, "layer": "B"}}, "run.layer = B: the check judges layer C"),
+    ({"run": {"dt": -1.0, "layer": "C"}}, "dt"),
+])
+def test_a_check_sweep_is_checked_before_the_optimisation_runs(tmp_path, change, message):
     from tlpgen.yamlio import load_file
-    sweep = load_file(EXAMPLE.parent / "optimize_model1_check.yaml", "sweep file")
-    sweep["design"] = {"list": [{"diameter": 20.0}]}
+    sweep = {**load_file(EXAMPLE.parent / "optimize_model1_check.yaml", "sweep file"), **change}
     (tmp_path / "c.yaml").write_text(yaml.safe_dump(sweep))
-    spec = parse({**_example(), "check": str(tmp_path / "c.yaml")}, base=EXAMPLE.parent)
-    from tlpgen.optimizer.verify import check_optimum
-    with pytest.raises(InputError, match="leave its design section out"):
-        check_optimum(spec, spec["start"], tmp_path / "o", workers=1, progress=False)
+    with pytest.raises(InputError, match=message):
+        parse({**_example(), "check": str(tmp_path / "c.yaml")}, base=EXAMPLE.parent)
+
+
+def test_a_platform_file_relative_to_the_optimisation_file_reaches_the_check(tmp_path, monkeypatch):
+    from tlpgen import Platform
+    from tlpgen.optimizer.verify import check_sweep
+    from tlpgen.yamlio import load_file
+    sub = tmp_path / "sub" / "checks"
+    sub.mkdir(parents=True)
+    Platform.preset("model1").replace(name="mine").to_yaml(tmp_path / "sub" / "mine.yaml")
+    sweep = {k: v for k, v in load_file(EXAMPLE.parent / "optimize_model1_check.yaml", "sweep file").items()
+             if k != "platforms"}
+    (sub / "c.yaml").write_text(yaml.safe_dump(sweep))
+    data = {**_example(), "platform": "mine.yaml", "check": "checks/c.yaml"}
+    (tmp_path / "sub" / "o.yaml").write_text(yaml.safe_dump(data))
+    monkeypatch.chdir(tmp_path)
+    spec = load("sub/o.yaml")
+    assert spec["platform"].name == "mine"
+    assert check_sweep(spec, spec["start"])["cases"]
+
+
+def test_an_infeasible_problem_says_so_and_does_not_converge(tmp_path, capsys):
+    data = {**_example(), "constraints": {"tension_min": 1e12}}
+    data["check"] = str(EXAMPLE.parent / "optimize_model1_check.yaml")
+    (tmp_path / "i.yaml").write_text(yaml.safe_dump(data))
+    assert main(["optimize", str(tmp_path / "i.yaml"), "--out", str(tmp_path / "o")]) == 1
+    out = capsys.readouterr().out
+    assert "infeasible within the bounds: tension_min (leg 1) misses its limit" in out
+    assert "not judged in the time domain: the optimisation did not converge" in out
+
+
+def test_tendons_as_built_so_short_they_would_pull_the_hull_under_are_no_platform():
+    from tlpgen import Platform
+    with pytest.raises(InputError, match="tendon_length = 100 m: .* stretched by 52.1 %"):
+        Platform.preset("mit_nrel_tlp").replace(tendon_length=100.0)
 
 
 def test_the_openmdao_component_declares_the_exact_partials(tmp_path, monkeypatch):
@@ -141,16 +181,31 @@ def test_the_openmdao_component_declares_the_exact_partials(tmp_path, monkeypatc
     prob.run_model()
     ref = at_rest(pl.replace(diameter=18.5), fields)
     assert prob.get_val("period_pitch")[0] == pytest.approx(ref["periods"]["pitch"], rel=1e-12)
+    assert prob.get_val("heave")[0] == pytest.approx(ref["equilibrium"][1], rel=1e-12, abs=1e-15)
     totals = prob.compute_totals(["period_pitch", "tension"], fields)
     for j, f in enumerate(fields):
         assert totals["period_pitch", f][0, 0] == pytest.approx(ref["d_periods"]["pitch"][j], rel=1e-12)
         assert np.allclose(totals["tension", f][:, 0], ref["d_tension"][:, j], rtol=1e-12, atol=0)
+    # units: a diameter given in feet reaches the model in metres
+    feet = om.Problem(reports=False)
+    feet.model.add_subsystem("ivc", om.IndepVarComp("D", 60.0, units="ft"))
+    feet.model.add_subsystem("tlp", AtRest(platform=pl, fields="diameter"))
+    feet.model.connect("ivc.D", "tlp.diameter")
+    feet.setup()
+    feet.run_model()
+    assert feet.get_val("tlp.period_pitch")[0] == pytest.approx(at_rest(pl.replace(diameter=60 * 0.3048))["periods"]["pitch"],
+                                                               rel=1e-9)
+    # a design no platform can have is an AnalysisError, which drivers back off from
+    feet.set_val("ivc.D", 1.0, units="m")
+    with pytest.raises(om.AnalysisError, match="platform"):
+        feet.run_model()
     data = prob.check_partials(method="fd", form="central", step=1e-5, step_calc="rel_legacy", out_stream=None)
     for (of, wrt), d in data["tlp"].items():
         calc, fd = np.asarray(d["J_fwd"]), np.asarray(d["J_fd"])
-        scale = np.abs(fd).max()
-        if scale > 0:
-            assert np.abs(calc - fd).max() <= 1e-4 * scale, (of, wrt)
+        # surge and pitch at rest are 0 by symmetry: their derivatives are rounding noise (1e-9 m
+        # per unit relative change is zero, tlpgen.gradients.NEGLIGIBLE_POSITION's kind)
+        floor = 1e-9 / abs(prob.get_val(wrt)[0]) if of in ("surge", "pitch") else 0.0
+        assert np.abs(calc - fd).max() <= 1e-4 * np.abs(fd).max() + floor, (of, wrt)
 
 
 def test_forward_differences_reach_the_same_design_with_many_more_evaluations():

@@ -20,6 +20,7 @@ from .errors import BuildError, InputError, SimulationError, check_seed, finite
 
 EXIT_OK, EXIT_FAILED_CASES, EXIT_INPUT, EXIT_RUN_STOPPED, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 EXIT_SYSTEM, EXIT_INTERNAL = 74, 70     # sysexits' EX_IOERR (the file system, the memory) and EX_SOFTWARE (a bug)
+GRADIENT_TOL = 1e-6    # optimize --check-gradients: the largest relative error that passes (issue 26's target)
 EXIT_DESIGN_FAILS = 4                   # design-check: not a pass (a criterion fails or was not assessed, a design is infeasible)
 
 
@@ -183,10 +184,11 @@ def cmd_optimize(args):
     if args.check_gradients:
         g = check_gradients(spec)
         _print([f"gradient check (at rest: equilibrium, tensions, natural periods): max relative error "
-                f"{g['at_rest']:.2e} over {g['variables']} design variables",
+                f"{g['at_rest']:.2e} over {g['variables']} design variables"
+                + ("" if g["at_rest"] <= GRADIENT_TOL else f": FAILS (more than {GRADIENT_TOL:g})"),
                 "gradient check (frequency domain, the spectral answer): not available (not built yet)",
                 "gradient check (time domain): not available (not built yet)"])
-        return EXIT_OK
+        return EXIT_OK if g["at_rest"] <= GRADIENT_TOL else EXIT_FAILED_CASES
     out = output_dir(args.out if args.out is not None else Path("out") / "optimize" / spec["name"])
     print(f"optimising {spec['name']}: {describe(spec['objective'])[0]} of {spec['platform'].name} over "
           f"{', '.join(spec['fields'])} (SLSQP, exact gradients at rest)", flush=True)
@@ -195,7 +197,9 @@ def cmd_optimize(args):
     if spec["check"] is not None and result["converged"] and not args.no_check:
         print(f"the optimum in the time domain: {spec['check']} into {out / 'check'}", flush=True)
         verdict, _ = check_optimum(spec, result["x"], out, workers=args.workers)
-    s = report.summary(spec, result, verdict, None)
+    skipped = "" if spec["check"] is None or verdict is not None else \
+        "its check was left out (--no-check)" if args.no_check else "the optimisation did not converge"
+    s = report.summary(spec, result, verdict, None, skipped)
     files = report.write(s, out)
     _print(report.markdown(s).splitlines()[2:])
     print("wrote " + ", ".join(str(p) for p in files))

@@ -281,7 +281,14 @@ def _check_tendons(pl, dv):
                              f"{pl.tendon_length:g} m disagree: that length gives {implied:.6g} N "
                              f"(give one of them, the other follows)")
     if pl.tendon_length is not None and pl.pretension is None:
-        return            # as built: the platform finds its own equilibrium (Derived.imbalance), as OpenFAST's does
+        # as built: the platform finds its own equilibrium (Derived.imbalance), as OpenFAST's does; a
+        # tendon so short that it would pull the hull under is no platform (its strain at q = 0)
+        strain = (dv.L - pl.tendon_length) / pl.tendon_length
+        if not strain < MAX_STRAIN:
+            raise InputError(f"platform.tendon_length = {pl.tendon_length:g} m: over the {dv.L:g} m from fairlead to "
+                             f"anchor it is stretched by {100 * strain:.3g} % at rest, past the {100 * MAX_STRAIN:g} % a "
+                             f"tendon's linear elasticity holds to: allowed > {dv.L / (1 + MAX_STRAIN):.6g} m")
+        return
     if abs(pl.n_tethers * dv.T0 - net) > BALANCE_TOL * dv.buoyancy:
         ballast = (net - pl.n_tethers * dv.T0) / pl.site.g
         fix = (f"platform.mass = {pl.mass + ballast:.7g} kg ({ballast:+.5g} kg of ballast)" if pl.mass + ballast > 0

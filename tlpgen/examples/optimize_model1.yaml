@@ -13,11 +13,12 @@ name: optimize_model1
 platform: model1
 hydro: morison                # the optimisation's layer C hydrodynamics (potential flow has no gradient)
 variables:                    # bounds, the fields' units
-  diameter: [14.0, 24.0]      # m (model 1's: 18)
+  diameter: [16.0, 24.0]      # m (model 1's: 18; below about 15.5 m its buoyancy does not carry its weight)
   tether_ea: [0.75e9, 4.0e9]  # N (1.5e9)
 objective: {displacement: 1.0, tendon_steel: 1.0}   # m^3 + m^3: the hull's volume, the tendons' steel
 constraints:
-  tension_min: 6.0e6          # N per tether at rest: the pretension that kept model 1 taut in this sea (design_model1)
+  tension_min: 7.0e6          # N per tether at rest: 6 MN, which kept model 1 taut in 2 seeds (design_model1),
+                              # left one seed of 6 here slack 0.01 % of the time
   heave_period_max: 2.0       # s
   pitch_period_max: 3.9       # s: this JONSWAP (Tp 9.5 s) carries energy down to about 4 s
 check: optimize_model1_check.yaml

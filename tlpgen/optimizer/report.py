@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from ..files import atomic_write, figure, fit_text, save_figure
+from .solve import HEAVE_SHARE
 from .spec import CONSTRAINTS, OBJECTIVES, describe
 
 
@@ -17,7 +18,7 @@ def _unit(field: str) -> str:
     return unit_of(field) or ""
 
 
-def summary(spec: dict, result: dict, verdict: dict | None, gradient_check: dict | None) -> dict:
+def summary(spec: dict, result: dict, verdict: dict | None, gradient_check: dict | None, skipped: str = "") -> dict:
     """What the report says, as data (optimize.json)."""
     def state(e):
         rest = e["rest"]
@@ -32,7 +33,7 @@ def summary(spec: dict, result: dict, verdict: dict | None, gradient_check: dict
                 bounds=dict(zip(spec["fields"], spec["bounds"])), converged=result["converged"],
                 message=result["message"], iterations=result["iterations"], evaluations=result["evaluations"],
                 start=state(result["at_start"]), optimum=state(result["at_optimum"]), history=result["history"],
-                gradient_check=gradient_check,
+                gradient_check=gradient_check, check_skipped=skipped,
                 check=None if verdict is None else dict(folder=verdict["folder"], passed=verdict["passed"],
                                                          lines=_verdict_lines(verdict)))
 
@@ -64,7 +65,11 @@ def markdown(s: dict) -> str:
     lines += ["", "| constraint | limit | margin at the optimum |", "|---|---|---|"]
     for name, margin in b["margins"].items():
         key = name.split(" (")[0]
-        lines.append(f"| {name} | {s['constraints'][key]:g} {CONSTRAINTS[key][0]} | {margin:.4g} {CONSTRAINTS[key][0]} |")
+        if key in s["constraints"]:
+            limit, unit = f"{s['constraints'][key]:g} {CONSTRAINTS[key][0]}", CONSTRAINTS[key][0]
+        else:                                # the optimiser's own (tlpgen.optimizer.solve.HEAVE_SHARE)
+            limit, unit = f"{'-' if key.endswith('min') else '+'}{100 * HEAVE_SHARE:g} % of the draft", "m"
+        lines.append(f"| {name} | {limit} | {margin:.4g} {unit} |")
     if s["gradient_check"]:
         g = s["gradient_check"]
         lines += ["", f"Gradient check at the start (at rest: equilibrium, tensions, natural periods): max relative "
@@ -74,7 +79,7 @@ def markdown(s: dict) -> str:
     lines += ["", "The constraints are at rest (the still-water equilibrium and its natural periods): the "
                   "optimum's behaviour in a sea is the time-domain check's."]
     if c is None:
-        lines.append("No check sweep was given: the optimum is not judged in the time domain.")
+        lines.append(f"The optimum is not judged in the time domain: {s['check_skipped'] or 'no check sweep was given'}.")
     else:
         lines.append(f"Time-domain check ({c['folder']}/DESIGN_CHECK.md): **{'PASS' if c['passed'] else 'not a pass'}**:")
         lines += ["", "```text", *c["lines"], "```"]

@@ -14,6 +14,8 @@ from ..gradients import Seeded, at_rest, finite_differences, relative_error
 from .spec import CONSTRAINTS
 
 MAX_ITER = 100      # SLSQP's iterations
+HEAVE_SHARE = 0.05  # the equilibrium's heave within this share of the draft (assumption: a hull more than 5 % of
+                    # its draft off its design waterline is not the design; a TLP's set-down is centimetres)
 E_STEEL = 2.1e11    # Pa: steel's Young's modulus (assumption: steel tendons; EA / E is their steel area)
 FTOL = 1e-9         # SLSQP's tolerance on the scaled objective (1 at the start)
 
@@ -41,10 +43,12 @@ def evaluate(spec: dict, x, exact: bool = True) -> dict:
     rest = at_rest(platform, spec["fields"] if exact else (), spec["options"])
     n = len(spec["fields"])
     if not exact:      # zero tangents where a gradient would be
-        rest = {**rest, "d_tension": np.zeros((len(rest["tension"]), n)),
+        rest = {**rest, "d_tension": np.zeros((len(rest["tension"]), n)), "d_equilibrium": np.zeros((3, n)),
                 "d_periods": {k: np.zeros(n) for k in rest["periods"]}}
     seeded = Seeded(platform, {f: Dual(getattr(platform, f), np.eye(n)[i]) for i, f in enumerate(spec["fields"])})
     named = quantities(seeded)
+    # the pretension is the tendons' at the equilibrium (their mean over the legs), not at q = 0
+    named["pretension"] = Dual(float(np.mean(rest["tension"])), np.mean(rest["d_tension"], axis=0))
     f, df = 0.0, np.zeros(n)
     for name, weight in spec["objective"].items():
         value, tangent = value_and_tangent(named[name], n)
@@ -62,6 +66,16 @@ def evaluate(spec: dict, x, exact: bool = True) -> dict:
             dg.append(np.asarray(d) if side == "min" else -np.asarray(d))
             names.append(label)
             scales.append(limit)
+    # always: the hull at rest where it was designed, its heave within HEAVE_SHARE of its draft
+    # (tendons as built far from the balance would pull it under or lift it out)
+    draft = platform.draft
+    d_draft = np.array([1.0 if f == "draft" else 0.0 for f in spec["fields"]])
+    heave, d_heave = rest["equilibrium"][1], rest["d_equilibrium"][1]
+    for sign, label in ((1.0, "heave_at_rest_min"), (-1.0, "heave_at_rest_max")):
+        g.append(HEAVE_SHARE * draft + sign * heave)
+        dg.append(HEAVE_SHARE * d_draft + sign * d_heave)
+        names.append(label)
+        scales.append(HEAVE_SHARE * draft)
     return dict(x=np.asarray(x, float), objective=f, d_objective=df, margins=np.array(g), d_margins=np.array(dg),
                 names=names, scales=np.array(scales), rest=rest,
                 quantities={k: value_and_tangent(v, n)[0] for k, v in named.items()})
@@ -69,7 +83,8 @@ def evaluate(spec: dict, x, exact: bool = True) -> dict:
 
 def quantities(p) -> dict:
     """The objective's named quantities of a platform (its fields may be Duals: tlpgen.dual):
-    displacement V (m^3), pretension T0 (N per tether), hull_area pi D d + pi D^2 / 4 (m^2: the
+    displacement V (m^3), pretension T0 (N per tether at q = 0; the objective's is at the
+    equilibrium: :func:`evaluate`), hull_area pi D d + pi D^2 / 4 (m^2: the
     wetted wall and the keel, a steel-mass proxy at a given wall thickness) and tendon_steel
     n_t L_u EA / E_STEEL (m^3: the tendons' steel, their EA over steel's modulus their area)."""
     dv = p.derived
@@ -126,10 +141,16 @@ def optimize(spec: dict, start=None, progress=print, gradients: str = "exact") -
                    constraints=constraints, callback=step, options=dict(maxiter=MAX_ITER, ftol=FTOL))
     x = lo + span * np.clip(res.x, 0.0, 1.0)
     final = evaluate(spec, x)
-    feasible = bool(np.all(final["margins"] >= -1e-6 * final["scales"]))
-    return dict(x=x, start=x0, converged=bool(res.success) and feasible, message=str(res.message),
-                evaluations=int(res.nfev), iterations=int(res.nit), history=history, at_start=first, at_optimum=final,
-                model_evaluations=count[0] + 1)
+    share = final["margins"] / final["scales"]
+    feasible = bool(np.all(share >= -1e-6))
+    message = str(res.message)
+    if not feasible:
+        worst = int(np.argmin(share))
+        message = (f"infeasible within the bounds: {final['names'][worst]} misses its limit by "
+                   f"{-100 * share[worst]:.3g} % at the best design found (SLSQP: {res.message})")
+    return dict(x=x, start=x0, converged=bool(res.success) and feasible, message=message,
+                evaluations=int(res.nfev), iterations=len(history) - 1, history=history, at_start=first,
+                at_optimum=final, model_evaluations=count[0] + 1)
 
 
 def check_gradients(spec: dict, x=None) -> dict:

@@ -22,6 +22,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import InputError, check_keys, check_number
+from ..schema import checked
 from ..gradients import FIELDS, check_fields
 from ..options import ModelOptions
 
@@ -56,8 +57,8 @@ def parse(data, source: str = "optimize", base: Path = Path(".")) -> dict:
             raise InputError(f"{source}: {key} is missing")
     name = safe_name(str(data.get("name", Path(source).stem)), "optimize")
     platform_spec = str(data["platform"])
-    if resolve.is_platform_file(platform_spec) and not Path(platform_spec).is_absolute():
-        platform_spec = str(base / platform_spec)       # the check sweep reads it from its own folder
+    if resolve.is_platform_file(platform_spec):         # absolute: the check sweep reads it from its own folder
+        platform_spec = str((Path(platform_spec) if Path(platform_spec).is_absolute() else base / platform_spec).resolve())
     platform = resolve.platform(platform_spec)
     hydro = data.get("hydro", "morison")
     if hydro not in HYDRO:
@@ -74,9 +75,12 @@ def parse(data, source: str = "optimize", base: Path = Path(".")) -> dict:
         where = f"{source}.variables.{f}"
         if not isinstance(b, (list, tuple)) or len(b) != 2:
             raise InputError(f"{where}: must be [lower, upper] in the field's unit")
-        lo = check_number(f"{where}[0]", b[0], "a finite number", lambda v: True)
-        hi = check_number(f"{where}[1]", b[1], f"a finite number > the lower bound {lo:g}", lambda v: v > lo)
+        meta = field_meta(f)
+        lo, hi = (checked(f"{where}[{i}]", v, {**meta, "optional": False}) for i, v in enumerate(b))
+        if not hi > lo:
+            raise InputError(f"{where}: the upper bound {hi:g} must be > the lower bound {lo:g}")
         bounds.append((lo, hi))
+    _check_corners(platform, fields, bounds, f"{source}.variables")
     start_given = data.get("start") or {}
     if not isinstance(start_given, dict):
         raise InputError(f"{source}.start: must be a mapping of the variables to start values")
@@ -101,8 +105,13 @@ def parse(data, source: str = "optimize", base: Path = Path(".")) -> dict:
     if not isinstance(given, dict):
         raise InputError(f"{source}.constraints: must be a mapping of {', '.join(CONSTRAINTS)} to limits")
     check_keys(f"{source}.constraints", given, CONSTRAINTS)
-    constraints = {k: check_number(f"{source}.constraints.{k}", v, f"> 0 {CONSTRAINTS[k][0]}", lambda v: v > 0,
-                                   CONSTRAINTS[k][0]) for k, v in given.items()}
+    constraints = {k: check_number(f"{source}.constraints.{k}", v, f"a number > 0 {CONSTRAINTS[k][0]}",
+                                   lambda v: v > 0, CONSTRAINTS[k][0]) for k, v in given.items()}
+    for mode in ("heave", "pitch", "surge"):
+        low, high = constraints.get(f"{mode}_period_min"), constraints.get(f"{mode}_period_max")
+        if low is not None and high is not None and not low < high:
+            raise InputError(f"{source}.constraints: {mode}_period_min = {low:g} s must be < {mode}_period_max = "
+                             f"{high:g} s (no period meets both)")
     check = data.get("check")
     if check is not None:
         if not isinstance(check, str) or not check.endswith((".yaml", ".yml")):
@@ -110,8 +119,41 @@ def parse(data, source: str = "optimize", base: Path = Path(".")) -> dict:
         check = Path(check) if Path(check).is_absolute() else base / check
         if not check.is_file():
             raise InputError(f"{source}.check: {check} is not a file")
-    return dict(name=name, source=source, platform=platform, platform_spec=platform_spec, options=ModelOptions(layer="C", hydro=hydro),
-                fields=fields, bounds=bounds, start=start, objective=objective, constraints=constraints, check=check)
+    spec = dict(name=name, source=source, platform=platform, platform_spec=platform_spec,
+                options=ModelOptions(layer="C", hydro=hydro), fields=fields, bounds=bounds, start=start,
+                objective=objective, constraints=constraints, check=check)
+    if check is not None:
+        from .verify import check_sweep
+        check_sweep(spec, start)            # its errors now, before the optimisation runs
+    return spec
+
+
+def field_meta(field: str) -> dict:
+    """A platform field's schema (unit, range: tlpgen.schema.param)."""
+    import dataclasses
+    from ..params import Platform
+    return next(f.metadata for f in dataclasses.fields(Platform) if f.name == field)
+
+
+MAX_CORNERS = 4096     # the bounds' corners checked as platforms (12 variables)
+
+
+def _check_corners(platform, fields, bounds, where):
+    """Every corner of the variables' box a platform (buoyancy above weight, the draft below the
+    CG, the tendons taut ...), else one InputError naming the corner: a box whose corners are all
+    platforms keeps the optimiser's steps among them (for the fields here, platforms' limits are
+    monotone in each field)."""
+    import dataclasses
+    import itertools
+    if 2 ** len(fields) > MAX_CORNERS:
+        raise InputError(f"{where}: {len(fields)} variables: at most {MAX_CORNERS.bit_length() - 1}")
+    for corner in itertools.product(*bounds):
+        try:
+            dataclasses.replace(platform, **dict(zip(fields, corner)))
+        except InputError as exc:
+            label = ", ".join(f"{f}={v:g}" for f, v in zip(fields, corner))
+            raise InputError(f"{where}: the corner {label} of the bounds is no platform ({exc}): narrow the "
+                             "bounds") from None
 
 
 def describe(objective: dict) -> tuple:

@@ -165,7 +165,9 @@ def plots(v, out: Path) -> list:
         ax.set_xticks([i + width * (len(dlcs) - 1) / 2 for i in range(len(ticks))], ticks, fontsize=7)
         ax.axhline(1.0, color="k", lw=1, ls="--", label="limit")
         ax.set_ylabel(f"utilisation (clipped at {CLIP:g})", fontsize=8)
-        ax.set_ylim(0, CLIP * 1.15)
+        tallest = max([min(e.get("utilisation") or 0.0, CLIP) for k in dlcs for e in d["dlcs"][k]["worst"].values()]
+                      + ([min(fat["utilisation"], CLIP)] if fat else []) + [1.0])
+        ax.set_ylim(0, tallest * 1.15)
         ax.set_title(fit_text(which, width_in - 0.65, 8), fontsize=8)
         ax.legend(fontsize=7)
         files.append(save_figure(fig, out / "design_check_utilisation.png", dpi=100))

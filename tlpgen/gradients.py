@@ -43,6 +43,12 @@ class Seeded:
         self._platform, self._seeds = platform, seeds
         self.derived = Derived.of(self)
 
+    @classmethod
+    def along(cls, platform: Platform, fields) -> "Seeded":
+        """The platform with each of ``fields`` seeded: field i's tangent the i-th unit vector."""
+        n = len(fields)
+        return cls(platform, {f: Dual(getattr(platform, f), np.eye(n)[i]) for i, f in enumerate(fields)})
+
     def __getattr__(self, name):
         seeds = self.__dict__["_seeds"]
         return seeds[name] if name in seeds else getattr(self.__dict__["_platform"], name)
@@ -68,8 +74,7 @@ def parameter_tangents(model: CompiledModel, fields) -> np.ndarray:
     """dp/d fields (n_p x n) of the model's parameter vector, exact (dual numbers through the
     one parameter map); the damping entries c11, c33, c55, which no quantity here reads, are 0."""
     n = len(fields)
-    seeded = Seeded(model.platform, {f: Dual(getattr(model.platform, f), np.eye(n)[i]) for i, f in enumerate(fields)})
-    values = parameter_values(seeded, model.case, model.options)
+    values = parameter_values(Seeded.along(model.platform, fields), model.case, model.options)
     return np.array([value_and_tangent(values[name], n)[1] for name in model.lib.parameter_names])
 
 

@@ -45,8 +45,7 @@ def evaluate(spec: dict, x, exact: bool = True) -> dict:
     if not exact:      # zero tangents where a gradient would be
         rest = {**rest, "d_tension": np.zeros((len(rest["tension"]), n)), "d_equilibrium": np.zeros((3, n)),
                 "d_periods": {k: np.zeros(n) for k in rest["periods"]}}
-    seeded = Seeded(platform, {f: Dual(getattr(platform, f), np.eye(n)[i]) for i, f in enumerate(spec["fields"])})
-    named = quantities(seeded)
+    named = quantities(Seeded.along(platform, spec["fields"]))
     # the pretension is the tendons' at the equilibrium (their mean over the legs), not at q = 0
     named["pretension"] = Dual(float(np.mean(rest["tension"])), np.mean(rest["d_tension"], axis=0))
     f, df = 0.0, np.zeros(n)

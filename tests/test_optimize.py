@@ -102,6 +102,10 @@ def test_check_gradients_prints_one_line_per_path(capsys):
     ({"platform": "model9"}, "platform preset 'model9'"),
     ({"check": "missing.yaml"}, "check: .*missing.yaml is not a file"),
     ({"check": 3}, "check = 3"),
+    ({"objective": {"displacement": 1e308}}, "objective.displacement = 1e\\+308: must be > 0 and <= 1e12"),
+    ({"constraints": []}, "constraints: must be a mapping"),
+    ({"start": 0}, "start: must be a mapping"),
+    ({"variables": {"diametre": [16, 24]}}, "bad.yaml.variables: 'diametre' is not a field"),
 ])
 def test_bad_optimisation_files_are_one_line_and_exit_2(tmp_path, capsys, change, message):
     data = {**_example(), **change}
@@ -215,3 +219,30 @@ def test_forward_differences_reach_the_same_design_with_many_more_evaluations():
     assert fd["model_evaluations"] > 5 * exact["model_evaluations"]
     with pytest.raises(InputError, match="gradients = 'cs'"):
         optimize(spec, gradients="cs")
+
+
+def test_a_check_sweep_may_name_the_optimisations_platform_file(tmp_path):
+    from tlpgen import Platform
+    from tlpgen.optimizer.verify import check_sweep
+    from tlpgen.yamlio import load_file
+    (tmp_path / "checks").mkdir()
+    Platform.preset("model1").replace(name="mine").to_yaml(tmp_path / "mine.yaml")
+    sweep = {**load_file(EXAMPLE.parent / "optimize_model1_check.yaml", "sweep file"), "platforms": ["../mine.yaml"]}
+    (tmp_path / "checks" / "c.yaml").write_text(yaml.safe_dump(sweep))
+    (tmp_path / "o.yaml").write_text(yaml.safe_dump({**_example(), "platform": "mine.yaml", "check": "checks/c.yaml"}))
+    spec = load(tmp_path / "o.yaml")
+    assert check_sweep(spec, spec["start"])["cases"]
+
+
+def test_the_optimum_is_written_before_its_check_runs(tmp_path, capsys):
+    """A check refused at the optimum (its dt too long for the resized platform's heave period)
+    leaves the optimisation's report."""
+    from tlpgen.yamlio import load_file
+    sweep = load_file(EXAMPLE.parent / "optimize_model1_check.yaml", "sweep file")
+    sweep["run"] = {**sweep["run"], "dt": 0.18, "hydro": "morison"}     # the start's heave period 1.89 s allows it
+    (tmp_path / "c.yaml").write_text(yaml.safe_dump(sweep))
+    (tmp_path / "o.yaml").write_text(yaml.safe_dump({**_example(), "check": "c.yaml"}))
+    assert main(["optimize", str(tmp_path / "o.yaml"), "--out", str(tmp_path / "o")]) == 2
+    assert "must be <= a tenth of the shortest natural period" in capsys.readouterr().err
+    text = (tmp_path / "o" / "OPTIMIZE.md").read_text()
+    assert "19.7301" in text and "its check was refused or did not finish" in text

@@ -194,11 +194,14 @@ def cmd_optimize(args):
           f"{', '.join(spec['fields'])} (SLSQP, exact gradients at rest)", flush=True)
     result = optimize(spec, progress=lambda line: print(line, flush=True))
     verdict = None
-    if spec["check"] is not None and result["converged"] and not args.no_check:
+    run_check = spec["check"] is not None and result["converged"] and not args.no_check
+    skipped = "" if spec["check"] is None else "its check was left out (--no-check)" if args.no_check else \
+        "the optimisation did not converge" if not result["converged"] else \
+        "its check was refused or did not finish (the command said why)"
+    files = report.write(report.summary(spec, result, None, None, skipped), out)   # the optimum kept, whatever the check
+    if run_check:
         print(f"the optimum in the time domain: {spec['check']} into {out / 'check'}", flush=True)
         verdict, _ = check_optimum(spec, result["x"], out, workers=args.workers)
-    skipped = "" if spec["check"] is None or verdict is not None else \
-        "its check was left out (--no-check)" if args.no_check else "the optimisation did not converge"
     s = report.summary(spec, result, verdict, None, skipped)
     files = report.write(s, out)
     _print(report.markdown(s).splitlines()[2:])

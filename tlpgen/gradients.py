@@ -64,7 +64,8 @@ def check_fields(platform: Platform, fields) -> tuple:
             raise InputError(f"fields: {f!r} is not a field a gradient is taken along: one of {', '.join(FIELDS)}")
         if getattr(platform, f) is None:
             raise InputError(f"fields: {platform.name}'s {f} is null (computed from its other fields): a gradient "
-                             f"along it needs it given (pretension and tendon_length each define the tendons)")
+                             "along it needs it given" + (" (pretension and tendon_length each define the tendons)"
+                                                          if f in ("pretension", "tendon_length") else ""))
     if len(set(fields)) != len(fields):
         raise InputError(f"fields: {', '.join(fields)}: each field once")
     return fields

@@ -55,7 +55,7 @@ def parse(data, source: str = "optimize", base: Path = Path(".")) -> dict:
     for key in ("platform", "variables", "objective"):
         if key not in data:
             raise InputError(f"{source}: {key} is missing")
-    name = safe_name(str(data.get("name", Path(source).stem)), "optimize")
+    name = safe_name(str(data["name"]) if data.get("name") is not None else Path(source).stem, "optimize")
     platform_spec = str(data["platform"])
     if resolve.is_platform_file(platform_spec):         # absolute: the check sweep reads it from its own folder
         platform_spec = str((Path(platform_spec) if Path(platform_spec).is_absolute() else base / platform_spec).resolve())
@@ -68,7 +68,10 @@ def parse(data, source: str = "optimize", base: Path = Path(".")) -> dict:
     if not isinstance(variables, dict) or not variables:
         raise InputError(f"{source}.variables: must be a mapping of platform fields ({', '.join(FIELDS)}) to "
                          "[lower, upper] bounds")
-    fields = check_fields(platform, list(variables))
+    try:
+        fields = check_fields(platform, list(variables))
+    except InputError as exc:
+        raise InputError(f"{source}.variables: {str(exc).removeprefix('fields: ')}") from None
     bounds = []
     for f in fields:
         b = variables[f]
@@ -81,7 +84,8 @@ def parse(data, source: str = "optimize", base: Path = Path(".")) -> dict:
             raise InputError(f"{where}: the upper bound {hi:g} must be > the lower bound {lo:g}")
         bounds.append((lo, hi))
     _check_corners(platform, fields, bounds, f"{source}.variables")
-    start_given = data.get("start") or {}
+    start_given = data.get("start")
+    start_given = {} if start_given is None else start_given
     if not isinstance(start_given, dict):
         raise InputError(f"{source}.start: must be a mapping of the variables to start values")
     check_keys(f"{source}.start", start_given, fields)
@@ -99,9 +103,10 @@ def parse(data, source: str = "optimize", base: Path = Path(".")) -> dict:
         raise InputError(f"{source}.objective: must be one of {', '.join(OBJECTIVES)}, or a mapping of them to weights "
                          "(the sum of weight x quantity is minimised)")
     check_keys(f"{source}.objective", objective, OBJECTIVES)
-    objective = {k: check_number(f"{source}.objective.{k}", w, "> 0 (a weight per unit of the quantity)",
-                                 lambda v: v > 0) for k, w in objective.items()}
-    given = data.get("constraints") or {}
+    objective = {k: check_number(f"{source}.objective.{k}", w, "> 0 and <= 1e12 (a weight per unit of the quantity)",
+                                 lambda v: 0 < v <= 1e12) for k, w in objective.items()}
+    given = data.get("constraints")
+    given = {} if given is None else given
     if not isinstance(given, dict):
         raise InputError(f"{source}.constraints: must be a mapping of {', '.join(CONSTRAINTS)} to limits")
     check_keys(f"{source}.constraints", given, CONSTRAINTS)

@@ -14,6 +14,17 @@ def optimum_values(spec: dict, x) -> dict:
     return {f: float(f"{v:.6g}") for f, v in zip(spec["fields"], x)}
 
 
+def _same_platform(given, spec: dict, base: Path) -> bool:
+    """Whether a check sweep's platform names the optimisation's: its preset name, its name, or
+    its file (relative to the check sweep's folder)."""
+    from ..resolve import is_platform_file
+    given = str(given)
+    if is_platform_file(given):
+        path = Path(given) if Path(given).is_absolute() else base / given
+        return str(path.resolve()) == spec["platform_spec"]
+    return given in (spec["platform_spec"], spec["platform"].name)
+
+
 def check_sweep(spec: dict, x) -> dict:
     """The check sweep (tlpgen.sweeps.parse's) for the design x: the file's own platforms, if it
     names any, must be the optimisation's (which replaces them), its layer C, and it must have no
@@ -27,7 +38,7 @@ def check_sweep(spec: dict, x) -> dict:
     if data.get("design") is not None:
         raise InputError(f"{path}: the check sweep's design is the optimum's: leave its design section out")
     own = data.get("platforms")
-    if own is not None and own != [spec["platform_spec"]] and own != [spec["platform"].name]:
+    if own is not None and not (isinstance(own, list) and len(own) == 1 and _same_platform(own[0], spec, path.parent)):
         raise InputError(f"{path}: platforms = {own!r}: the check sweep runs the optimisation's platform "
                          f"({spec['platform'].name}); name it or leave platforms out")
     data = {**data, "platforms": [spec["platform_spec"]], "design": {"list": [optimum_values(spec, x)]}}

@@ -153,6 +153,9 @@ def plots(v, out: Path) -> list:
             for x, e in zip(xs, entries):      # a criterion that fails with no utilisation (slack against 0)
                 if (e.get("utilisation") or 0.0) > CLIP:
                     _clipped(ax, x, e["utilisation"])
+                if e and e.get("passed") is None:          # not assessed: said, not drawn as a 0 that passes
+                    ax.annotate("not\nassessed", (x, 0.0), textcoords="offset points", xytext=(0, 3), ha="center",
+                                fontsize=5, color=f"C{j}")
                 if e.get("passed") is False and e.get("utilisation") is None:
                     ax.plot(x, 1.05, "x", color=f"C{j}", ms=8)
                     ax.annotate("fails", (x, 1.05), textcoords="offset points", xytext=(0, 6), ha="center", fontsize=6)

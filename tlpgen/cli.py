@@ -198,12 +198,13 @@ def cmd_optimize(args):
     skipped = "" if spec["check"] is None else "its check was left out (--no-check)" if args.no_check else \
         "the optimisation did not converge" if not result["converged"] else \
         "its check was refused or did not finish (the command said why)"
-    files = report.write(report.summary(spec, result, None, None, skipped), out)   # the optimum kept, whatever the check
+    s = report.summary(spec, result, None, skipped)
+    files = report.write(s, out)                      # the optimum kept, whatever its check does
     if run_check:
         print(f"the optimum in the time domain: {spec['check']} into {out / 'check'}", flush=True)
         verdict, _ = check_optimum(spec, result["x"], out, workers=args.workers)
-    s = report.summary(spec, result, verdict, None, skipped)
-    files = report.write(s, out)
+        s = report.summary(spec, result, verdict)
+        files = report.write(s, out)
     _print(report.markdown(s).splitlines()[2:])
     print("wrote " + ", ".join(str(p) for p in files))
     if not result["converged"]:

@@ -29,7 +29,7 @@ class AtRest(om.ExplicitComponent):
         self.options.declare("model_options", default=MORISON_C)
 
     def setup(self):
-        from .spec import field_meta
+        from ..sweeps.design import field_meta
         platform = self.options["platform"]
         self._fields = check_fields(platform, self.options["fields"])
         for f in self._fields:

@@ -9,16 +9,12 @@ from pathlib import Path
 import numpy as np
 
 from ..files import atomic_write, figure, fit_text, save_figure
+from ..sweeps.design import axis_label
 from .solve import HEAVE_SHARE
 from .spec import CONSTRAINTS, OBJECTIVES, describe
 
 
-def _unit(field: str) -> str:
-    from ..sweeps.design import unit_of
-    return unit_of(field) or ""
-
-
-def summary(spec: dict, result: dict, verdict: dict | None, gradient_check: dict | None, skipped: str = "") -> dict:
+def summary(spec: dict, result: dict, verdict: dict | None, skipped: str = "") -> dict:
     """What the report says, as data (optimize.json)."""
     def state(e):
         rest = e["rest"]
@@ -33,7 +29,7 @@ def summary(spec: dict, result: dict, verdict: dict | None, gradient_check: dict
                 bounds=dict(zip(spec["fields"], spec["bounds"])), converged=result["converged"],
                 message=result["message"], iterations=result["iterations"], evaluations=result["evaluations"],
                 start=state(result["at_start"]), optimum=state(result["at_optimum"]), history=result["history"],
-                gradient_check=gradient_check, check_skipped=skipped,
+                check_skipped=skipped,
                 check=None if verdict is None else dict(folder=verdict["folder"], passed=verdict["passed"],
                                                          lines=_verdict_lines(verdict)))
 
@@ -54,8 +50,7 @@ def markdown(s: dict) -> str:
              f"{s['evaluations']} evaluations: {'converged' if s['converged'] else 'NOT converged'} "
              f"({s['message']}).", "", "| | start | optimum | bounds |", "|---|---|---|---|"]
     for f, (lo, hi) in s["bounds"].items():
-        u = _unit(f)
-        lines.append(f"| {f} ({u}) | {a['values'][f]:.6g} | {b['values'][f]:.6g} | {lo:g} - {hi:g} |")
+        lines.append(f"| {axis_label(f)} | {a['values'][f]:.6g} | {b['values'][f]:.6g} | {lo:g} - {hi:g} |")
     for k, u in OBJECTIVES.items():
         lines.append(f"| {k} ({u}) | {a['quantities'][k]:.6g} | {b['quantities'][k]:.6g} | |")
     lines.append(f"| **objective** ({unit}) | {a['objective']:.6g} | **{b['objective']:.6g}** | |")
@@ -70,11 +65,6 @@ def markdown(s: dict) -> str:
         else:                                # the optimiser's own (tlpgen.optimizer.solve.HEAVE_SHARE)
             limit, unit = f"{'-' if key.endswith('min') else '+'}{100 * HEAVE_SHARE:g} % of the draft", "m"
         lines.append(f"| {name} | {limit} | {margin:.4g} {unit} |")
-    if s["gradient_check"]:
-        g = s["gradient_check"]
-        lines += ["", f"Gradient check at the start (at rest: equilibrium, tensions, natural periods): max relative "
-                      f"error {g['at_rest']:.2e} over {g['variables']} design variables, against "
-                      "Richardson-extrapolated central differences."]
     c = s["check"]
     lines += ["", "The constraints are at rest (the still-water equilibrium and its natural periods): the "
                   "optimum's behaviour in a sea is the time-domain check's."]

@@ -45,9 +45,7 @@ def evaluate(spec: dict, x, exact: bool = True) -> dict:
     if not exact:      # zero tangents where a gradient would be
         rest = {**rest, "d_tension": np.zeros((len(rest["tension"]), n)), "d_equilibrium": np.zeros((3, n)),
                 "d_periods": {k: np.zeros(n) for k in rest["periods"]}}
-    named = quantities(Seeded.along(platform, spec["fields"]))
-    # the pretension is the tendons' at the equilibrium (their mean over the legs), not at q = 0
-    named["pretension"] = Dual(float(np.mean(rest["tension"])), np.mean(rest["d_tension"], axis=0))
+    named = quantities(Seeded.along(platform, spec["fields"]), rest)
     f, df = 0.0, np.zeros(n)
     for name, weight in spec["objective"].items():
         value, tangent = value_and_tangent(named[name], n)
@@ -80,15 +78,16 @@ def evaluate(spec: dict, x, exact: bool = True) -> dict:
                 quantities={k: value_and_tangent(v, n)[0] for k, v in named.items()})
 
 
-def quantities(p) -> dict:
-    """The objective's named quantities of a platform (its fields may be Duals: tlpgen.dual):
-    displacement V (m^3), pretension T0 (N per tether at q = 0; the objective's is at the
-    equilibrium: :func:`evaluate`), hull_area pi D d + pi D^2 / 4 (m^2: the
-    wetted wall and the keel, a steel-mass proxy at a given wall thickness) and tendon_steel
-    n_t L_u EA / E_STEEL (m^3: the tendons' steel, their EA over steel's modulus their area)."""
+def quantities(p, rest: dict) -> dict:
+    """The objective's named quantities of a platform (its fields may be Duals: tlpgen.dual) and
+    its state at rest (tlpgen.gradients.at_rest's): displacement V (m^3), pretension (N per
+    tether: the legs' mean at the equilibrium, not the T0 at q = 0), hull_area pi D d + pi D^2 / 4
+    (m^2: the wetted wall and the keel, a steel-mass proxy at a given wall thickness) and
+    tendon_steel n_t L_u EA / E_STEEL (m^3: the tendons' steel, their EA over steel's modulus
+    their area)."""
     dv = p.derived
-    return dict(displacement=dv.V, pretension=dv.T0, hull_area=math.pi * p.diameter * p.draft + dv.A_c,
-                tendon_steel=p.n_tethers * dv.L_u * p.tether_ea / E_STEEL)
+    return dict(displacement=dv.V, pretension=Dual(float(np.mean(rest["tension"])), np.mean(rest["d_tension"], axis=0)),
+                hull_area=math.pi * p.diameter * p.draft + dv.A_c, tendon_steel=p.n_tethers * dv.L_u * p.tether_ea / E_STEEL)
 
 
 def optimize(spec: dict, start=None, progress=print, gradients: str = "exact") -> dict:

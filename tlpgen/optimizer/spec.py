@@ -23,6 +23,7 @@ from pathlib import Path
 
 from ..errors import InputError, check_keys, check_number
 from ..schema import checked
+from ..sweeps.design import field_meta
 from ..gradients import FIELDS, check_fields
 from ..options import ModelOptions
 
@@ -131,13 +132,6 @@ def parse(data, source: str = "optimize", base: Path = Path(".")) -> dict:
         from .verify import check_sweep
         check_sweep(spec, start)            # its errors now, before the optimisation runs
     return spec
-
-
-def field_meta(field: str) -> dict:
-    """A platform field's schema (unit, range: tlpgen.schema.param)."""
-    import dataclasses
-    from ..params import Platform
-    return next(f.metadata for f in dataclasses.fields(Platform) if f.name == field)
 
 
 MAX_CORNERS = 4096     # the bounds' corners checked as platforms (12 variables)

@@ -46,10 +46,22 @@ def fields_of() -> dict:
     return {key: (section, f.name) for key, (section, f) in _designable().items()}
 
 
+def field_meta(key: str) -> dict | None:
+    """A design field's schema by its YAML name (unit, range: tlpgen.schema.param), None for an
+    unknown one."""
+    field = _designable().get(key)
+    return field[1].metadata if field else None
+
+
 def unit_of(key: str) -> str | None:
     """The unit of a design field by its YAML name (its schema's), None for an unknown one."""
-    field = _designable().get(key)
-    return field[1].metadata.get("unit") if field else None
+    return (field_meta(key) or {}).get("unit")
+
+
+def axis_label(key: str) -> str:
+    """A design field's name and unit for an axis or a table: 'pretension (N)'."""
+    unit = unit_of(key)
+    return f"{key} ({unit})" if unit and unit != "-" else key
 
 
 def parse(data, source: str) -> list:

@@ -10,6 +10,7 @@ import math
 from pathlib import Path
 
 from ..files import atomic_write, figure, fit_text, save_figure
+from ..sweeps.design import axis_label
 
 ORDER = ("tendon_min_tension", "tendon_strength", "snap_load", "slack", "offset", "nacelle_acceleration", "pitch")
 
@@ -122,13 +123,6 @@ def _clipped(ax, x, value):
     ax.annotate(f"{value:.3g}", (x, CLIP), textcoords="offset points", xytext=(0, 2), ha="center", fontsize=6)
 
 
-def _with_unit(key: str) -> str:
-    """A design field's name and unit (its schema's) for an axis."""
-    from ..sweeps.design import unit_of
-    unit = unit_of(key)
-    return f"{key} ({unit})" if unit and unit != "-" else key
-
-
 def plots(v, out: Path) -> list:
     """The verdict's PNGs in ``out``."""
     files = []
@@ -144,12 +138,13 @@ def plots(v, out: Path) -> list:
     if names:
         width_in = min(12.0, max(5.0, 0.45 * (len(names) + 1) * len(dlcs) + 2))
         fig, ax = figure(figsize=(width_in, 3.6), margins=(0.55, 0.75, 0.1, 0.4, 0))
-        width = 0.8 / max(len(dlcs), 1)
+        width, heights = 0.8 / max(len(dlcs), 1), [1.0]
         for j, label in enumerate(dlcs):
             entries = [d["dlcs"][label]["worst"].get(n) or {} for n in names]
             xs = [i + j * width for i in range(len(names))]
-            ax.bar(xs, [min(e.get("utilisation") or 0.0, CLIP) for e in entries], width, label=_dlc_name(label),
-                   color=f"C{j}")
+            bars = [min(e.get("utilisation") or 0.0, CLIP) for e in entries]
+            heights += bars
+            ax.bar(xs, bars, width, label=_dlc_name(label), color=f"C{j}")
             for x, e in zip(xs, entries):      # a criterion that fails with no utilisation (slack against 0)
                 if (e.get("utilisation") or 0.0) > CLIP:
                     _clipped(ax, x, e["utilisation"])
@@ -161,16 +156,15 @@ def plots(v, out: Path) -> list:
                     ax.annotate("fails", (x, 1.05), textcoords="offset points", xytext=(0, 6), ha="center", fontsize=6)
         if fat:
             x = len(names) + width * (len(dlcs) - 1) / 2
-            ax.bar(x, min(fat["utilisation"], CLIP), width, color="grey", label="fatigue (DLC 1.2, life x DFF)")
+            heights.append(min(fat["utilisation"], CLIP))
+            ax.bar(x, heights[-1], width, color="grey", label="fatigue (DLC 1.2, life x DFF)")
             if fat["utilisation"] > CLIP:
                 _clipped(ax, x, fat["utilisation"])
         ticks = [n.replace("_", "\n") for n in names] + (["fatigue"] if fat else [])
         ax.set_xticks([i + width * (len(dlcs) - 1) / 2 for i in range(len(ticks))], ticks, fontsize=7)
         ax.axhline(1.0, color="k", lw=1, ls="--", label="limit")
         ax.set_ylabel(f"utilisation (clipped at {CLIP:g})", fontsize=8)
-        tallest = max([min(e.get("utilisation") or 0.0, CLIP) for k in dlcs for e in d["dlcs"][k]["worst"].values()]
-                      + ([min(fat["utilisation"], CLIP)] if fat else []) + [1.0])
-        ax.set_ylim(0, tallest * 1.15)
+        ax.set_ylim(0, max(heights) * 1.15)
         ax.set_title(fit_text(which, width_in - 0.65, 8), fontsize=8)
         ax.legend(fontsize=7)
         files.append(save_figure(fig, out / "design_check_utilisation.png", dpi=100))
@@ -218,8 +212,8 @@ def plots(v, out: Path) -> list:
             ax.plot(x, y, style[0], color=style[1], ms=9, mfc="none" if not d_["passed"] else style[1])
             if slack is not None:
                 ax.annotate(f"{100 * slack:.2g} %", (x, y), textcoords="offset points", xytext=(6, 4), fontsize=7)
-        ax.set_xlabel(_with_unit(kx), fontsize=8)
-        ax.set_ylabel(_with_unit(ky) if ky else "", fontsize=8)
+        ax.set_xlabel(axis_label(kx), fontsize=8)
+        ax.set_ylabel(axis_label(ky) if ky else "", fontsize=8)
         if not ky:
             ax.set_yticks([])
         ax.set_title("designs: filled green pass, red fail, grey x infeasible; label: slack share", fontsize=7)

@@ -44,13 +44,16 @@ class GenerationError(RuntimeError):
 
 class _Printer(C99CodePrinter):
     """C99 with small integer powers as products (gcc folds only pow(x, 2) without fast-math), and
-    the namespace's fmax, fmin as C's."""
+    the namespace's fmax, fmin, fabs as C's."""
 
     def _print_fmax(self, expr):
         return f"fmax({self._print(expr.args[0])}, {self._print(expr.args[1])})"
 
     def _print_fmin(self, expr):
         return f"fmin({self._print(expr.args[0])}, {self._print(expr.args[1])})"
+
+    def _print_fabs(self, expr):
+        return f"fabs({self._print(expr.args[0])})"
 
     def _print_Pow(self, expr):
         b, e = expr.as_base_exp()

@@ -6,7 +6,7 @@ from types import SimpleNamespace
 
 from . import model as m
 from . import stages
-from .pieces import flat_functions, state_symbols
+from .pieces import field_major, flat_functions, state_symbols
 
 # The tethers' own parameters (tether_stiffness's "tp" argument): tethers over 4 legs, EA (N), the
 # fairlead-to-anchor distance L (m), the unstretched length L_u (m), the submerged weight w_t
@@ -29,6 +29,10 @@ def jacobian_functions(ns, strips: m.Strips, flat=None):
     T = SimpleNamespace(**dict(zip(TETHER_PARAMETERS, tp)))
     Q = m.tethers_generalised(ns, q, T, about_x=T.x_ref)
     restoring, eta_c = m.restoring_c(ns, q, P), ns.symbol("eta_c")
+    # one wave component (N_WAVE values) on the body at q at rest: the stages' wave loads
+    comp, t_w = [ns.symbol(f"wc_{i}") for i in range(m.N_WAVE)], ns.symbol("t_w")
+    wet = stages.compose(ns, strips, [comp], t_w, [0.0] * 6, 0.0, flat, p)
+    dq, dc, dp = ([ns.symbol(f"{k}_{i}") for i in range(n)] for k, n in (("dq", 3), ("dc", m.N_WAVE), ("dp", len(p))))
     return {
         # the tethers' linearised restoring matrix K = -dQ/dq about any reference point (tlpgen.tethers)
         "tether_stiffness": ([("q", q), ("tp", tp)], ns.jacobian_dag([-v for v in Q], q)),
@@ -43,6 +47,16 @@ def jacobian_functions(ns, strips: m.Strips, flat=None):
         "mass_qp": ([("q", q), ("eta_c", [eta_c]), ("p", p)],
                     ns.jacobian_dag([v for row in m.mass_matrix(ns, q, eta_c, P) for v in row], q + p)),
         "tensions_qp": ([("q", q), ("p", p)], ns.jacobian_dag(m.leg_tensions(ns, q, P), q + p)),
+        # and of the spectral answer (tlpgen.spectral_gradients), each along a direction (one field's
+        # tangent: their size grows with the graph, not with the parameters): the Rayleigh damping's
+        # d/dp, the body points' (field-major, as body_points), one wave component's loads (F_x,
+        # F_z, M_y) on the body at rest at time t_w along (dc, dp), and the tensions' d/dq along (dq, dp)
+        "damping_p": ([("p", p)], ns.jacobian_dag(m.rayleigh_damping(ns, P), p)),
+        "body_points_jvp": ([("p", p), ("dp", dp)], ns.jvp_dag(field_major(m.body_points(ns, P, strips)), p, dp)),
+        "wave_loads_jvp": ([("t_w", [t_w]), ("comp", comp), ("p", p), ("dc", dc), ("dp", dp)],
+                           ns.jvp_dag(wet["wave"][:3], comp + list(p), dc + dp)),
+        "tensions_jacobian_jvp": ([("q", q), ("p", p), ("dq", dq), ("dp", dp)],
+                                  ns.jvp_dag(ns.derivatives(m.leg_tensions(ns, q, P), q), list(q) + list(p), dq + dp)),
     }
 
 

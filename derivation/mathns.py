@@ -18,10 +18,10 @@ class Dag:
 
 
 def _sympy_extrema():
-    """fmax and fmin as SymPy functions that stay unevaluated (SymPy's Max and Min query the
+    """fmax, fmin and fabs as SymPy functions that stay unevaluated (SymPy's Max and Min query the
     arguments' assumptions on every construction and substitution, which dominated the
-    derivation's time), print as C's fmax, fmin (branch-free), differentiate to a select, and
-    lambdify to numpy's fmax, fmin."""
+    derivation's time; its Abs differentiates as of a complex argument), print as C's fmax, fmin,
+    fabs (branch-free), differentiate to a select, and lambdify to numpy's."""
     import sympy as sp
 
     class _Extremum(sp.Function):
@@ -44,22 +44,34 @@ def _sympy_extrema():
     class fmin(_Extremum):
         _pick = staticmethod(lambda a, b: sp.Min(a, b))
         _first = staticmethod(lambda a, b: a <= b)
-    return fmax, fmin
+
+    class fabs(sp.Function):
+        """|x| of a real x, whose derivative is the sign (SymPy's Abs takes x complex: re and im)."""
+        nargs = 1
+
+        @classmethod
+        def eval(cls, x):
+            if x.is_Number:
+                return abs(x)
+
+        def fdiff(self, argindex=1):
+            return sp.Piecewise((1, self.args[0] >= 0), (-1, True))
+    return fmax, fmin, fabs
 
 
 class SymPyMath:
     """SymPy engine: exact symbols, Piecewise for branches."""
     name = "sympy"
-    _fmax = _fmin = None
+    _fmax = _fmin = _fabs = None
 
     def __init__(self):
         import sympy as sp
         self.sp = sp
-        if SymPyMath._fmax is None:   # one class pair for every namespace: expressions stay comparable
-            SymPyMath._fmax, SymPyMath._fmin = _sympy_extrema()
+        if SymPyMath._fmax is None:   # one class of each for every namespace: expressions stay comparable
+            SymPyMath._fmax, SymPyMath._fmin, SymPyMath._fabs = _sympy_extrema()
         self.pi = sp.pi
         self.sin, self.cos, self.sqrt = sp.sin, sp.cos, sp.sqrt
-        self.exp, self.log, self.fabs = sp.exp, sp.log, sp.Abs
+        self.exp, self.log, self.fabs = sp.exp, sp.log, SymPyMath._fabs
 
     def symbol(self, name):
         return self.sp.Symbol(name)
@@ -113,17 +125,45 @@ class SymPyMath:
             deriv[s] = syms
         return Dag(out, [g if g is not None else sp.Integer(0) for e in reduced for g in grad(e)])
 
+    def jvp_dag(self, exprs, vars_, tangents):
+        """sum_j d exprs / d vars_j tangents_j (the derivative along a direction) as a :class:`Dag`:
+        :meth:`jacobian_dag`'s forward mode with one tangent, so it grows with the graph alone."""
+        sp = self.sp
+        temps, reduced = sp.cse([sp.sympify(e) for e in exprs], symbols=sp.numbered_symbols("c_"), order="none")
+        seed = dict(zip(vars_, tangents))
+        deriv, out, names = {}, list(temps), sp.numbered_symbols("d_")
+
+        def grad(e):
+            terms = [self._diff(e, s) * (seed[s] if s in seed else deriv[s]) for s in e.free_symbols
+                     if s in seed or deriv.get(s) is not None]
+            return sp.Add(*terms) if terms else sp.Integer(0)
+        for s, e in temps:
+            g = grad(e)
+            if g == 0:
+                deriv[s] = None
+            else:
+                d = next(names)
+                out.append((d, g))
+                deriv[s] = d
+        return Dag(out, [grad(e) for e in reduced])
+
     def derivatives(self, exprs, vars_):
         """d exprs / d vars (row-major) as plain expressions, to be differentiated again."""
         return [self._diff(e, v) for e in exprs for v in vars_]
 
     def _diff(self, e, v):
         """d e / d v, a branch's condition taken as constant: a flag parameter or the slack
-        switch selects a branch, its own derivative is none (SymPy leaves Derivative(flag > 0.5))."""
+        switch selects a branch, its own derivative is none (SymPy leaves Derivative(flag > 0.5)),
+        and the argument of a reciprocal kept unevaluated differentiated (SymPy leaves it)."""
         sp = self.sp
         d = sp.diff(e, v)
+        if not d.has(sp.Derivative):
+            return d
+        # a branch's condition has none; a kept reciprocal's (1 / UnevaluatedExpr(x)) argument is
+        # left as Derivative(x): taken now
         return d.replace(lambda x: isinstance(x, sp.Derivative) and x.expr.is_Relational, lambda x: sp.Integer(0)) \
-            if d.has(sp.Derivative) else d
+            .replace(lambda x: isinstance(x, sp.Derivative) and not x.expr.is_Relational,
+                     lambda x: self._diff(x.expr.args[0] if isinstance(x.expr, sp.UnevaluatedExpr) else x.expr, v))
 
     def jacobian_at_zero(self, exprs, vars_):
         """d exprs / d vars evaluated at vars = 0 (list of rows)."""
@@ -166,6 +206,12 @@ class CasadiMath:
         return [J[i, j] for i in range(len(exprs)) for j in range(len(vars_))]
 
     derivatives = jacobian_dag       # CasADi's derivatives are expressions already
+
+    def jvp_dag(self, exprs, vars_, tangents):
+        """sum_j d exprs / d vars_j tangents_j: CasADi's forward mode (jtimes)."""
+        ca = self.ca
+        J = ca.jtimes(ca.vertcat(*exprs), ca.vertcat(*vars_), ca.vertcat(*tangents))
+        return [J[i] for i in range(len(exprs))]
 
     def jacobian_at_zero(self, exprs, vars_):
         """d exprs / d vars evaluated at vars = 0 (list of rows)."""

@@ -163,14 +163,16 @@ class _Symbolic:
     """A context that applies the pieces to symbolic arguments: SymPy by substitution, CasADi by
     calling the pieces as Functions (which inlines their graphs)."""
 
-    def __init__(self, ns, strips, comps, flat=None):
+    def __init__(self, ns, strips, comps, flat=None, p=None):
         from . import pieces
         self.ns, self.strips = ns, strips
         self.flat = flat if flat is not None else pieces.flat_functions(ns, strips)
         self.points = pieces.point_functions(ns)
         self.signatures = Signatures(self.flat, self.points)
-        P = m.Params.symbols(ns)
-        self.p = [getattr(P, k) for k in m.PARAMETER_NAMES]
+        if p is None:
+            P = m.Params.symbols(ns)
+            p = [getattr(P, k) for k in m.PARAMETER_NAMES]
+        self.p = list(p)
         self._functions = {}
         self.comps = [list(c) for c in comps]
         self.aux = [self.call("constants", [c, self.p]) for c in self.comps]
@@ -202,16 +204,18 @@ class _Symbolic:
         return sea_sum(self, fn, scalars, cols, self.comps, self.aux)
 
 
-def compose(ns, strips, comps, t, y, u_turb, flat=None):
+def compose(ns, strips, comps, t, y, u_turb, flat=None, p=None):
     """The whole right-hand side as one symbolic graph, by interpreting the stages, for a sea of
     ``comps`` (lists of N_WAVE values or symbols; none: still water): a dict of ``f`` (q', q''),
-    ``eta_c``, ``acc`` (TLP_NACC) and ``p``, the parameter symbols they are written in. ``flat``:
-    the flat pieces (:func:`derivation.pieces.flat_functions`) if already built."""
-    ctx = _Symbolic(ns, strips, comps, flat)
+    ``eta_c``, ``acc`` (TLP_NACC), ``wave`` (the wave loads, the stages' buffer) and ``p``, the
+    parameter symbols they are written in (``p``: those to use, default new ones). ``flat``: the
+    flat pieces (:func:`derivation.pieces.flat_functions`) if already built."""
+    ctx = _Symbolic(ns, strips, comps, flat, p)
     body = dict(zip(m.BODY_FIELDS, _columns(ctx.call("body_points", [ctx.p]), strips.n_wet)))
     tower = dict(zip(m.TOWER_FIELDS, _columns(ctx.call("tower_points", [ctx.p]), strips.n_tower + 1)))
     env = run(RHS, ctx, t, y, u_turb, body, tower, strips)
-    return {"f": list(y[3:]) + list(env["acc"][:3]), "eta_c": env["eta_c"][0], "acc": env["acc"], "p": ctx.p}
+    return {"f": list(y[3:]) + list(env["acc"][:3]), "eta_c": env["eta_c"][0], "acc": env["acc"],
+            "wave": env["wave"], "p": ctx.p}
 
 
 def _columns(flat, n):

@@ -76,7 +76,63 @@ def test_check_gradients_prints_one_line_per_path(capsys):
     lines = capsys.readouterr().out.splitlines()
     assert lines[0].startswith("gradient check (at rest: equilibrium, tensions, natural periods): max relative error")
     assert float(lines[0].split("error ")[1].split()[0]) < 1e-6
+    assert "gradient check (frequency domain): not available (no design sea state" in lines[1]
     assert any(line.startswith("gradient check (time domain)") for line in lines)
+
+
+SEA = {"WaveMod": 2, "WaveHs": 6.6, "WaveTp": 9.5}
+
+
+def _in_the_sea(tmp_path, **constraints):
+    """The example with the design sea state and its spectral constraints (no check sweep)."""
+    data = {k: v for k, v in _example().items() if k != "check"}
+    data.update(sea=SEA, constraints={**data["constraints"], **constraints})
+    del data["constraints"]["tension_min"]
+    path = tmp_path / "sea.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def test_an_optimisation_in_the_sea_converges_to_one_design_and_its_gradients_check(tmp_path, capsys):
+    """With the design sea state, the tendons' mean - 3 sigma tension (the linear spectral answer)
+    bounds the design: from two starts one design, the constraint active at its limit; the
+    frequency-domain gradient check is a line under 1e-6."""
+    spec = load(_in_the_sea(tmp_path, tension_low_min=1.0e5))
+    runs = [optimize(spec, start=s, progress=None) for s in (None, [23.0, 3.5e9])]
+    assert all(r["converged"] for r in runs)
+    x = np.array([r["x"] for r in runs])
+    assert np.max(np.abs(x - x[0]) / x[0]) < 1e-6
+    e = runs[0]["at_optimum"]
+    low = [m for name, m in zip(e["names"], e["margins"]) if name.startswith("tension_low_min")]
+    assert min(low) == pytest.approx(0.0, abs=1e-6 * 1.0e5)
+    assert main(["optimize", str(tmp_path / "sea.yaml"), "--check-gradients"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    freq = next(line for line in lines if line.startswith("gradient check (frequency domain"))
+    assert float(freq.split("error ")[1].split()[0]) < 1e-6
+
+
+@pytest.mark.parametrize("change, message", [
+    ({"sea": None, "constraints": {"tension_low_min": 1e5}}, "tension_low_min are the sea's: give the design sea state"),
+    ({"sea": {"WaveMod": 1, "WaveHs": 6.6, "WaveTp": 9.5}}, "sea: regular wave .* has no spectrum"),
+    ({"sea": {**SEA, "WaveDir": 30}}, "sea.WaveDir = 30 deg: the spectral answer is of waves along"),
+    ({"sea": {**SEA, "WaveHs": -1}}, r"bad.yaml.sea: .*WaveHs.* = -1 m: must be > 0"),
+    ({"sea": "jonswap"}, "sea: must be a mapping"),
+    ({"objective": "pitch_sigma", "sea": None}, "pitch_sigma are the sea's"),
+])
+def test_bad_seas_of_an_optimisation_are_one_line(tmp_path, capsys, change, message):
+    data = {**{k: v for k, v in _example().items() if k != "check"}, "sea": SEA}
+    for k, v in change.items():
+        if v is None:
+            data.pop(k, None)
+        else:
+            data[k] = v
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump(data))
+    assert main(["optimize", str(path), "--no-check"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "Traceback" not in err[0]
+    import re
+    assert re.search(message, err[0]), err[0]
 
 
 @pytest.mark.parametrize("change, message", [

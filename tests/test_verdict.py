@@ -334,6 +334,58 @@ def test_design_check_passes_a_taut_design_and_fails_a_slack_one(tmp_path, capsy
     assert entries["slack"]["passed"] is False and entries["tendon_min_tension"]["passed"] is False
     assert "FAIL" in (tmp_path / "s" / "DESIGN_CHECK.md").read_text()
     assert (tmp_path / "s" / "design_check_utilisation.png").stat().st_size > 1000
+    # the command's figures are drawn by a second process (a new interpreter: no threads, so it
+    # forks): the same bytes as drawn in this one
+    import subprocess
+    import sys
+    from tlpgen.verdict import check, report
+    done = subprocess.run([sys.executable, "-m", "tlpgen", "design-check", str(tmp_path / "s")], capture_output=True,
+                          text=True, timeout=300)
+    assert done.returncode == 4, done.stderr
+    drawn = {p.name: p.read_bytes() for p in (tmp_path / "s").glob("design_check_*.png")}
+    files = report.write(check.check(tmp_path / "s"), tmp_path / "s")
+    assert drawn and {p.name: p.read_bytes() for p in files if p.suffix == ".png"} == drawn
+
+
+def test_the_figure_process_answers_in_order_raises_what_was_raised_and_says_when_it_died():
+    """tlpgen.files.FigureProcess, in a new interpreter (a fork needs no other threads running,
+    which this test process may have): values in the order submitted, from another process; the
+    function's own exception raised here; a process that dies is a RuntimeError, not a hang; with
+    a thread running (a fork would not copy it) the functions run here."""
+    import subprocess
+    import sys
+    script = """
+import os, threading
+from tlpgen import InputError
+from tlpgen.files import FigureProcess
+from tests.figure_jobs import die, pid_and, refuse
+with FigureProcess() as drawing:
+    for x in (1, 2, 3):
+        drawing.submit(pid_and, x)
+    answers = drawing.results()
+assert [x for _, x in answers] == [1, 2, 3] and os.getpid() not in {pid for pid, _ in answers}, answers
+for fn, kind, text in ((refuse, InputError, "figure: 7"), (die, RuntimeError, "exit code 3")):
+    with FigureProcess() as drawing:
+        drawing.submit(fn, 7)
+        try:
+            drawing.results()
+            raise SystemExit("no exception")
+        except kind as exc:
+            assert text in str(exc), exc
+stop = threading.Event()
+worker = threading.Thread(target=stop.wait)
+worker.start()
+with FigureProcess() as drawing:
+    drawing.submit(pid_and, 5)
+    assert drawing.results() == [(os.getpid(), 5)]
+stop.set()
+worker.join()
+print("ok")
+"""
+    from pathlib import Path
+    root = Path(__file__).resolve().parent.parent
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120, cwd=root)
+    assert done.returncode == 0 and done.stdout.strip() == "ok", done.stderr
 
 
 def test_design_check_of_a_folder_without_a_sweep_is_one_line(tmp_path, capsys):
@@ -463,6 +515,27 @@ def test_a_fatigue_dlc_is_judged_by_fatigue_and_slack_and_part_of_its_bins_passe
     assert d["fatigue"]["passed"] is None and "60 %" in d["fatigue"]["note"] and d["fatigue"]["covered"] == 0.6
     assert any(item.startswith("tendon_min_tension (no ultimate case") for item in d["not_assessed"])
     assert d["verdict"] == v["verdict"] == "INCOMPLETE"
+
+
+@pytest.mark.parametrize("section, msg", [({"slack": {"limit": "lots"}}, "criteria.slack.limit"),
+                                           ({"pitch": {"limit_deg": -1}}, "criteria.pitch.limit_deg"),
+                                           ({"fatigue": {"sn_curve": {"area": 0.1}}}, "criteria.fatigue.sn_curve"),
+                                           ("all", "criteria: must be a mapping")])
+def test_criteria_in_the_sweep_state_are_checked_again_when_judged(tmp_path, capsys, section, msg):
+    """design-check parses the sweep state's criteria as the sweep file's: one edited there (its
+    digest recomputed, so that it reads as the sweep's own) is one line and exit 2, not a crash."""
+    from tlpgen.cli import main
+    from tlpgen.sweeps.store import _digest
+    _gentle(tmp_path)
+    path = tmp_path / "g" / "sweep.json"
+    state = json.loads(path.read_text())
+    state["criteria_section"] = section
+    content = {k: v for k, v in state.items() if k != "sha256"}
+    path.write_text(json.dumps({**content, "sha256": _digest(content)}))
+    capsys.readouterr()
+    assert main(["design-check", str(tmp_path / "g")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert msg in err and "sweep.json" in err and len(err.splitlines()) == 1
 
 
 def test_a_new_sn_curve_needs_no_new_run(tmp_path, capsys):

@@ -255,12 +255,15 @@ class Library:
         self._check(man)
         self.parameter_names = [p["name"] for p in man["parameters"]]
         self.n_wet = man["strips"]["n_wet"]
-        self.functions = {}
+        self.functions, self._raw = {}, {}
         for name, entry in man["functions"].items():
             fn = getattr(self.lib, f"{man['prefix']}_{name}")
             fn.argtypes = [_DOUBLES] * (len(entry["args"]) + 1)
             fn.restype = None
             self.functions[name] = (fn, [(a["name"], a["size"]) for a in entry["args"]], entry["out_size"])
+            raw = self.lib[f"{man['prefix']}_{name}"]          # a second prototype, of addresses: call_rows
+            raw.argtypes, raw.restype = [ctypes.c_void_p] * (len(entry["args"]) + 1), None
+            self._raw[name] = raw
         self.point_functions = {}
         for name, entry in man["point_functions"].items():
             fn = getattr(self.lib, f"{man['prefix']}_{name}")
@@ -299,6 +302,32 @@ class Library:
             arrays.append(a)
         out = np.empty(n_out)
         fn(*arrays, out)
+        return out
+
+    def call_rows(self, name, *args):
+        """A generated function at each of n rows of its arguments: an argument of the manifest's
+        size is every row's, one of n x size gives each row its own. Returns n x the output.
+        The shapes are checked once, not per row (a loop of :meth:`call` pays that every time)."""
+        fn, spec, n_out = self.functions[name]
+        if len(args) != len(spec):
+            raise TypeError(f"{name} takes {len(spec)} arguments ({', '.join(a for a, _ in spec)})")
+        arrays, rows = [], None
+        for value, (arg, size) in zip(args, spec):
+            a = np.ascontiguousarray(value, dtype=np.float64)
+            a = a.reshape(1, -1) if a.size == size else a.reshape(-1, size) if a.ndim == 2 and a.shape[1] == size else None
+            if a is None:
+                raise ValueError(f"{name}: argument {arg} must have {size} values, or rows of them")
+            if a.shape[0] > 1:
+                if rows not in (None, a.shape[0]):
+                    raise ValueError(f"{name}: argument {arg} has {a.shape[0]} rows, another {rows}")
+                rows = a.shape[0]
+            arrays.append(a)
+        rows = rows or 1
+        out = np.empty((rows, n_out))
+        base = [(a.ctypes.data, a.shape[1] * 8 if a.shape[0] > 1 else 0) for a in arrays]
+        raw, o = self._raw[name], out.ctypes.data
+        for r in range(rows):
+            raw(*[b + r * step for b, step in base], o + r * n_out * 8)
         return out
 
     def call_points(self, name, *args, **points):

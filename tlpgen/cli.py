@@ -164,8 +164,10 @@ def cmd_design_check(args):
     if Path(args.dir).is_dir():
         from .files import remove_named
         remove_named(args.dir, report.VERDICT_FILES)      # a check that is refused leaves no verdict of before
-    verdict = check.check(args.dir)
-    files = report.write(verdict, args.dir)
+    from .files import FigureProcess
+    with FigureProcess() as drawing:                   # matplotlib imported beside the check
+        verdict = check.check(args.dir)
+        files = report.write(verdict, args.dir, drawing)
     if args.json:
         print(report.as_json(verdict))
     else:
@@ -183,15 +185,20 @@ def cmd_optimize(args):
     spec = load(args.file)
     if args.check_gradients:
         g = check_gradients(spec)
-        _print([f"gradient check (at rest: equilibrium, tensions, natural periods): max relative error "
-                f"{g['at_rest']:.2e} over {g['variables']} design variables"
-                + ("" if g["at_rest"] <= GRADIENT_TOL else f": FAILS (more than {GRADIENT_TOL:g})"),
-                "gradient check (frequency domain, the spectral answer): not available (not built yet)",
+
+        def line(path, err):
+            return (f"gradient check ({path}): max relative error {err:.2e} over {g['variables']} design variables"
+                    + ("" if err <= GRADIENT_TOL else f": FAILS (more than {GRADIENT_TOL:g})"))
+        _print([line("at rest: equilibrium, tensions, natural periods", g["at_rest"]),
+                line("frequency domain: the sea's sigmas and tensions", g["spectral"]) if g["spectral"] is not None
+                else "gradient check (frequency domain): not available (no design sea state: give sea: in the file)",
                 "gradient check (time domain): not available (not built yet)"])
-        return EXIT_OK if g["at_rest"] <= GRADIENT_TOL else EXIT_FAILED_CASES
+        worst = max(g["at_rest"], g["spectral"] or 0.0)
+        return EXIT_OK if worst <= GRADIENT_TOL else EXIT_FAILED_CASES
     out = output_dir(args.out if args.out is not None else Path("out") / "optimize" / spec["name"])
     print(f"optimising {spec['name']}: {describe(spec['objective'])[0]} of {spec['platform'].name} over "
-          f"{', '.join(spec['fields'])} (SLSQP, exact gradients at rest)", flush=True)
+          f"{', '.join(spec['fields'])} (SLSQP, exact gradients at rest"
+          f"{'' if spec['sea'] is None else ' and in ' + spec['sea'].describe()})", flush=True)
     result = optimize(spec, progress=lambda line: print(line, flush=True))
     verdict = None
     run_check = spec["check"] is not None and result["converged"] and not args.no_check
@@ -411,7 +418,8 @@ def parser():
     dck.add_argument("dir", help="the sweep's output folder")
     dck.add_argument("--json", action="store_true", help="print the verdict as JSON")
     dck.set_defaults(func=cmd_design_check)
-    opt = sub.add_parser("optimize", help="size a platform by SLSQP with exact gradients at rest, then judge the "
+    opt = sub.add_parser("optimize", help="size a platform by SLSQP with exact gradients (at rest; in the design sea "
+                         "state by the spectral answer), then judge the "
                          "optimum in the time domain (the file's check sweep); exit 0 converged and passed, 1 not "
                          "converged, 4 the check is not a pass")
     opt.add_argument("file", help="the optimisation file (YAML; see tlpgen/examples/optimize_model1.yaml)")

@@ -12,6 +12,7 @@ from __future__ import annotations
 import ctypes
 import json
 import ast
+import functools
 from pathlib import Path
 
 import numpy as np
@@ -127,7 +128,13 @@ def size_of(expr: str, env: dict) -> int:
         if isinstance(node, ast.Compare) and len(node.ops) == 1 and type(node.ops[0]) in _CMP:
             return _CMP[type(node.ops[0])](ev(node.left), ev(node.comparators[0]))
         raise BuildError(f"contract size {expr!r}: {ast.dump(node)} is not a size expression: run `make derive`")
-    return int(ev(ast.parse(expr, mode="eval")))
+    return int(ev(_parsed(expr)))
+
+
+@functools.lru_cache(maxsize=None)
+def _parsed(expr: str):
+    """A size expression's syntax tree, parsed once (a struct is built for every handle)."""
+    return ast.parse(expr, mode="eval")
 
 
 class Contract:

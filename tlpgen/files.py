@@ -247,3 +247,110 @@ def save_figure(fig, path, dpi: int = 100) -> Path:
     with atomic(path) as fh:
         fig.savefig(fh, format=fmt, dpi=dpi)
     return Path(path)
+
+
+
+
+
+class FigureProcess:
+    """Figures drawn by other processes while this one goes on: one started (forked) first
+    imports matplotlib (about 0.4 s) while the caller computes what to draw, then forks a second
+    (matplotlib already imported: no second import to wait for); :meth:`submit` hands them in turn
+    a module-level function and its arguments (pickled), :meth:`results` gives what the functions
+    returned in the order submitted, or raises the first exception one raised. Where a fork is
+    not safe (no fork on the platform, or threads running, which a fork would not copy) each
+    function runs in this process when submitted: the same files either way. A context manager:
+    the processes are ended on exit."""
+
+    def __init__(self, processes: int = 2):
+        import multiprocessing
+        import threading
+        self._conns, self._jobs, self._inline, self._proc = [], [], [], None
+        if "fork" in multiprocessing.get_all_start_methods() and threading.active_count() == 1:
+            ctx = multiprocessing.get_context("fork")
+            pipes = [ctx.Pipe() for _ in range(processes)]
+            self._conns = [mine for mine, _ in pipes]
+            # the processes close their copies of this side's ends, or would never read the pipes' ends
+            self._proc = ctx.Process(target=_figure_workers, args=([c for _, c in pipes], self._conns), daemon=True)
+            self._proc.start()
+            for _, child in pipes:
+                child.close()
+
+    def submit(self, fn, *args) -> None:
+        if not self._conns:
+            self._inline.append(fn(*args))
+            return
+        conn = self._conns[len(self._jobs) % len(self._conns)]
+        conn.send((fn, args))
+        self._jobs.append(conn)
+
+    def results(self) -> list:
+        if not self._conns:
+            return self._inline
+        answers = []
+        for conn in self._jobs:
+            try:
+                answers.append(conn.recv())
+            except EOFError:
+                self._proc.join(5.0)
+                code = self._proc.exitcode            # the first process's (the second is its child)
+                raise RuntimeError("a figure process ended without an answer"
+                                   + (f" (exit code {code})" if code is not None else "")) from None
+        self._jobs = []
+        for ok, value in answers:
+            if not ok:
+                raise value
+        return [value for _, value in answers]
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        for conn in self._conns:
+            conn.close()                        # the processes, waiting for work, read the end and leave
+        if self._proc is not None:
+            self._proc.join(5.0)
+            if self._proc.is_alive():
+                self._proc.terminate()
+                self._proc.join()
+        return False
+
+
+def _figure_workers(conns, parent_ends) -> None:
+    """:class:`FigureProcess`'s processes: the caller's ends closed, matplotlib imported, one
+    process forked per further pipe, and each serving its pipe: (function, arguments) run until
+    the pipe ends, each one's value or exception sent back."""
+    import pickle
+    import signal
+    signal.signal(signal.SIGINT, signal.SIG_IGN)      # an interrupt is the caller's: it ends the pipes
+    for end in parent_ends:
+        end.close()
+    import matplotlib.backends.backend_agg  # noqa: F401  (the imports the drawing waits for, made now)
+    import matplotlib.figure  # noqa: F401
+    children, mine = [], conns[0]
+    for conn in conns[1:]:
+        pid = os.fork()
+        if pid == 0:
+            mine, children = conn, []
+            break
+        children.append(pid)
+    for conn in conns:
+        if conn is not mine:
+            conn.close()
+    while True:
+        try:
+            fn, args = mine.recv()
+        except EOFError:
+            break
+        try:
+            answer = (True, fn(*args))
+        except BaseException as exc:        # sent back, to be raised there
+            answer = (False, exc)
+        try:
+            mine.send(answer)
+        except (pickle.PicklingError, TypeError, AttributeError):
+            mine.send((False, RuntimeError(f"figure process: {answer[1]!r}")))
+    if mine is not conns[0]:
+        os._exit(0)
+    for pid in children:
+        os.waitpid(pid, 0)

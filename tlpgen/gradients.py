@@ -120,7 +120,7 @@ def at_rest(platform: Platform, fields=(), options: ModelOptions | None = None, 
         dlam = np.real(np.einsum("i,ijk,j->k", psi.conj(), dK - li * dM, phi) / (psi.conj() @ M @ phi))
         d_periods[mode["name"]] = -math.pi * li ** -1.5 * dlam            # T = 2 pi lambda^-1/2
     out.update(field_values=[getattr(platform, f) for f in fields], d_equilibrium=dq, d_tension=Tq @ dq + Tp @ P,
-               d_periods=d_periods)
+               d_periods=d_periods, stiffness=K, mass=M, d_stiffness=dK, d_mass=dM)
     return out
 
 

@@ -55,9 +55,7 @@ def excitations(platform: Platform, omegas, amplitude: float = 1e-4, backend: st
     each of ``omegas`` (rad/s): the strips' (Morison inertia and keel pressure, drag off, no
     stretching) of the options' layer and hydrodynamics, and with potential flow the hull's
     X(omega); F(t) = Re(F_hat e^(-i omega t)); one compiled model for them all."""
-    lin_platform = platform.replace(hydro=dataclasses.replace(platform.hydro, cd=0.0))
-    model = CompiledModel(lin_platform, LoadCase(wave_height=0.0), (options or ModelOptions()).replace(stretch="none"),
-                          0.0, backend)
+    model = excitation_model(platform, options, backend)
     omegas = _positive("omegas", omegas, "rad/s", 100.0)
     check_number("amplitude", amplitude, "> 0 and <= 10 m", lambda v: 0 < v <= 10, "m")
     out = []
@@ -68,6 +66,14 @@ def excitations(platform: Platform, omegas, amplitude: float = 1e-4, backend: st
         out.append((f0 + 1j * f1) / amplitude)
     out = np.array(out)
     return out + model.hydro.at(omegas)[2] if model.hydro is not None else out
+
+
+def excitation_model(platform: Platform, options: ModelOptions | None = None, backend: str = "sympy") -> CompiledModel:
+    """The model :func:`excitations` evaluates: the platform's with its drag off (Cd 0) and the
+    free surface unstretched, in still air."""
+    lin_platform = platform.replace(hydro=dataclasses.replace(platform.hydro, cd=0.0))
+    return CompiledModel(lin_platform, LoadCase(wave_height=0.0), (options or ModelOptions()).replace(stretch="none"),
+                         0.0, backend)
 
 
 def hull_terms(model: CompiledModel, omegas):

@@ -56,12 +56,15 @@ def drag_strips(platform: Platform):
 
 
 def spectral_response(platform: Platform, sea: SeaState, drag: bool = True, n: int = 400, tol: float = 1e-4,
-                      max_iter: int = 100, options=None) -> dict:
+                      max_iter: int = 100, options=None, omegas=None) -> dict:
     """The linear response to ``sea`` (its target spectrum): omega (rad/s), S (m^2 s/rad), H
-    (n x 3 per m), the response spectra (m^2 s/rad, rad^2 s/rad), sigma per DOF (m, m, rad) and
-    the drag linearisation's iterations; ``drag=False``: the plain linear RAOs. ``options``: the
-    layer and hydrodynamics (default layer B; with potential flow the hull's A(omega), B(omega)
-    and X(omega), tlpgen.rao.hull_terms)."""
+    (n x 3 per m), the response spectra (m^2 s/rad, rad^2 s/rad), sigma per DOF (m, m, rad), the
+    legs' tension sigma (N; tension_rao N/m, through the tensions' tangent at the equilibrium)
+    and the drag linearisation's iterations and strip damping (Bx, Bz, N s/m); ``drag=False``:
+    the plain linear RAOs. ``options``: the layer and hydrodynamics (default layer B; with
+    potential flow the hull's A(omega), B(omega) and X(omega), tlpgen.rao.hull_terms).
+    ``omegas``: the integration grid (rad/s; default :func:`frequencies` of n points), given to
+    hold it fixed while the design changes (tlpgen.gradients.spectral)."""
     if isinstance(n, bool) or not isinstance(n, int) or not 20 <= n <= 100_000:
         raise InputError(f"n = {n!r}: must be an integer from 20 to 100000 (frequencies)")
     check_number("tol", tol, "> 0 and < 1", lambda v: 0 < v < 1)
@@ -69,45 +72,14 @@ def spectral_response(platform: Platform, sea: SeaState, drag: bool = True, n: i
         raise InputError(f"spectral: sea = {sea!r}: needs a sea with a spectrum (a JONSWAP, a user spectrum or a "
                          "wave record)")
     sea.check(platform.site)         # its steepness, and its energy between the cut-offs
-    lin = linearize(platform, options=options)
-    omegas = frequencies(sea, lin, n)
-    S = sea.spectrum(omegas)
-    if not np.any(np.asarray(S) > 0):
-        raise InputError(f"spectral: {sea.describe()}: its spectrum is zero between its cut-offs")
-    S = np.asarray(S, float)
-    F = excitations(platform, omegas, options=options)
-    dA, B_hull = hull_terms(CompiledModel(platform, None, options), omegas)
-    k = wave_numbers(omegas, platform.site.water_depth, platform.site.g)
-    h = platform.site.water_depth
-    st = drag_strips(platform)
-    zg = st["z"] + st["z_G"]                                    # strip depth z (m, SWL 0)
-    profiles = airy_profiles(k, np.minimum(zg, 0.0), h)
-    phase = np.exp(1j * np.outer(k, st["x"]))
-    unit = np.column_stack([np.ones_like(omegas), omegas, k, np.zeros_like(omegas), np.ones_like(omegas),
-                            np.zeros_like(omegas)])        # a component of unit amplitude at each omega
-
-    def hat(name):
-        """Re(hat e^(-i w t)) of a field per m of amplitude at the strips (tlpgen.airy's, the model's)."""
-        prof, G = phasor(name, unit, 0.0)
-        return G[:, None] * profiles[prof][0] * phase
-    u_hat, w_hat = hat("ku"), hat("kw")
-    dw = np.gradient(omegas)
-    Jx = np.stack([np.ones_like(st["x"]), np.zeros_like(st["x"]), st["z"]], 1)   # force along x -> (Fx, Fz, My)
-    Jz = np.stack([np.zeros_like(st["x"]), np.ones_like(st["x"]), -st["x"]], 1)
-    Bx = Bz = np.zeros_like(st["x"])
-    history = []
+    system = drag_system(platform, sea, omegas, n, options)
+    zero = np.zeros_like(system["strips"]["x"])
+    Bx, Bz, history = zero, zero, []
     for it in range(max_iter if drag else 1):
-        Cd = (Jx.T * Bx) @ Jx + (Jz.T * Bz) @ Jz
-        Fd = (u_hat * (Bx * st["pxx"])) @ Jx + (w_hat * (Bz * st["pzz"])) @ Jz
-        H = np.array([np.linalg.solve(impedance(lin, w, a, b + Cd), f + fd)
-                      for w, f, fd, a, b in zip(omegas, F, Fd, dA, B_hull)])
+        H = solve(system, Bx, Bz)
         if not drag:
             break
-        vx = -1j * omegas[:, None] * (H[:, [0]] + H[:, [2]] * st["z"])        # body velocity at the strips
-        vz = -1j * omegas[:, None] * (H[:, [1]] - H[:, [2]] * st["x"])
-        sx = np.sqrt(np.sum(np.abs(st["pxx"] * (u_hat - vx)) ** 2 * (S * dw)[:, None], 0))
-        sz = np.sqrt(np.sum(np.abs(st["pzz"] * (w_hat - vz)) ** 2 * (S * dw)[:, None], 0))
-        Bx_new, Bz_new = st["b"] * GAUSSIAN_DRAG * sx, st["b"] * GAUSSIAN_DRAG * sz
+        Bx_new, Bz_new = strip_damping(system, H)
         change = max(np.max(np.abs(Bx_new - Bx)), np.max(np.abs(Bz_new - Bz))) / max(np.max(Bx_new), np.max(Bz_new), 1e-30)
         history.append(change)
         Bx, Bz = 0.5 * (Bx + Bx_new), 0.5 * (Bz + Bz_new)
@@ -115,10 +87,87 @@ def spectral_response(platform: Platform, sea: SeaState, drag: bool = True, n: i
             break
     else:
         raise InputError(f"spectral: the stochastic drag linearisation did not converge in {max_iter} iterations")
+    S, dw = system["S"], system["dw"]
     R = np.abs(H) ** 2 * S[:, None]
-    sigma = np.sqrt(np.sum(R * dw[:, None], 0))
-    return dict(omega=omegas, S=S, H=H, response=R, sigma=sigma, iterations=len(history), drag=drag,
-                sigma_eta=float(math.sqrt(np.sum(S * dw))), linearisation=lin)
+    tension_rao = H @ system["tension_q"].T
+    return dict(omega=system["omega"], S=S, H=H, response=R, sigma=np.sqrt(np.sum(R * dw[:, None], 0)),
+                tension_rao=tension_rao, tension_sigma=np.sqrt(np.sum(np.abs(tension_rao) ** 2 * (S * dw)[:, None], 0)),
+                iterations=len(history), drag=drag, Bx=Bx, Bz=Bz, sigma_eta=float(math.sqrt(np.sum(S * dw))),
+                linearisation=system["lin"], system=system)
+
+
+def drag_system(platform: Platform, sea: SeaState, omegas=None, n: int = 400, options=None) -> dict:
+    """What the drag linearisation's fixed point reads, at the still-water equilibrium: the
+    linearisation (lin), the grid omega (rad/s) with its spectrum S and weights dw, the
+    excitation F (n x 3 per m), the hull's dA, B (n x 3 x 3), the line strips (drag_strips), the
+    wave velocities per m of amplitude there u_hat, w_hat (n x strips, m/s), their rows Jx, Jz
+    (strips x 3: a force along x or z -> (F_x, F_z, M_y)) and the legs' tension tangent
+    tension_q (legs x 3, N/m, N/rad)."""
+    lin = linearize(platform, options=options)
+    omegas = frequencies(sea, lin, n) if omegas is None else np.asarray(omegas, float)
+    S = np.asarray(sea.spectrum(omegas), float)
+    if not np.any(S > 0):
+        raise InputError(f"spectral: {sea.describe()}: its spectrum is zero between its cut-offs")
+    model = CompiledModel(platform, None, options)
+    dA, B_hull = hull_terms(model, omegas)
+    st = drag_strips(platform)
+    k = wave_numbers(omegas, platform.site.water_depth, platform.site.g)
+    zg = st["z"] + st["z_G"]                                    # strip depth z (m, SWL 0)
+    profiles = airy_profiles(k, np.minimum(zg, 0.0), platform.site.water_depth)
+    phase = np.exp(1j * np.outer(k, st["x"]))
+    unit = np.column_stack([np.ones_like(omegas), omegas, k, np.zeros_like(omegas), np.ones_like(omegas),
+                            np.zeros_like(omegas)])        # a component of unit amplitude at each omega
+
+    def hat(name):
+        """Re(hat e^(-i w t)) of a field per m of amplitude at the strips (tlpgen.airy's, the model's),
+        and its derivatives along the strip's x and z (m^-1)."""
+        prof, G = phasor(name, unit, 0.0)
+        value, d_z = G[:, None] * profiles[prof][0] * phase, G[:, None] * profiles[prof][1] * phase
+        return value, 1j * k[:, None] * value, np.where(zg <= 0.0, d_z, 0.0)
+    (u_hat, u_x, u_z), (w_hat, w_x, w_z) = hat("ku"), hat("kw")
+    one, nil = np.ones_like(st["x"]), np.zeros_like(st["x"])
+    legs = model.lib.call("tensions_jacobian", lin.y[:3], model.p).reshape(-1, 3)
+    return dict(lin=lin, omega=omegas, S=S, dw=np.gradient(omegas), F=excitations(platform, omegas, options=options),
+                dA=dA, B_hull=B_hull, strips=st, u_hat=u_hat, w_hat=w_hat, u_x=u_x, u_z=u_z, w_x=w_x, w_z=w_z,
+                Jx=np.stack([one, nil, st["z"]], 1), Jz=np.stack([nil, one, -st["x"]], 1), tension_q=legs)
+
+
+def impedances(system: dict, Bx, Bz) -> np.ndarray:
+    """Z(omega) (n x 3 x 3) with the strips' linearised drag damping C_d = sum B J J^T."""
+    Jx, Jz = system["Jx"], system["Jz"]
+    Cd = (Jx.T * Bx) @ Jx + (Jz.T * Bz) @ Jz
+    return impedance(system["lin"], system["omega"][:, None, None], system["dA"], system["B_hull"] + Cd)
+
+
+def solve(system: dict, Bx, Bz) -> np.ndarray:
+    """H (n x 3 per m) = Z^-1 (F + F_d) for the strip damping Bx, Bz (N s/m each strip):
+    F_d = sum B J u_hat, the drag's excitation."""
+    st = system["strips"]
+    Fd = (system["u_hat"] * (Bx * st["pxx"])) @ system["Jx"] + (system["w_hat"] * (Bz * st["pzz"])) @ system["Jz"]
+    return np.linalg.solve(impedances(system, Bx, Bz), (system["F"] + Fd)[..., None])[..., 0]
+
+
+def body_velocities(system: dict, H):
+    """The body's velocity per m of amplitude at the line strips (n x strips, m/s): along x and z."""
+    st, w = system["strips"], system["omega"][:, None]
+    return -1j * w * (H[:, [0]] + H[:, [2]] * st["z"]), -1j * w * (H[:, [1]] - H[:, [2]] * st["x"])
+
+
+def relative_velocities(system: dict, H):
+    """The relative normal velocities per m of amplitude at the line strips (n x strips, m/s):
+    the wave's minus the body's, each projected normal to its member (P_xx, P_zz)."""
+    st = system["strips"]
+    vx, vz = body_velocities(system, H)
+    return st["pxx"] * (system["u_hat"] - vx), st["pzz"] * (system["w_hat"] - vz)
+
+
+def strip_damping(system: dict, H):
+    """The damping per strip (Bx, Bz, N s/m) that the response H gives: B = (1/2) rho Cd D w
+    sqrt(8/pi) sigma, sigma the standard deviation of the relative normal velocity."""
+    weight = (system["S"] * system["dw"])[:, None]
+    ex, ez = relative_velocities(system, H)
+    b = system["strips"]["b"] * GAUSSIAN_DRAG
+    return b * np.sqrt(np.sum(np.abs(ex) ** 2 * weight, 0)), b * np.sqrt(np.sum(np.abs(ez) ** 2 * weight, 0))
 
 
 def wave_band(sea: SeaState, lin_result: dict):

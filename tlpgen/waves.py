@@ -53,6 +53,13 @@ def maccamy_fuchs(k, radius, cm):
     return 4j / (np.pi * ka ** 2 * h1vp(1, ka) * cm)
 
 
+def maccamy_fuchs_radius_derivative(k, radius, cm):
+    """d c / d radius (1/m) of :func:`maccamy_fuchs`: c (-2/a - k H1''(ka) / H1'(ka))."""
+    from scipy.special import h1vp
+    ka = np.asarray(k, float) * radius
+    return maccamy_fuchs(k, radius, cm) * (-2.0 / radius - np.asarray(k, float) * h1vp(1, ka, 2) / h1vp(1, ka))
+
+
 def model_components(components, radius=None, cm=None, mcf=False):
     """Wave components (n x 4: A, omega, k, phase) as the compiled model takes them (n x 6), with
     each one's MacCamy-Fuchs factor (c_re, c_im) when ``mcf``, else Morison's (1, 0)."""

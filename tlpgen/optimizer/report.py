@@ -26,6 +26,7 @@ def summary(spec: dict, result: dict, verdict: dict | None, skipped: str = "") -
                     equilibrium=[float(v) for v in rest["equilibrium"]])
     return dict(name=spec["name"], source=spec["source"], platform=spec["platform"].name,
                 hydro=spec["options"].hydro_model, objective=spec["objective"], constraints=spec["constraints"],
+                sea=spec["sea"].describe() if spec.get("sea") is not None else None,
                 bounds=dict(zip(spec["fields"], spec["bounds"])), converged=result["converged"],
                 message=result["message"], iterations=result["iterations"], evaluations=result["evaluations"],
                 start=state(result["at_start"]), optimum=state(result["at_optimum"]), history=result["history"],
@@ -44,15 +45,18 @@ def markdown(s: dict) -> str:
     text, unit = describe(s["objective"])
     a, b = s["start"], s["optimum"]
     lines = [f"# Optimisation: {s['name']}", "",
-             f"{s['platform']}, layer C with {s['hydro']} hydrodynamics, at rest: minimise {text}"
+             f"{s['platform']}, layer C with {s['hydro']} hydrodynamics, at rest"
+             f"{'' if s.get('sea') is None else ' and in ' + s['sea'] + ' (the linear spectral answer)'}: minimise {text}"
              f"{'' if unit == 'weighted' else f' ({unit})'}; "
-             f"SLSQP with the exact gradients at rest (tlpgen.gradients), {s['iterations']} iterations, "
+             f"SLSQP with exact gradients (tlpgen.gradients{'' if s.get('sea') is None else ', tlpgen.spectral_gradients'}), "
+             f"{s['iterations']} iterations, "
              f"{s['evaluations']} evaluations: {'converged' if s['converged'] else 'NOT converged'} "
              f"({s['message']}).", "", "| | start | optimum | bounds |", "|---|---|---|---|"]
     for f, (lo, hi) in s["bounds"].items():
         lines.append(f"| {axis_label(f)} | {a['values'][f]:.6g} | {b['values'][f]:.6g} | {lo:g} - {hi:g} |")
     for k, u in OBJECTIVES.items():
-        lines.append(f"| {k} ({u}) | {a['quantities'][k]:.6g} | {b['quantities'][k]:.6g} | |")
+        if k in b["quantities"]:            # the sea's only with a sea
+            lines.append(f"| {k} ({u}) | {a['quantities'][k]:.6g} | {b['quantities'][k]:.6g} | |")
     lines.append(f"| **objective** ({unit}) | {a['objective']:.6g} | **{b['objective']:.6g}** | |")
     for k in b["periods_s"]:
         lines.append(f"| {k} period (s) | {a['periods_s'][k]:.4f} | {b['periods_s'][k]:.4f} | |")
@@ -66,8 +70,10 @@ def markdown(s: dict) -> str:
             limit, unit = f"{'-' if key.endswith('min') else '+'}{100 * HEAVE_SHARE:g} % of the draft", "m"
         lines.append(f"| {name} | {limit} | {margin:.4g} {unit} |")
     c = s["check"]
-    lines += ["", "The constraints are at rest (the still-water equilibrium and its natural periods): the "
-                  "optimum's behaviour in a sea is the time-domain check's."]
+    lines += ["", ("The constraints are at rest (the still-water equilibrium and its natural periods)" +
+                   ("" if s.get("sea") is None else " and in the sea by the linear spectral answer (Morison or "
+                    "MacCamy-Fuchs, the drag linearised stochastically, on the start's frequency grid)") +
+                   ": the optimum's behaviour in a sea, nonlinear, is the time-domain check's.")]
     if c is None:
         lines.append(f"The optimum is not judged in the time domain: {s['check_skipped'] or 'no check sweep was given'}.")
     else:

@@ -11,6 +11,8 @@ import numpy as np
 from ..dual import Dual, value_and_tangent
 from ..errors import InputError
 from ..gradients import Seeded, at_rest, finite_differences, relative_error
+from ..params import DOF
+from ..spectral_gradients import spectral
 from .spec import CONSTRAINTS
 
 MAX_ITER = 100      # SLSQP's iterations
@@ -40,12 +42,19 @@ def evaluate(spec: dict, x, exact: bool = True) -> dict:
     unit) and (``exact``) their gradients along the variables, the quantities at rest
     (tlpgen.gradients)."""
     platform = platform_at(spec, x)
-    rest = at_rest(platform, spec["fields"] if exact else (), spec["options"])
-    n = len(spec["fields"])
+    n, fields = len(spec["fields"]), spec["fields"] if exact else ()
+    sea = None
+    if spec.get("spectral"):                   # the sea's answer, and the state at rest it is taken at
+        sea = spectral(platform, spec["sea"], fields, spec["options"], omegas=spec["omegas"])
+        rest = sea["rest"]
+    else:
+        rest = at_rest(platform, fields, spec["options"])
     if not exact:      # zero tangents where a gradient would be
         rest = {**rest, "d_tension": np.zeros((len(rest["tension"]), n)), "d_equilibrium": np.zeros((3, n)),
                 "d_periods": {k: np.zeros(n) for k in rest["periods"]}}
-    named = quantities(Seeded.along(platform, spec["fields"]), rest)
+        if sea is not None:
+            sea = {**sea, "d_sigma": np.zeros((3, n)), "d_tension_low": np.zeros((len(rest["tension"]), n))}
+    named = quantities(Seeded.along(platform, spec["fields"]), rest, sea)
     f, df = 0.0, np.zeros(n)
     for name, weight in spec["objective"].items():
         value, tangent = value_and_tangent(named[name], n)
@@ -53,9 +62,12 @@ def evaluate(spec: dict, x, exact: bool = True) -> dict:
     g, dg, names, scales = [], [], [], []
     for name, limit in spec["constraints"].items():
         _, what, side = CONSTRAINTS[name]
-        if what == "tension":                      # every leg's
-            values, grads = rest["tension"], rest["d_tension"]
+        if what in ("tension", "tension_low"):    # every leg's
+            values, grads = (rest["tension"], rest["d_tension"]) if what == "tension" else \
+                (sea["tension_low"], sea["d_tension_low"])
             labels = [f"{name} (leg {i + 1})" for i in range(len(values))]
+        elif what in named:                       # a quantity of the sea's
+            values, grads, labels = [named[what].value], [named[what].tangent], [name]
         else:
             values, grads, labels = [rest["periods"][what]], [rest["d_periods"][what]], [name]
         for v, d, label in zip(values, grads, labels):
@@ -78,16 +90,20 @@ def evaluate(spec: dict, x, exact: bool = True) -> dict:
                 quantities={k: value_and_tangent(v, n)[0] for k, v in named.items()})
 
 
-def quantities(p, rest: dict) -> dict:
+def quantities(p, rest: dict, sea: dict | None = None) -> dict:
     """The objective's named quantities of a platform (its fields may be Duals: tlpgen.dual) and
     its state at rest (tlpgen.gradients.at_rest's): displacement V (m^3), pretension (N per
     tether: the legs' mean at the equilibrium, not the T0 at q = 0), hull_area pi D d + pi D^2 / 4
     (m^2: the wetted wall and the keel, a steel-mass proxy at a given wall thickness) and
     tendon_steel n_t L_u EA / E_STEEL (m^3: the tendons' steel, their EA over steel's modulus
-    their area)."""
+    their area); with ``sea`` (tlpgen.spectral_gradients.spectral's) surge_sigma, heave_sigma (m)
+    and pitch_sigma (rad), the response's standard deviations in the design sea state."""
     dv = p.derived
-    return dict(displacement=dv.V, pretension=Dual(float(np.mean(rest["tension"])), np.mean(rest["d_tension"], axis=0)),
-                hull_area=math.pi * p.diameter * p.draft + dv.A_c, tendon_steel=p.n_tethers * dv.L_u * p.tether_ea / E_STEEL)
+    out = dict(displacement=dv.V, pretension=Dual(float(np.mean(rest["tension"])), np.mean(rest["d_tension"], axis=0)),
+               hull_area=math.pi * p.diameter * p.draft + dv.A_c, tendon_steel=p.n_tethers * dv.L_u * p.tether_ea / E_STEEL)
+    if sea is not None:
+        out.update({f"{dof}_sigma": Dual(sea["sigma"][i], sea["d_sigma"][i]) for i, dof in enumerate(DOF)})
+    return out
 
 
 def optimize(spec: dict, start=None, progress=print, gradients: str = "exact") -> dict:
@@ -153,8 +169,16 @@ def optimize(spec: dict, start=None, progress=print, gradients: str = "exact") -
 
 def check_gradients(spec: dict, x=None) -> dict:
     """The gradients at x (default the start) against Richardson-extrapolated central differences
-    (tlpgen.gradients.finite_differences): the largest relative error over the variables."""
+    (tlpgen.gradients.finite_differences, tlpgen.spectral_gradients.finite_differences): the
+    largest relative error over the variables at rest and, with a design sea state, of the
+    spectral answer (None without one)."""
+    from .. import spectral_gradients as sg
     platform = platform_at(spec, spec["start"] if x is None else x)
     exact = at_rest(platform, spec["fields"], spec["options"])
     fd = finite_differences(platform, spec["fields"], spec["options"])
-    return dict(at_rest=relative_error(exact, fd), variables=len(spec["fields"]))
+    out = dict(at_rest=relative_error(exact, fd), spectral=None, variables=len(spec["fields"]))
+    if spec.get("sea") is not None:
+        exact = spectral(platform, spec["sea"], spec["fields"], spec["options"], omegas=spec["omegas"])
+        fd = sg.finite_differences(platform, spec["sea"], spec["fields"], spec["omegas"], spec["options"])
+        out["spectral"] = sg.relative_error(exact, fd)
+    return out

@@ -8,12 +8,17 @@
       draft: [30.0, 60.0]
     start: {diameter: 20.0}       # optional: a start inside the bounds (default: the platform's, clipped)
     objective: displacement       # displacement (m^3), pretension (N per tether at rest), hull_area (m^2),
-                                  # tendon_steel (m^3), or a mapping of them to weights (their sum is minimised)
+                                  # tendon_steel (m^3), surge_sigma, heave_sigma (m), pitch_sigma (rad) in
+                                  # the sea, or a mapping of them to weights (their sum is minimised)
+    sea: {WaveMod: 2, WaveHs: 6.6, WaveTp: 9.5}   # optional: the design sea state (a spectrum) of the
+                                  # spectral quantities (tlpgen.spectral_gradients), on the start's grid
     constraints:                  # each optional; at rest, at layer C's still-water equilibrium
       tension_min: 4.0e6          # N: every leg's top tension per tether, at least
       heave_period_max: 3.5       # s: the natural periods, outside the wave band
       pitch_period_max: 4.5
       surge_period_min: 25.0
+      tension_low_min: 1.0e6      # N: in the sea, every leg's mean - 3 sigma tension per tether, at least
+      pitch_sigma_max: 0.02       # rad, and surge_sigma_max (m): the response's standard deviation
     check: optimize_check.yaml    # optional: a sweep file (its platform the same) run on the optimum
 
 Each value is checked against its range, every unknown key refused naming the allowed ones."""
@@ -21,19 +26,25 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+
 from ..errors import InputError, check_keys, check_number
 from ..schema import checked
 from ..sweeps.design import field_meta
 from ..gradients import FIELDS, check_fields
 from ..options import ModelOptions
 
-KEYS = {"name", "platform", "hydro", "variables", "start", "objective", "constraints", "check"}
-OBJECTIVES = {"displacement": "m^3", "pretension": "N", "hull_area": "m^2", "tendon_steel": "m^3"}   # tlpgen.optimizer.solve.quantities
+KEYS = {"name", "platform", "hydro", "variables", "start", "objective", "sea", "constraints", "check"}
+# tlpgen.optimizer.solve.quantities; the sigmas are the sea's (the spectral answer)
+OBJECTIVES = {"displacement": "m^3", "pretension": "N", "hull_area": "m^2", "tendon_steel": "m^3",
+              "surge_sigma": "m", "heave_sigma": "m", "pitch_sigma": "rad"}
 # constraint -> (its unit, the quantity it bounds, "min" or "max")
 CONSTRAINTS = {"tension_min": ("N", "tension", "min"), "heave_period_max": ("s", "heave", "max"),
                "pitch_period_max": ("s", "pitch", "max"), "surge_period_min": ("s", "surge", "min"),
                "heave_period_min": ("s", "heave", "min"), "pitch_period_min": ("s", "pitch", "min"),
-               "surge_period_max": ("s", "surge", "max")}
+               "surge_period_max": ("s", "surge", "max"), "tension_low_min": ("N", "tension_low", "min"),
+               "surge_sigma_max": ("m", "surge_sigma", "max"), "pitch_sigma_max": ("rad", "pitch_sigma", "max")}
+SPECTRAL = {"surge_sigma", "heave_sigma", "pitch_sigma", "tension_low_min", "surge_sigma_max", "pitch_sigma_max"}
 HYDRO = ("morison", "mcf")
 
 
@@ -118,6 +129,25 @@ def parse(data, source: str = "optimize", base: Path = Path(".")) -> dict:
         if low is not None and high is not None and not low < high:
             raise InputError(f"{source}.constraints: {mode}_period_min = {low:g} s must be < {mode}_period_max = "
                              f"{high:g} s (no period meets both)")
+    sea = data.get("sea")
+    wants = sorted(SPECTRAL & (set(objective) | set(constraints)))
+    if sea is not None:
+        from ..sea import from_hydrodyn
+        try:
+            sea, heading = from_hydrodyn(sea, f"{source}.sea")
+        except InputError as exc:                 # the sea state's own check, named for the file
+            msg = str(exc)
+            raise InputError(msg if msg.startswith(f"{source}.sea") else f"{source}.sea: {msg}") from None
+        if heading not in (None, 0, 0.0):
+            raise InputError(f"{source}.sea.WaveDir = {heading:g} deg: the spectral answer is of waves along the "
+                             "plane of the motion (x): 0, or leave it out")
+        if sea.spectrum(np.ones(1)) is None:
+            raise InputError(f"{source}.sea: {sea.describe()} has no spectrum: the spectral quantities need one "
+                             "(WaveMod 2, a JONSWAP, or a user spectrum)")
+        sea.check(platform.site)
+    elif wants:
+        raise InputError(f"{source}: {', '.join(wants)} are the sea's: give the design sea state as sea: "
+                         "{WaveMod: 2, WaveHs: ..., WaveTp: ...}")
     check = data.get("check")
     if check is not None:
         if not isinstance(check, str) or not check.endswith((".yaml", ".yml")):
@@ -127,7 +157,13 @@ def parse(data, source: str = "optimize", base: Path = Path(".")) -> dict:
             raise InputError(f"{source}.check: {check} is not a file")
     spec = dict(name=name, source=source, platform=platform, platform_spec=platform_spec,
                 options=ModelOptions(layer="C", hydro=hydro), fields=fields, bounds=bounds, start=start,
-                objective=objective, constraints=constraints, check=check)
+                objective=objective, constraints=constraints, check=check, sea=sea, spectral=bool(wants), omegas=None)
+    if sea is not None:               # the spectral answer's grid, the start's, held through the optimisation
+        import dataclasses
+        from ..linear import linearize
+        from ..spectral import frequencies
+        at_start = dataclasses.replace(platform, **dict(zip(fields, start)))      # a platform: the box's corners are
+        spec["omegas"] = frequencies(sea, linearize(at_start, options=spec["options"]))
     if check is not None:
         from .verify import check_sweep
         check_sweep(spec, start)            # its errors now, before the optimisation runs

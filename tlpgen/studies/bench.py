@@ -428,6 +428,34 @@ def gradient_cost(rows, rounds=5, repeats=20):
                 gradient_cost={str(n): {k: float(np.median(v)) for k, v in r.items()} for n, r in ratios.items()})
 
 
+def spectral_gradient_cost(rows, rounds=3):
+    """tlpgen.spectral_gradients on the MIT/NREL TLP in a JONSWAP (Hs 6.6 m, Tp 9.5 s): the time
+    of the spectral answer with its exact gradient over 1, 4 and 8 fields, and of
+    Richardson-extrapolated central differences of the same (4 evaluations a field), over the
+    time of the answer alone (one evaluation, the same fixed point); medians of ``rounds``
+    interleaved rounds."""
+    from ..sea import Jonswap
+    from ..spectral_gradients import finite_differences, spectral
+    pl, sea = Platform.preset("mit_nrel_tlp"), Jonswap(hs=6.6, tp=9.5)
+    fields = ["diameter", "draft", "tether_ea", "tendon_length", "mass", "fairlead_radius", "cg_z", "pitch_inertia"]
+    omegas = spectral(pl, sea)["omega"]                    # the libraries loaded, the grid fixed
+
+    def timed(fn):
+        t0 = time.perf_counter()
+        fn()
+        return time.perf_counter() - t0
+    ratios = {n: {"exact": [], "fd": []} for n in (1, 4, 8)}
+    evals = []
+    for _ in range(rounds):
+        one = timed(lambda: spectral(pl, sea, omegas=omegas))
+        evals.append(one)
+        for n in ratios:
+            ratios[n]["exact"].append(timed(lambda: spectral(pl, sea, fields[:n], omegas=omegas)) / one)
+            ratios[n]["fd"].append(timed(lambda: finite_differences(pl, sea, fields[:n], omegas)) / one)
+    rows.update(spectral_gradient_eval_s=float(np.median(evals)), spectral_gradient_frequencies=len(omegas),
+                spectral_gradient_cost={str(n): {k: float(np.median(v)) for k, v in r.items()} for n, r in ratios.items()})
+
+
 def optimize_cost(rows, rounds=5):
     """tlpgen/examples/optimize_model1.yaml solved (no time-domain check) with the exact gradients
     and with scipy's forward differences of the same values, in interleaved rounds: the time
@@ -538,6 +566,7 @@ def main(argv=None):
     keep()
     print("  verdict timed", flush=True)
     gradient_cost(rows, args.rounds, 20 if big else 2)
+    spectral_gradient_cost(rows, 3 if big else 1)
     optimize_cost(rows, args.rounds)
     keep()
     print("  gradients timed", flush=True)
@@ -625,6 +654,11 @@ def main(argv=None):
            f"exact / Richardson central differences, over one evaluation ({1e3 * r['gradient_eval_s']:.1f} ms)",
            f"{g['exact']:.2f} / {g['fd']:.1f}", "cost")
           for n, g in ((int(k), v) for k, v in r["gradient_cost"].items())],
+        *[(f"design gradient of the spectral answer (sigmas, tension sigma and mean - 3 sigma; MIT/NREL TLP, JONSWAP "
+           f"6.6 m / 9.5 s, {r['spectral_gradient_frequencies']} frequencies) over {n} field{'s' if n > 1 else ''}: "
+           f"exact / Richardson central differences, over one evaluation ({r['spectral_gradient_eval_s']:.2f} s)",
+           f"{g['exact']:.2f} / {g['fd']:.1f}", "cost")
+          for n, g in ((int(k), v) for k, v in r["spectral_gradient_cost"].items())],
         (f"optimize_model1 (2 variables, no time-domain check): exact gradients "
          f"({r['optimize_evaluations']['exact']} evaluations, {r['optimize_iterations']['exact']} iterations) / "
          f"scipy's forward differences ({r['optimize_evaluations']['differences']} evaluations, "

@@ -160,7 +160,8 @@ def parse(data, source="sweep", base=Path(".")) -> dict:
     name = str(data.get("name", Path(source).stem))
     definition = json.dumps([name, resolved, run, sorted(outputs)], sort_keys=True, default=str)
     return dict(name=name, platforms=platforms, run=run, settings=settings, options=options, cases=resolved,
-                outputs=outputs, records=records, infeasible=infeasible, criteria=criteria, ids=ids,
+                outputs=outputs, records=records, infeasible=infeasible, criteria=criteria,
+                criteria_section=data.get("criteria"), ids=ids,
                 hash=hashlib.sha256(definition.encode()).hexdigest()[:16])
 
 

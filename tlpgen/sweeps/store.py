@@ -48,8 +48,9 @@ def prepare(out: Path, sweep: dict, force: bool = False):
             remove_files(out / "timeseries", ".out")
             remove_named(out, TABLES)            # the other sweep's tables: stale until this one writes its own
             before = None
+    # the criteria as the file gave them: design-check checks them again, as it would the file's
     content = {"hash": want, "name": sweep["name"], "cases": len(sweep["cases"]), "ids": sweep["ids"],
-               "criteria": sweep.get("criteria")}
+               "criteria_section": sweep.get("criteria_section")}
     atomic_write(state, json.dumps({**content, "sha256": _digest(content)}, indent=1).encode())
     from ..verdict.report import VERDICT_FILES
     remove_named(out, VERDICT_FILES)         # a verdict of the cases as they were is not this run's

@@ -183,7 +183,10 @@ def check(out) -> dict:
     from ..sweeps.store import read_cases, read_state
     out = Path(out)
     state = read_state(out)
-    criteria = state.get("criteria") or default_criteria(None)
+    if "criteria_section" not in state:
+        raise InputError(f"{out}: its sweep state has no criteria (written by an older tlpgen): run `tlpgen sweep` "
+                         "with its file into this folder, which reuses the finished cases")
+    criteria = default_criteria(state["criteria_section"], f"{out / 'sweep.json'}: criteria")
     rows, details, problems = read_cases(out, state["ids"])
     if problems:
         raise InputError(f"{out}: {len(problems)} of the sweep's {len(dict.fromkeys(state['ids']))} cases cannot be "

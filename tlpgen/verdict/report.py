@@ -123,18 +123,26 @@ def _clipped(ax, x, value):
     ax.annotate(f"{value:.3g}", (x, CLIP), textcoords="offset points", xytext=(0, 2), ha="center", fontsize=6)
 
 
-def plots(v, out: Path) -> list:
-    """The verdict's PNGs in ``out``."""
-    files = []
+def _governing(v):
+    """(the design the figures show: of the feasible ones the one of largest utilisation, its
+    title, its fatigue verdict if assessed) or None when no design is feasible."""
     feasible = [d for d in v["designs"] if not d.get("infeasible")]
     if not feasible:
-        return files
+        return None
     d = max(feasible, key=lambda d: (d.get("governing") or {}).get("utilisation") or 0.0) if len(feasible) > 1 \
         else feasible[0]
-    dlcs = list(d["dlcs"])
-    names = [n for n in ORDER if any(n in d["dlcs"][k]["worst"] for k in dlcs)]
     fat = d.get("fatigue") if (d.get("fatigue") or {}).get("passed") is not None else None
     which = (f"the design of largest utilisation, of {len(feasible)}: " if len(feasible) > 1 else "") + d["design"]
+    return d, which, fat
+
+
+def utilisation_figure(v, out: Path):
+    """design_check_utilisation.png: each criterion's utilisation per DLC, with the limit."""
+    if (shown := _governing(v)) is None:
+        return None
+    d, which, fat = shown
+    dlcs = list(d["dlcs"])
+    names = [n for n in ORDER if any(n in d["dlcs"][k]["worst"] for k in dlcs)]
     if names:
         width_in = min(12.0, max(5.0, 0.45 * (len(names) + 1) * len(dlcs) + 2))
         fig, ax = figure(figsize=(width_in, 3.6), margins=(0.55, 0.75, 0.1, 0.4, 0))
@@ -167,7 +175,16 @@ def plots(v, out: Path) -> list:
         ax.set_ylim(0, max(heights) * 1.15)
         ax.set_title(fit_text(which, width_in - 0.65, 8), fontsize=8)
         ax.legend(fontsize=7)
-        files.append(save_figure(fig, out / "design_check_utilisation.png", dpi=100))
+        return save_figure(fig, out / "design_check_utilisation.png", dpi=100)
+    return None
+
+
+def tension_figure(v, out: Path):
+    """design_check_tension.png: tendon tension extremes and slack share against wind speed."""
+    if (shown := _governing(v)) is None:
+        return None
+    d, which, _ = shown
+    dlcs = list(d["dlcs"])
     groups = [(label, g) for label, dlc in d["dlcs"].items() for g in dlc["groups"] if g["wind_speed_m_s"] is not None]
     if len({g["wind_speed_m_s"] for _, g in groups}) > 1:     # against wind speed: more than one
         fig, (a1, a2) = figure(1, 2, figsize=(8.4, 3.6), margins=(0.55, 0.45, 0.1, 0.4, 0.75))
@@ -187,7 +204,15 @@ def plots(v, out: Path) -> list:
         for a in (a1, a2):
             a.legend(fontsize=6)
             a.grid(alpha=0.3)
-        files.append(save_figure(fig, out / "design_check_tension.png", dpi=100))
+        return save_figure(fig, out / "design_check_tension.png", dpi=100)
+    return None
+
+
+def damage_figure(v, out: Path):
+    """design_check_damage.png: the lifetime fatigue damage of each DLC 1.2 wind-speed bin."""
+    if (shown := _governing(v)) is None:
+        return None
+    d, _, fat = shown
     bins = d["dlcs"].get("1.2", {}).get("groups", [])
     if fat and bins and all(g["damage"] is not None for g in bins):
         fig, ax = figure(figsize=(5.0, 3.2), margins=(0.75, 0.45, 0.1, 0.1, 0))
@@ -197,7 +222,15 @@ def plots(v, out: Path) -> list:
         ax.set_xlabel("wind speed bin (m/s)", fontsize=8)
         ax.set_ylabel("lifetime damage of the bin", fontsize=8)
         ax.grid(alpha=0.3)
-        files.append(save_figure(fig, out / "design_check_damage.png", dpi=100))
+        return save_figure(fig, out / "design_check_damage.png", dpi=100)
+    return None
+
+
+def designs_figure(v, out: Path):
+    """design_check_designs.png: the designs over the first two design fields, pass or fail,
+    with their slack share."""
+    if _governing(v) is None:
+        return None
     keys = list(dict.fromkeys(k for d_ in v["designs"] for k in d_["values"]))
     kx, ky = (keys + [None, None])[:2]
     # the map of the first two design fields, of the designs that set them (a list may set others)
@@ -218,8 +251,21 @@ def plots(v, out: Path) -> list:
             ax.set_yticks([])
         ax.set_title("designs: filled green pass, red fail, grey x infeasible; label: slack share", fontsize=7)
         ax.grid(alpha=0.3)
-        files.append(save_figure(fig, out / "design_check_designs.png", dpi=100))
-    return files
+        return save_figure(fig, out / "design_check_designs.png", dpi=100)
+    return None
+
+
+FIGURES = (utilisation_figure, tension_figure, damage_figure, designs_figure)
+
+
+def plots(v, out: Path, drawing=None) -> list:
+    """The verdict's PNGs in ``out`` (FIGURES), drawn by ``drawing`` (a
+    tlpgen.files.FigureProcess) if given."""
+    if drawing is None:
+        return [p for p in (fn(v, Path(out)) for fn in FIGURES) if p is not None]
+    for fn in FIGURES:
+        drawing.submit(fn, v, Path(out))
+    return [p for p in drawing.results() if p is not None]
 
 
 # what design-check writes into a sweep folder: removed by a sweep run and by a check that is refused
@@ -228,11 +274,12 @@ VERDICT_FILES = ("DESIGN_CHECK.md", "design_check.json", "design_check_utilisati
                  "design_check_damage.png", "design_check_designs.png")
 
 
-def write(v, out) -> list:
-    """DESIGN_CHECK.md, design_check.json and the plots in the sweep folder ``out``."""
+def write(v, out, drawing=None) -> list:
+    """DESIGN_CHECK.md, design_check.json and the plots in the sweep folder ``out`` (drawn by
+    ``drawing``, a tlpgen.files.FigureProcess, if given)."""
     out = Path(out)
     text = markdown(v)
-    files = plots(v, out)
+    files = plots(v, out, drawing)
     text += "\n" + "\n".join(f"![{p.stem}]({p.name})" for p in files) + "\n"
     return [atomic_write(out / "DESIGN_CHECK.md", text.encode()),
             atomic_write(out / "design_check.json", (as_json(v) + "\n").encode()), *files]

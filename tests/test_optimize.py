@@ -57,6 +57,38 @@ def test_the_optimisers_gradients_match_central_differences():
         assert np.all(np.abs(e["d_margins"][:, j] - fd) <= 1e-5 * np.abs(fd) + 1e-9 * e["scales"] / abs(x[j]))
 
 
+def test_an_interrupted_optimisation_resumes_from_its_log(tmp_path, capsys):
+    """Each iteration is logged as it ends; --resume goes on from the last one logged (the history
+    kept, numbered on) to the design a run from the start reaches; a log cut short in its last
+    line loses that line; no log, or another optimisation's, is one line and exit 2."""
+    from tlpgen.optimizer.log import LOG, Log
+    spec = load(EXAMPLE)
+    fresh = optimize(spec, progress=None)
+
+    def stop_at_2(line):
+        if "iteration   2" in line:
+            raise KeyboardInterrupt
+    with pytest.raises(KeyboardInterrupt):
+        optimize(spec, progress=stop_at_2, log=Log(tmp_path, spec))
+    logged = [json.loads(line) for line in (tmp_path / LOG).read_text().splitlines()[1:]]
+    assert [r["iteration"] for r in logged] == [0, 1, 2]
+    with open(tmp_path / LOG, "a") as fh:
+        fh.write('{"iteration": 3, "x": [19.')            # killed while writing
+    assert main(["optimize", str(EXAMPLE), "--out", str(tmp_path), "--no-check", "--resume"]) == 0
+    assert "resumed from iteration 2" in capsys.readouterr().out
+    report = json.loads((tmp_path / "optimize.json").read_text())
+    assert report["history"][:3] == logged and report["history"][3]["iteration"] == 3
+    x = np.array(list(report["optimum"]["values"].values()))
+    assert np.max(np.abs(x - fresh["x"]) / fresh["x"]) < 1e-6
+    data = {**_example(), "variables": {"diameter": [16.0, 23.0], "tether_ea": [0.75e9, 4.0e9]}}
+    (tmp_path / "other.yaml").write_text(yaml.safe_dump({**data, "check": str(EXAMPLE.parent / data["check"])}))
+    for folder, path, message in ((tmp_path, tmp_path / "other.yaml", "the log of another optimisation"),
+                                  (tmp_path / "none", EXAMPLE, "does not exist: no optimisation ran into")):
+        assert main(["optimize", str(path), "--out", str(folder), "--no-check", "--resume"]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and message in err[0], err
+
+
 def test_optimize_cli_writes_its_report_and_runs_the_check(tmp_path, capsys):
     assert main(["optimize", str(EXAMPLE), "--out", str(tmp_path / "o")]) == 0
     text = capsys.readouterr().out

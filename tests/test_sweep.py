@@ -25,8 +25,12 @@ def _without_wall(rows):
 
 
 def test_thread_pool_and_dask_give_the_same_table(tmp_path):
+    import os
     threads = sweep(SIX, out=tmp_path / "threads", workers=2, progress=False)
+    before = dict(os.environ)
     sweep(SIX, out=tmp_path / "dask", workers=2, dask="local", progress=False)
+    # the local cluster's variables for its workers (MALLOC_TRIM_THRESHOLD_ ...) do not stay behind
+    assert dict(os.environ) == before
     assert len(threads["rows"]) == 6 and all(r["status"] == "ok" for r in threads["rows"])
     assert _without_wall(read_table(tmp_path / "threads")) == _without_wall(read_table(tmp_path / "dask"))
     # one row per case, keyed by a stable id of its definition

@@ -195,11 +195,15 @@ def cmd_optimize(args):
                 "gradient check (time domain): not available (not built yet)"])
         worst = max(g["at_rest"], g["spectral"] or 0.0)
         return EXIT_OK if worst <= GRADIENT_TOL else EXIT_FAILED_CASES
+    from .optimizer.log import Log, read
     out = output_dir(args.out if args.out is not None else Path("out") / "optimize" / spec["name"])
+    resumed = read(out, spec) if args.resume else []
     print(f"optimising {spec['name']}: {describe(spec['objective'])[0]} of {spec['platform'].name} over "
           f"{', '.join(spec['fields'])} (SLSQP, exact gradients at rest"
-          f"{'' if spec['sea'] is None else ' and in ' + spec['sea'].describe()})", flush=True)
-    result = optimize(spec, progress=lambda line: print(line, flush=True))
+          f"{'' if spec['sea'] is None else ' and in ' + spec['sea'].describe()})"
+          + (f", resumed from iteration {len(resumed) - 1} of {out / 'optimize_log.jsonl'}" if resumed else ""), flush=True)
+    result = optimize(spec, progress=lambda line: print(line, flush=True), log=Log(out, spec, resumed),
+                      resumed=resumed)
     verdict = None
     run_check = spec["check"] is not None and result["converged"] and not args.no_check
     skipped = "" if spec["check"] is None else "its check was left out (--no-check)" if args.no_check else \
@@ -427,6 +431,8 @@ def parser():
     opt.add_argument("--check-gradients", action="store_true",
                      help="only compare the gradients at the start with central differences, and print it")
     opt.add_argument("--no-check", action="store_true", help="leave the time-domain check out")
+    opt.add_argument("--resume", action="store_true", help="go on from the last iteration of the optimisation "
+                     "logged in the folder (optimize_log.jsonl; the same file's, else refused)")
     opt.add_argument("--workers", type=int, default=None, help="parallel cases of the check sweep (default: the CPUs)")
     opt.set_defaults(func=cmd_optimize)
     eig = sub.add_parser("eigen", help="natural periods, mode shapes and damping from the linearised model")

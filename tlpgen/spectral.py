@@ -88,12 +88,18 @@ def spectral_response(platform: Platform, sea: SeaState, drag: bool = True, n: i
     else:
         raise InputError(f"spectral: the stochastic drag linearisation did not converge in {max_iter} iterations")
     S, dw = system["S"], system["dw"]
-    R = np.abs(H) ** 2 * S[:, None]
-    tension_rao = H @ system["tension_q"].T
-    return dict(omega=system["omega"], S=S, H=H, response=R, sigma=np.sqrt(np.sum(R * dw[:, None], 0)),
-                tension_rao=tension_rao, tension_sigma=np.sqrt(np.sum(np.abs(tension_rao) ** 2 * (S * dw)[:, None], 0)),
+    return dict(omega=system["omega"], S=S, H=H, response=np.abs(H) ** 2 * S[:, None], **sigmas(system, H),
                 iterations=len(history), drag=drag, Bx=Bx, Bz=Bz, sigma_eta=float(math.sqrt(np.sum(S * dw))),
                 linearisation=system["lin"], system=system)
+
+
+def sigmas(system: dict, H) -> dict:
+    """sigma per DOF (m, m, rad) of the response H (n x 3 per m), the legs' tension RAO (n x
+    legs, N/m) through the tension tangent at the equilibrium, and their sigma (N)."""
+    w = (system["S"] * system["dw"])[:, None]
+    tension_rao = H @ system["tension_q"].T
+    return dict(sigma=np.sqrt(np.sum(np.abs(H) ** 2 * w, 0)), tension_rao=tension_rao,
+                tension_sigma=np.sqrt(np.sum(np.abs(tension_rao) ** 2 * w, 0)))
 
 
 def drag_system(platform: Platform, sea: SeaState, omegas=None, n: int = 400, options=None) -> dict:

@@ -29,8 +29,8 @@ from .gradients import MORISON_C, NEGLIGIBLE, at_rest, check_fields, parameter_t
 from .options import ModelOptions
 from .params import Platform
 from .rao import excitation_model
-from .spectral import GAUSSIAN_DRAG, body_velocities, impedances, relative_velocities, solve, spectral_response, \
-    strip_damping
+from .spectral import GAUSSIAN_DRAG, body_velocities, impedances, relative_velocities, sigmas, solve, \
+    spectral_response, strip_damping
 from .waves import maccamy_fuchs_radius_derivative, model_components, wave_numbers
 
 K_SIGMA = 3.0          # the tendons' characteristic low tension: mean - K_SIGMA sigma (assumption: a 3-sigma level)
@@ -46,7 +46,8 @@ def spectral(platform: Platform, sea, fields=(), options: ModelOptions | None = 
     along ``fields`` (tlpgen.gradients.FIELDS): sigma (m, m, rad), tension_sigma (N per leg),
     tension_mean (N per leg, at the equilibrium), tension_low = mean - k_sigma sigma (N), the
     natural periods (s), each with d_<name> (rows: the quantity, columns: the fields), on the grid
-    ``omegas`` (rad/s; default the design's own, :func:`tlpgen.spectral.frequencies` of n points)."""
+    ``omegas`` (rad/s; default the design's own, :func:`tlpgen.spectral.frequencies` of n points).
+    ``backend``: the generated derivatives' and the state at rest's ("sympy" or "casadi")."""
     options = options or MORISON_C
     if not isinstance(options, ModelOptions) or options.layer != "C" or options.hydro_model == "potential":
         raise InputError("spectral gradients: layer C with Morison or MacCamy-Fuchs hydrodynamics (hydro = morison or "
@@ -84,22 +85,21 @@ def spectral(platform: Platform, sea, fields=(), options: ModelOptions | None = 
 
 
 def _values(system, H, rest, k_sigma) -> dict:
-    w = system["S"] * system["dw"]
-    T = H @ system["tension_q"].T
-    sigma_T = np.sqrt(np.sum(np.abs(T) ** 2 * w[:, None], 0))
-    return dict(sigma=np.sqrt(np.sum(np.abs(H) ** 2 * w[:, None], 0)), tension_sigma=sigma_T,
-                tension_mean=rest["tension"], tension_low=rest["tension"] - k_sigma * sigma_T)
+    s = sigmas(system, H)
+    return dict(sigma=s["sigma"], tension_sigma=s["tension_sigma"], tension_rao=s["tension_rao"],
+                tension_mean=rest["tension"], tension_low=rest["tension"] - k_sigma * s["tension_sigma"])
 
 
 def _derivatives(system, H, dH, dg, rest, values, k_sigma) -> dict:
     """d sigma (3 x n), d tension_sigma, d tension_mean, d tension_low (legs x n) from dH (n_omega
-    x n x 3) and the tension tangent's dg (legs x 3 x n)."""
+    x n x 3) and the tension tangent's dg (legs x 3 x n): d sigma = sum Re(conj(X) dX) S dw / sigma
+    (0 where sigma is: a response that is not excited stays so to first order)."""
     w = (system["S"] * system["dw"])[:, None]
-    g = system["tension_q"]
-    d_sigma = np.sum(np.real(H.conj()[:, None, :] * dH) * w[:, :, None], 0).T / values["sigma"][:, None]
-    T = H @ g.T
-    dT = np.einsum("nka,la->nlk", dH, g) + np.einsum("na,lak->nlk", H, dg)
-    d_sigma_T = np.sum(np.real(T.conj()[:, :, None] * dT) * w[:, :, None], 0) / values["tension_sigma"][:, None]
+    per = lambda s: np.where(s > 0, s, np.inf)[:, None]
+    d_sigma = np.sum(np.real(H.conj()[:, None, :] * dH) * w[:, :, None], 0).T / per(values["sigma"])
+    T = values["tension_rao"]
+    dT = np.einsum("nka,la->nlk", dH, system["tension_q"]) + np.einsum("na,lak->nlk", H, dg)
+    d_sigma_T = np.sum(np.real(T.conj()[:, :, None] * dT) * w[:, :, None], 0) / per(values["tension_sigma"])
     return dict(d_sigma=d_sigma, d_tension_sigma=d_sigma_T, d_tension_mean=rest["d_tension"],
                 d_tension_low=rest["d_tension"] - k_sigma * d_sigma_T)
 

@@ -106,23 +106,26 @@ def quantities(p, rest: dict, sea: dict | None = None) -> dict:
     return out
 
 
-def optimize(spec: dict, start=None, progress=print, gradients: str = "exact") -> dict:
+def optimize(spec: dict, start=None, progress=print, gradients: str = "exact", log=None, resumed=()) -> dict:
     """Minimise the objective over the variables' box subject to the constraints, from ``start``
     (default the file's): dict(x, start, evaluations, history (one row per iteration, 0 the start:
     objective, the worst margin as a share of its limit), converged (and every margin >= 0 within 1e-6 of its limit),
     message, at_start, at_optimum, model_evaluations). The objective is scaled by its start value,
     each margin by its limit. ``gradients``: "exact" (tlpgen.gradients) or "differences"
-    (scipy's forward differences of the values, for comparison: make bench)."""
+    (scipy's forward differences of the values, for comparison: make bench). ``log``: a
+    tlpgen.optimizer.log.Log that each iteration is written to as it ends; ``resumed``: the
+    iterations of an interrupted run (its log's), continued from the last one's design."""
     if gradients not in ("exact", "differences"):
         raise InputError(f"gradients = {gradients!r}: must be exact or differences")
     exact = gradients == "exact"
     from scipy.optimize import minimize
     lo, hi = (np.array(b, float) for b in zip(*spec["bounds"]))
     span = hi - lo
-    x0 = np.asarray(spec["start"] if start is None else start, float)
+    resumed = list(resumed)
+    x0 = np.clip(np.asarray(resumed[-1]["x"] if resumed else spec["start"] if start is None else start, float), lo, hi)
     first = evaluate(spec, x0)
     f0 = abs(first["objective"]) or 1.0
-    cache, history, count = {}, [], [0]
+    cache, history, count = {}, resumed, [0]
 
     def at(u):
         key = tuple(np.round(u, 15))
@@ -147,10 +150,13 @@ def optimize(spec: dict, start=None, progress=print, gradients: str = "exact") -
         worst = float(share.min()) if len(share) else math.inf
         history.append(dict(iteration=len(history), objective=e["objective"], worst_margin=worst,
                             x=[float(v) for v in e["x"]]))
+        if log is not None:
+            log.write(history[-1])
         if progress:
             progress(f"  iteration {len(history) - 1:3d}: objective {e['objective']:.6g}, worst margin "
                      f"{100 * worst:.3g} % of its limit" + (f" ({e['names'][int(np.argmin(share))]})" if len(share) else ""))
-    step(None, first)                                   # iteration 0: the start
+    if not resumed:
+        step(None, first)                               # iteration 0: the start (a resumed run's: its log's last)
     res = minimize(fun, (x0 - lo) / span, jac=True if exact else "2-point", method="SLSQP", bounds=[(0.0, 1.0)] * len(x0),
                    constraints=constraints, callback=step, options=dict(maxiter=MAX_ITER, ftol=FTOL))
     x = lo + span * np.clip(res.x, 0.0, 1.0)

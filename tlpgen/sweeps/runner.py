@@ -188,28 +188,34 @@ def statistics(res):
 def dask_executor(address: str, workers: int):
     """(an Executor, the cluster's threads) on a Dask distributed scheduler at ``address``, or
     ``local``: a LocalCluster of ``workers`` single-threaded worker processes (the ``dask``
-    extra); the client, and a local cluster, closed when the block ends."""
+    extra); the client, and a local cluster, closed when the block ends. The process's
+    environment is restored then: a LocalCluster writes its workers' variables into it
+    (MALLOC_TRIM_THRESHOLD_=65536, OMP_NUM_THREADS=1 ...), which every process started later would
+    inherit (a sweep started after one ran its cases' statistics 2.5 times slower: make bench)."""
     try:
         from dask.distributed import Client, LocalCluster
     except ImportError:
         raise InputError("--dask: needs the dask extra: pip install 'tlpgen[dask]'") from None
+    before = dict(os.environ)
     cluster = None
-    if address == "local":
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
     try:
-        client = Client(cluster if cluster is not None else address, timeout=DASK_TIMEOUT)
-    except Exception as exc:       # a bad address: Dask raises OSError, TimeoutError or ValueError
-        if cluster is not None:
-            cluster.close()
-        raise InputError(f"--dask {address}: no Dask scheduler answered there within {DASK_TIMEOUT:g} s "
-                         f"({type(exc).__name__}: {str(exc).splitlines()[0][:100] if str(exc) else 'no answer'}); "
-                         "give its tcp://HOST:PORT, or 'local'") from None
-    try:
-        yield client.get_executor(), sum(client.nthreads().values()) or None
+        if address == "local":
+            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
+        try:
+            client = Client(cluster if cluster is not None else address, timeout=DASK_TIMEOUT)
+        except Exception as exc:       # a bad address: Dask raises OSError, TimeoutError or ValueError
+            raise InputError(f"--dask {address}: no Dask scheduler answered there within {DASK_TIMEOUT:g} s "
+                             f"({type(exc).__name__}: {str(exc).splitlines()[0][:100] if str(exc) else 'no answer'}); "
+                             "give its tcp://HOST:PORT, or 'local'") from None
+        try:
+            yield client.get_executor(), sum(client.nthreads().values()) or None
+        finally:
+            client.close()
     finally:
-        client.close()
         if cluster is not None:
             cluster.close()
+        os.environ.clear()
+        os.environ.update(before)
 
 
 def run_sweep(sweep: dict, out, executor: Executor | None = None, workers: int | None = None, force: bool = False,

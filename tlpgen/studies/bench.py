@@ -353,15 +353,15 @@ SWEEP_32 = {"name": "bench", "platforms": ["model1"], "run": {"duration": 300.0,
 VERDICT_WORKERS = 2
 
 
-def verdict_share(rows, quick=False, rounds=2):
+def verdict_share(rows, quick=False, rounds=3):
     """The verdict's post-processing against a sweep's time, as a user meets it: `tlpgen sweep`
     of the example DLC set (tlpgen/examples/dlc_mit_nrel_tlp.yaml; quick: two bins, one seed,
     2 min) and then `tlpgen design-check`, each a new process, timed whole. The post-processing
     is the cases' statistics, extremes and rainflow (their post_time_s summed and shared by the
     sweep's VERDICT_WORKERS workers, which run them side by side) and the whole design-check
     (its start, imports, the criteria, the report and plots), over the sweep's time; the median of
-    ``rounds``. Beside it, the cases' post-processing over their own run (post_time_s over
-    wall_time_s)."""
+    ``rounds`` (3: the middle one; of 2 the median would be the lower). Beside it, the cases'
+    post-processing over their own run (post_time_s over wall_time_s)."""
     import statistics
     import subprocess
     import sys

@@ -136,10 +136,8 @@ def _governing(v):
     return d, which, fat
 
 
-def utilisation_figure(v, out: Path):
+def utilisation_figure(v, shown, out: Path):
     """design_check_utilisation.png: each criterion's utilisation per DLC, with the limit."""
-    if (shown := _governing(v)) is None:
-        return None
     d, which, fat = shown
     dlcs = list(d["dlcs"])
     names = [n for n in ORDER if any(n in d["dlcs"][k]["worst"] for k in dlcs)]
@@ -179,10 +177,8 @@ def utilisation_figure(v, out: Path):
     return None
 
 
-def tension_figure(v, out: Path):
+def tension_figure(v, shown, out: Path):
     """design_check_tension.png: tendon tension extremes and slack share against wind speed."""
-    if (shown := _governing(v)) is None:
-        return None
     d, which, _ = shown
     dlcs = list(d["dlcs"])
     groups = [(label, g) for label, dlc in d["dlcs"].items() for g in dlc["groups"] if g["wind_speed_m_s"] is not None]
@@ -208,10 +204,8 @@ def tension_figure(v, out: Path):
     return None
 
 
-def damage_figure(v, out: Path):
+def damage_figure(v, shown, out: Path):
     """design_check_damage.png: the lifetime fatigue damage of each DLC 1.2 wind-speed bin."""
-    if (shown := _governing(v)) is None:
-        return None
     d, _, fat = shown
     bins = d["dlcs"].get("1.2", {}).get("groups", [])
     if fat and bins and all(g["damage"] is not None for g in bins):
@@ -226,11 +220,9 @@ def damage_figure(v, out: Path):
     return None
 
 
-def designs_figure(v, out: Path):
+def designs_figure(v, shown, out: Path):
     """design_check_designs.png: the designs over the first two design fields, pass or fail,
     with their slack share."""
-    if _governing(v) is None:
-        return None
     keys = list(dict.fromkeys(k for d_ in v["designs"] for k in d_["values"]))
     kx, ky = (keys + [None, None])[:2]
     # the map of the first two design fields, of the designs that set them (a list may set others)
@@ -259,12 +251,15 @@ FIGURES = (utilisation_figure, tension_figure, damage_figure, designs_figure)
 
 
 def plots(v, out: Path, drawing=None) -> list:
-    """The verdict's PNGs in ``out`` (FIGURES), drawn by ``drawing`` (a
-    tlpgen.files.FigureProcess) if given."""
+    """The verdict's PNGs in ``out`` (FIGURES, each of the verdict and its governing design),
+    drawn by ``drawing`` (a tlpgen.files.FigureProcess) if given; none when no design is feasible."""
+    shown = _governing(v)
+    if shown is None:
+        return []
     if drawing is None:
-        return [p for p in (fn(v, Path(out)) for fn in FIGURES) if p is not None]
+        return [p for p in (fn(v, shown, Path(out)) for fn in FIGURES) if p is not None]
     for fn in FIGURES:
-        drawing.submit(fn, v, Path(out))
+        drawing.submit(fn, v, shown, Path(out))
     return [p for p in drawing.results() if p is not None]
 
 

@@ -64,6 +64,7 @@ def test_an_interrupted_optimisation_resumes_from_its_log(tmp_path, capsys):
     from tlpgen.optimizer.log import LOG, Log
     spec = load(EXAMPLE)
     fresh = optimize(spec, progress=None)
+    assert fresh["resumed_at"] is None
 
     def stop_at_2(line):
         if "iteration   2" in line:
@@ -77,13 +78,19 @@ def test_an_interrupted_optimisation_resumes_from_its_log(tmp_path, capsys):
     assert main(["optimize", str(EXAMPLE), "--out", str(tmp_path), "--no-check", "--resume"]) == 0
     assert "resumed from iteration 2" in capsys.readouterr().out
     report = json.loads((tmp_path / "optimize.json").read_text())
-    assert report["history"][:3] == logged and report["history"][3]["iteration"] == 3
+    assert report["history"][:3] == logged and report["history"][3]["iteration"] == 3 and report["resumed_at"] == 2
+    assert report["start"]["values"] == dict(zip(spec["fields"], spec["start"]))       # the log's first, the file's
     x = np.array(list(report["optimum"]["values"].values()))
     assert np.max(np.abs(x - fresh["x"]) / fresh["x"]) < 1e-6
     data = {**_example(), "variables": {"diameter": [16.0, 23.0], "tether_ea": [0.75e9, 4.0e9]}}
     (tmp_path / "other.yaml").write_text(yaml.safe_dump({**data, "check": str(EXAMPLE.parent / data["check"])}))
+    damaged = tmp_path / "damaged"
+    damaged.mkdir()
+    lines = (tmp_path / LOG).read_text().splitlines()
+    (damaged / LOG).write_text("\n".join([lines[0], lines[1], '{"x": [20.0, 2e9]}', *lines[3:]]) + "\n")
     for folder, path, message in ((tmp_path, tmp_path / "other.yaml", "the log of another optimisation"),
-                                  (tmp_path / "none", EXAMPLE, "does not exist: no optimisation ran into")):
+                                  (tmp_path / "none", EXAMPLE, "does not exist: no optimisation ran into"),
+                                  (damaged, EXAMPLE, f"line 3 is not an iteration tlpgen wrote")):
         assert main(["optimize", str(path), "--out", str(folder), "--no-check", "--resume"]) == 2
         err = capsys.readouterr().err.strip().splitlines()
         assert len(err) == 1 and message in err[0], err
@@ -141,15 +148,25 @@ def test_an_optimisation_in_the_sea_converges_to_one_design_and_its_gradients_ch
     lines = capsys.readouterr().out.splitlines()
     freq = next(line for line in lines if line.startswith("gradient check (frequency domain"))
     assert float(freq.split("error ")[1].split()[0]) < 1e-6
+    # a log of this optimisation does not resume another sea (a cut-off the spectral answer reads)
+    from tlpgen.optimizer.log import Log, read
+    Log(tmp_path, spec, runs[0]["history"][:2])
+    changed = load(_in_the_sea(tmp_path, tension_low_min=1.0e5))
+    assert len(read(tmp_path, changed)) == 2
+    data = yaml.safe_load((tmp_path / "sea.yaml").read_text())
+    data["sea"]["WvHiCOff"] = 1.5
+    (tmp_path / "sea.yaml").write_text(yaml.safe_dump(data))
+    with pytest.raises(InputError, match="the log of another optimisation"):
+        read(tmp_path, load(tmp_path / "sea.yaml"))
 
 
 @pytest.mark.parametrize("change, message", [
-    ({"sea": None, "constraints": {"tension_low_min": 1e5}}, "tension_low_min are the sea's: give the design sea state"),
+    ({"sea": None, "constraints": {"tension_low_min": 1e5}}, "tension_low_min is of the sea: give the design sea state"),
     ({"sea": {"WaveMod": 1, "WaveHs": 6.6, "WaveTp": 9.5}}, "sea: regular wave .* has no spectrum"),
     ({"sea": {**SEA, "WaveDir": 30}}, "sea.WaveDir = 30 deg: the spectral answer is of waves along"),
     ({"sea": {**SEA, "WaveHs": -1}}, r"bad.yaml.sea: .*WaveHs.* = -1 m: must be > 0"),
     ({"sea": "jonswap"}, "sea: must be a mapping"),
-    ({"objective": "pitch_sigma", "sea": None}, "pitch_sigma are the sea's"),
+    ({"objective": "pitch_sigma", "sea": None}, "pitch_sigma is of the sea"),
 ])
 def test_bad_seas_of_an_optimisation_are_one_line(tmp_path, capsys, change, message):
     data = {**{k: v for k, v in _example().items() if k != "check"}, "sea": SEA}

@@ -94,7 +94,9 @@ def test_the_values_are_the_spectral_answers_and_its_linearisation_the_gradients
     rayleigh = load("sympy").call("damping", model.p)
     assert np.all(np.abs(lin.C - np.diag(rayleigh)) <= 1e-5 * np.sqrt(np.outer(rayleigh, rayleigh)))
     assert np.allclose(g["tension_mean"], rest["tension"], rtol=1e-12)
-    assert np.allclose(g["tension_low"], g["tension_mean"] - SG.K_SIGMA * g["tension_sigma"])
+    # the low tension is the bottom's: the top's less the tendon's submerged weight w L_u
+    weight = pl.tendon_weight * pl.derived.L_u
+    assert np.allclose(g["tension_low"], g["tension_mean"] - weight - SG.K_SIGMA * g["tension_sigma"])
 
 
 def test_spectral_gradients_refuse_what_they_cannot_differentiate():
@@ -105,3 +107,13 @@ def test_spectral_gradients_refuse_what_they_cannot_differentiate():
         SG.spectral(pl, SEA, ["diameter"], ModelOptions(layer="B"))
     with pytest.raises(InputError, match="one of"):
         SG.spectral(pl, SEA, ["turbine.hub_height"])
+    grid = SG.spectral(pl, SEA)["omega"]
+    for bad, message in ((grid[::-1], "increasing"), (grid[:5], "20 or more"), (np.stack([grid, grid]), "increasing"),
+                         (["a"] * 30, "must be frequencies"), (grid[grid > 0.5], "does not cover the sea's cut-offs")):
+        with pytest.raises(InputError, match=message):
+            SG.spectral(pl, SEA, omegas=bad)
+    for k in (float("nan"), -1.0, "3"):
+        with pytest.raises(InputError, match="k_sigma"):
+            SG.spectral(pl, SEA, k_sigma=k)
+    with pytest.raises(InputError, match="must be a tlpgen.Platform"):
+        SG.spectral(None, SEA)

@@ -161,13 +161,17 @@ def cmd_sweep(args):
 def cmd_design_check(args):
     from . import tables
     from .verdict import check, report
+    from .files import FigureProcess, remove_named
     if Path(args.dir).is_dir():
-        from .files import remove_named
         remove_named(args.dir, report.VERDICT_FILES)      # a check that is refused leaves no verdict of before
-    from .files import FigureProcess
-    with FigureProcess() as drawing:                   # matplotlib imported beside the check
-        verdict = check.check(args.dir)
-        files = report.write(verdict, args.dir, drawing)
+    try:
+        with FigureProcess() as drawing:               # matplotlib imported beside the check
+            verdict = check.check(args.dir)
+            files = report.write(verdict, args.dir, drawing)
+    except BaseException:                              # interrupted: no figures left without their verdict
+        if Path(args.dir).is_dir():
+            remove_named(args.dir, report.VERDICT_FILES)
+        raise
     if args.json:
         print(report.as_json(verdict))
     else:

@@ -322,7 +322,9 @@ def _figure_workers(conns, parent_ends) -> None:
     the pipe ends, each one's value or exception sent back."""
     import pickle
     import signal
+    from .interrupt import end_with_parent
     signal.signal(signal.SIGINT, signal.SIG_IGN)      # an interrupt is the caller's: it ends the pipes
+    end_with_parent(sig=signal.SIGKILL)               # a caller killed outright leaves nothing drawing
     for end in parent_ends:
         end.close()
     import matplotlib.backends.backend_agg  # noqa: F401  (the imports the drawing waits for, made now)
@@ -332,6 +334,7 @@ def _figure_workers(conns, parent_ends) -> None:
         pid = os.fork()
         if pid == 0:
             mine, children = conn, []
+            end_with_parent(sig=signal.SIGKILL)
             break
         children.append(pid)
     for conn in conns:
@@ -340,17 +343,21 @@ def _figure_workers(conns, parent_ends) -> None:
     while True:
         try:
             fn, args = mine.recv()
-        except EOFError:
+        except (EOFError, OSError):         # the caller is done, or gone
             break
         try:
             answer = (True, fn(*args))
         except BaseException as exc:        # sent back, to be raised there
             answer = (False, exc)
         try:
-            mine.send(answer)
-        except (pickle.PicklingError, TypeError, AttributeError):
-            mine.send((False, RuntimeError(f"figure process: {answer[1]!r}")))
+            try:
+                mine.send(answer)
+            except (pickle.PicklingError, TypeError, AttributeError):
+                mine.send((False, RuntimeError(f"figure process: {answer[1]!r}")))
+        except OSError:                     # the caller is gone (interrupted, killed): nothing to say
+            break
     if mine is not conns[0]:
         os._exit(0)
     for pid in children:
         os.waitpid(pid, 0)
+

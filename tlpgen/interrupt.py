@@ -5,6 +5,9 @@ it raises the process's stop flag, which every running integration reads at each
 then never started, so nothing is half-written."""
 from __future__ import annotations
 
+import os
+import signal
+import sys
 import threading
 import time
 
@@ -89,3 +92,19 @@ class stopping:
     def done():
         """The interrupted runs have all returned: the flag down again for the runs that follow."""
         STOP[0] = 0
+
+
+def end_with_parent(parent: int | None = None, sig: int = signal.SIGTERM) -> None:
+    """Linux: this (child) process gets ``sig`` when its parent dies (prctl PR_SET_PDEATHSIG), so
+    that a SIGKILLed command leaves no orphan working on (a BEM solve, a figure being drawn);
+    ``parent``: the pid it was started by, and if that is already gone, exit now (it died before
+    the call). Elsewhere nothing: the child ends at its pipe's end or finishes."""
+    if sys.platform.startswith("linux"):
+        import ctypes
+        PR_SET_PDEATHSIG = 1
+        try:
+            ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, int(sig), 0, 0, 0)
+        except (OSError, AttributeError):
+            pass
+    if parent is not None and os.getppid() != parent:
+        sys.exit(1)

@@ -24,13 +24,15 @@ from __future__ import annotations
 import numpy as np
 
 from .compiled import CompiledModel
-from .errors import InputError
-from .gradients import MORISON_C, NEGLIGIBLE, at_rest, check_fields, parameter_tangents
+from .dual import value_and_tangent
+from .errors import InputError, check_number
+from .gradients import MORISON_C, NEGLIGIBLE, Seeded, at_rest, check_fields, parameter_tangents
 from .options import ModelOptions
 from .params import Platform
 from .rao import excitation_model
 from .spectral import GAUSSIAN_DRAG, body_velocities, impedances, relative_velocities, sigmas, solve, \
     spectral_response, strip_damping
+from .verdict.measures import tendon_weight
 from .waves import maccamy_fuchs_radius_derivative, model_components, wave_numbers
 
 K_SIGMA = 3.0          # the tendons' characteristic low tension: mean - K_SIGMA sigma (assumption: a 3-sigma level)
@@ -44,16 +46,24 @@ def spectral(platform: Platform, sea, fields=(), options: ModelOptions | None = 
              omegas=None, n: int = 400, backend: str = "sympy") -> dict:
     """The spectral answer of layer C (Morison or MacCamy-Fuchs) in ``sea`` and its derivatives
     along ``fields`` (tlpgen.gradients.FIELDS): sigma (m, m, rad), tension_sigma (N per leg),
-    tension_mean (N per leg, at the equilibrium), tension_low = mean - k_sigma sigma (N), the
-    natural periods (s), each with d_<name> (rows: the quantity, columns: the fields), on the grid
+    tension_mean (N per leg, the top's at the equilibrium), tension_low (N per leg: the bottom's,
+    where design-check judges slack, mean - k_sigma sigma: top mean - w_t L_u - k_sigma sigma, the
+    tendon's submerged weight hanging below the fairlead), the natural periods (s), each with
+    d_<name> (rows: the quantity, columns: the fields), on the grid
     ``omegas`` (rad/s; default the design's own, :func:`tlpgen.spectral.frequencies` of n points).
     ``backend``: the generated derivatives' and the state at rest's ("sympy" or "casadi")."""
     options = options or MORISON_C
-    if not isinstance(options, ModelOptions) or options.layer != "C" or options.hydro_model == "potential":
-        raise InputError("spectral gradients: layer C with Morison or MacCamy-Fuchs hydrodynamics (hydro = morison or "
-                         "mcf): potential-flow coefficients come from a BEM solve with no derivative along the hull's "
-                         "fields")
+    if not isinstance(platform, Platform):
+        raise InputError(f"platform = {platform!r}: must be a tlpgen.Platform")
+    if not isinstance(options, ModelOptions) or options.layer != "C":
+        raise InputError("spectral gradients: layer C (the engineering model), with hydro = morison or mcf")
+    if options.hydro_model == "potential":
+        raise InputError("spectral gradients: hydro = morison or mcf: potential-flow coefficients come from a BEM "
+                         "solve with no derivative along the hull's fields")
+    k_sigma = check_number("k_sigma", k_sigma, "from 0 to 10 (sigmas below the mean)", lambda v: 0 <= v <= 10)
     fields = check_fields(platform, fields) if fields else ()
+    if omegas is not None:
+        omegas = _grid(omegas, sea)
     first = spectral_response(platform, sea, n=n, tol=FIXED_POINT_TOL, max_iter=1000, options=options, omegas=omegas)
     system = first["system"]
     rest = at_rest(platform, fields, options, backend)
@@ -68,7 +78,8 @@ def spectral(platform: Platform, sea, fields=(), options: ModelOptions | None = 
     else:
         raise InputError(f"spectral gradients: Newton's polish of the drag linearisation left a relative residual of "
                          f"{np.max(np.abs(residual)) / np.max(np.abs(B)):.2g} after {NEWTON_STEPS} steps")
-    out = _values(system, H, rest, k_sigma)
+    weight = value_and_tangent(tendon_weight(Seeded.along(platform, fields)), len(fields))
+    out = _values(system, H, rest, k_sigma, weight[0])
     out.update(omega=system["omega"], fields=fields, Bx=B[:J], Bz=B[J:], periods=rest["periods"],
                fixed_point_residual=float(np.max(np.abs(residual)) / max(np.max(np.abs(B)), 1e-30)),
                equilibrium=rest["equilibrium"], rest=rest)
@@ -79,18 +90,35 @@ def spectral(platform: Platform, sea, fields=(), options: ModelOptions | None = 
     dH_B, G_B = _damping_directions(system, H, B)
     dB = np.linalg.solve(np.eye(2 * J) - G_B, dB_x)                   # the implicit function theorem
     dH = dH_x + np.einsum("nea,ek->nka", dH_B, dB)
-    out.update(_derivatives(system, H, dH, d["tension_q"], rest, out, k_sigma), field_values=rest["field_values"],
-               d_periods=rest["d_periods"])
+    out.update(_derivatives(system, H, dH, d["tension_q"], rest, out, k_sigma, weight[1]),
+               field_values=rest["field_values"], d_periods=rest["d_periods"])
     return out
 
 
-def _values(system, H, rest, k_sigma) -> dict:
+def _grid(omegas, sea):
+    """A given frequency grid checked: at least 20 finite frequencies (rad/s), increasing, over
+    the sea's cut-offs (the grid of a design held for another: :func:`tlpgen.spectral.frequencies`)."""
+    try:
+        w = np.asarray(omegas, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError("omegas: must be frequencies, rad/s (a design's own: spectral(...)['omega'])") from None
+    if w.ndim != 1 or w.size < 20 or not np.all(np.isfinite(w)) or not np.all(np.diff(w) > 0) or w[0] <= 0:
+        raise InputError("omegas: must be 20 or more finite frequencies > 0 rad/s, increasing (a design's own: "
+                         "spectral(...)['omega'])")
+    lo, hi = max(getattr(sea, "low_cutoff", 0.05), 1e-3), getattr(sea, "high_cutoff", 3.5)
+    if w[0] > lo * (1 + 1e-9) or w[-1] < hi * (1 - 1e-9):
+        raise InputError(f"omegas: {w[0]:.4g} to {w[-1]:.4g} rad/s does not cover the sea's cut-offs {lo:.4g} to "
+                         f"{hi:.4g} rad/s: part of its energy would be left out")
+    return w
+
+
+def _values(system, H, rest, k_sigma, weight) -> dict:
     s = sigmas(system, H)
     return dict(sigma=s["sigma"], tension_sigma=s["tension_sigma"], tension_rao=s["tension_rao"],
-                tension_mean=rest["tension"], tension_low=rest["tension"] - k_sigma * s["tension_sigma"])
+                tension_mean=rest["tension"], tension_low=rest["tension"] - weight - k_sigma * s["tension_sigma"])
 
 
-def _derivatives(system, H, dH, dg, rest, values, k_sigma) -> dict:
+def _derivatives(system, H, dH, dg, rest, values, k_sigma, d_weight) -> dict:
     """d sigma (3 x n), d tension_sigma, d tension_mean, d tension_low (legs x n) from dH (n_omega
     x n x 3) and the tension tangent's dg (legs x 3 x n): d sigma = sum Re(conj(X) dX) S dw / sigma
     (0 where sigma is: a response that is not excited stays so to first order)."""
@@ -101,7 +129,7 @@ def _derivatives(system, H, dH, dg, rest, values, k_sigma) -> dict:
     dT = np.einsum("nka,la->nlk", dH, system["tension_q"]) + np.einsum("na,lak->nlk", H, dg)
     d_sigma_T = np.sum(np.real(T.conj()[:, :, None] * dT) * w[:, :, None], 0) / per(values["tension_sigma"])
     return dict(d_sigma=d_sigma, d_tension_sigma=d_sigma_T, d_tension_mean=rest["d_tension"],
-                d_tension_low=rest["d_tension"] - k_sigma * d_sigma_T)
+                d_tension_low=rest["d_tension"] - d_weight - k_sigma * d_sigma_T)
 
 
 def _field_tangents(platform, system, rest, fields, options, backend) -> dict:

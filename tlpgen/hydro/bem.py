@@ -198,18 +198,7 @@ def _child(path):
     (Path(path).parent / "result.json").write_text(json.dumps(out))
 
 
-def _end_with_parent(parent: int):
-    """Linux: this child gets SIGTERM when its parent dies (a SIGKILL of ``tlpgen hydro`` leaves
-    no orphan solve); elsewhere, or if the parent is already gone, nothing to wait for."""
-    if sys.platform.startswith("linux"):
-        import ctypes
-        import signal
-        PR_SET_PDEATHSIG = 1
-        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, int(signal.SIGTERM), 0, 0, 0)
-    if os.getppid() != parent:
-        sys.exit(1)
-
-
 if __name__ == "__main__":
-    _end_with_parent(int(sys.argv[2]) if len(sys.argv) > 2 else os.getppid())
+    from ..interrupt import end_with_parent      # a SIGKILL of `tlpgen hydro` leaves no orphan solve
+    end_with_parent(int(sys.argv[2]) if len(sys.argv) > 2 else os.getppid())
     _child(sys.argv[1])

@@ -17,11 +17,16 @@ LOG_LIMIT = 64 * 2 ** 20      # bytes: far above what an optimisation writes
 
 def identity(spec: dict) -> str:
     """What the optimisation is, hashed: its platform (the record a sweep keys on), hydrodynamics,
-    variables and bounds, objective, constraints and sea; not its start or its check."""
+    variables and bounds, objective, constraints, and with a sea its every field but the seed (which
+    the spectral answer does not read) and the frequency grid (the start's); not its check."""
+    import dataclasses
     from ..sweeps.spec import platform_record
+    sea = spec.get("sea")
     what = dict(platform=platform_record(spec["platform"]), hydro=spec["options"].hydro_model, fields=spec["fields"],
                 bounds=spec["bounds"], objective=spec["objective"], constraints=spec["constraints"],
-                sea=spec["sea"].describe() if spec.get("sea") is not None else None)
+                sea=None if sea is None else [type(sea).__name__, {k: v for k, v in dataclasses.asdict(sea).items()
+                                                                   if k != "seed"}],
+                grid=None if spec.get("omegas") is None else [float(w) for w in spec["omegas"]])
     return hashlib.sha256(json.dumps(what, sort_keys=True, default=str).encode()).hexdigest()[:16]
 
 
@@ -41,6 +46,23 @@ class Log:
             fh.write(json.dumps(row) + "\n")
 
 
+def _row(line: str, index: int, spec: dict):
+    """A logged iteration checked (its number, the design within the bounds, finite numbers), or
+    None."""
+    import math
+    try:
+        row = json.loads(line)
+        x = [float(v) for v in row["x"]]
+        ok = (row["iteration"] == index and isinstance(row["iteration"], int) and len(x) == len(spec["fields"])
+              and all(math.isfinite(v) and lo - 1e-9 * (hi - lo) <= v <= hi + 1e-9 * (hi - lo)   # SLSQP's rounding
+                      for v, (lo, hi) in zip(x, spec["bounds"]))
+              and isinstance(row["objective"], (int, float)) and math.isfinite(row["objective"])
+              and isinstance(row["worst_margin"], (int, float)) and not math.isnan(row["worst_margin"]))
+    except (ValueError, KeyError, TypeError):
+        return None
+    return row if ok else None
+
+
 def read(folder, spec: dict) -> list:
     """The iterations logged in ``folder`` by this optimisation (:func:`identity`), in order; a
     last line cut short (the run killed while writing it) is left out. One line of InputError
@@ -49,28 +71,27 @@ def read(folder, spec: dict) -> list:
     path = Path(folder) / LOG
     if not path.is_file():
         raise InputError(f"--resume: {path} does not exist: no optimisation ran into {folder} (run without --resume)")
-    lines = read_text(path, "optimisation log", LOG_LIMIT).splitlines()
+    lines = [line for line in read_text(path, "optimisation log", LOG_LIMIT).splitlines() if line.strip()]
     try:
         head = json.loads(lines[0]) if lines else None
     except ValueError:
         head = None
-    if not isinstance(head, dict) or head.get("optimisation") != identity(spec):
+    if not isinstance(head, dict) or "optimisation" not in head:
+        raise InputError(f"--resume: {path} is not an optimisation log tlpgen wrote: run without --resume")
+    if head["optimisation"] != identity(spec):
         raise InputError(f"--resume: {path} is the log of another optimisation (the file's platform, variables, "
-                         "bounds, objective, constraints or sea changed since): run without --resume")
+                         "bounds, objective, constraints or sea changed since, or with a sea the start, whose frequency grid it "
+                         "keeps): run without --resume")
     rows = []
-    for i, line in enumerate(lines[1:], 2):
-        try:
-            row = json.loads(line)
-            x = [float(v) for v in row["x"]]
-            # within the bounds (SLSQP's steps may leave them by rounding: 1e-9 of the box)
-            ok = len(x) == len(spec["fields"]) and all(lo - 1e-9 * (hi - lo) <= v <= hi + 1e-9 * (hi - lo)
-                                                       for v, (lo, hi) in zip(x, spec["bounds"]))
-        except (ValueError, KeyError, TypeError):
-            ok = False
-        if not ok:
-            if i == len(lines):                  # cut short as the run stopped
-                break
-            raise InputError(f"--resume: {path} line {i} is not one tlpgen wrote: run without --resume")
+    for i, line in enumerate(lines[1:]):
+        row = _row(line, i, spec)
+        if row is None:
+            try:
+                json.loads(line)
+            except ValueError:
+                if i == len(lines) - 2:              # the last line, cut short as the run stopped
+                    break
+            raise InputError(f"--resume: {path} line {i + 2} is not an iteration tlpgen wrote: run without --resume")
         rows.append(row)
     if not rows:
         raise InputError(f"--resume: {path} holds no iteration yet: run without --resume")

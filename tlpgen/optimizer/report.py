@@ -29,6 +29,7 @@ def summary(spec: dict, result: dict, verdict: dict | None, skipped: str = "") -
                 sea=spec["sea"].describe() if spec.get("sea") is not None else None,
                 bounds=dict(zip(spec["fields"], spec["bounds"])), converged=result["converged"],
                 message=result["message"], iterations=result["iterations"], evaluations=result["evaluations"],
+                resumed_at=result.get("resumed_at"),
                 start=state(result["at_start"]), optimum=state(result["at_optimum"]), history=result["history"],
                 check_skipped=skipped,
                 check=None if verdict is None else dict(folder=verdict["folder"], passed=verdict["passed"],
@@ -50,7 +51,9 @@ def markdown(s: dict) -> str:
              f"{'' if unit == 'weighted' else f' ({unit})'}; "
              f"SLSQP with exact gradients (tlpgen.gradients{'' if s.get('sea') is None else ', tlpgen.spectral_gradients'}), "
              f"{s['iterations']} iterations, "
-             f"{s['evaluations']} evaluations: {'converged' if s['converged'] else 'NOT converged'} "
+             + ("" if s.get("resumed_at") is None else f"resumed from iteration {s['resumed_at']} of its log, ")
+             + f"{s['evaluations']} evaluations{'' if s.get('resumed_at') is None else ' in the resumed run'}: "
+             f"{'converged' if s['converged'] else 'NOT converged'} "
              f"({s['message']}).", "", "| | start | optimum | bounds |", "|---|---|---|---|"]
     for f, (lo, hi) in s["bounds"].items():
         lines.append(f"| {axis_label(f)} | {a['values'][f]:.6g} | {b['values'][f]:.6g} | {lo:g} - {hi:g} |")

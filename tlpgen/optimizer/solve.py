@@ -114,7 +114,9 @@ def optimize(spec: dict, start=None, progress=print, gradients: str = "exact", l
     each margin by its limit. ``gradients``: "exact" (tlpgen.gradients) or "differences"
     (scipy's forward differences of the values, for comparison: make bench). ``log``: a
     tlpgen.optimizer.log.Log that each iteration is written to as it ends; ``resumed``: the
-    iterations of an interrupted run (its log's), continued from the last one's design."""
+    iterations of an interrupted run (its log's), continued from the last one's design (the
+    history and the start are then the log's; evaluations, this run's; resumed_at: the iteration
+    it went on from, else None)."""
     if gradients not in ("exact", "differences"):
         raise InputError(f"gradients = {gradients!r}: must be exact or differences")
     exact = gradients == "exact"
@@ -124,8 +126,10 @@ def optimize(spec: dict, start=None, progress=print, gradients: str = "exact", l
     resumed = list(resumed)
     x0 = np.clip(np.asarray(resumed[-1]["x"] if resumed else spec["start"] if start is None else start, float), lo, hi)
     first = evaluate(spec, x0)
+    origin = evaluate(spec, resumed[0]["x"]) if resumed else first      # the report's start: the log's first
+    resumed_at = len(resumed) - 1 if resumed else None
     f0 = abs(first["objective"]) or 1.0
-    cache, history, count = {}, resumed, [0]
+    cache, history, count = {}, list(resumed), [0]
 
     def at(u):
         key = tuple(np.round(u, 15))
@@ -168,9 +172,9 @@ def optimize(spec: dict, start=None, progress=print, gradients: str = "exact", l
         worst = int(np.argmin(share))
         message = (f"infeasible within the bounds: {final['names'][worst]} misses its limit by "
                    f"{-100 * share[worst]:.3g} % at the best design found (SLSQP: {res.message})")
-    return dict(x=x, start=x0, converged=bool(res.success) and feasible, message=message,
-                evaluations=int(res.nfev), iterations=len(history) - 1, history=history, at_start=first,
-                at_optimum=final, model_evaluations=count[0] + 1)
+    return dict(x=x, start=origin["x"], converged=bool(res.success) and feasible, message=message,
+                evaluations=int(res.nfev), iterations=len(history) - 1, history=history, at_start=origin,
+                at_optimum=final, model_evaluations=count[0] + 1, resumed_at=resumed_at)
 
 
 def check_gradients(spec: dict, x=None) -> dict:

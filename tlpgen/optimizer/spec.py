@@ -17,7 +17,8 @@
       heave_period_max: 3.5       # s: the natural periods, outside the wave band
       pitch_period_max: 4.5
       surge_period_min: 25.0
-      tension_low_min: 1.0e6      # N: in the sea, every leg's mean - 3 sigma tension per tether, at least
+      tension_low_min: 1.0e6      # N: in the sea, every leg's bottom (anchor) tension per tether, mean - 3 sigma,
+                                  # at least (the top's less the tendon's submerged weight: where slack is judged)
       pitch_sigma_max: 0.02       # rad, and surge_sigma_max (m): the response's standard deviation
     check: optimize_check.yaml    # optional: a sweep file (its platform the same) run on the optimum
 
@@ -133,10 +134,14 @@ def parse(data, source: str = "optimize", base: Path = Path(".")) -> dict:
     wants = sorted(SPECTRAL & (set(objective) | set(constraints)))
     if sea is not None:
         from ..sea import from_hydrodyn
+        if isinstance(sea, dict) and isinstance(sea.get("WvKinFile"), str) and not Path(sea["WvKinFile"]).is_absolute():
+            sea = {**sea, "WvKinFile": str(base / sea["WvKinFile"])}          # as platform: and check:, the file's
         try:
             sea, heading = from_hydrodyn(sea, f"{source}.sea")
-        except InputError as exc:                 # the sea state's own check, named for the file
-            msg = str(exc)
+            sea.check(platform.site)
+        except InputError as exc:                 # the sea state's own checks, named for the file
+            import re
+            msg = re.sub(r"\s*\(give (--force|force=True) to run it anyway\)", "", str(exc))
             raise InputError(msg if msg.startswith(f"{source}.sea") else f"{source}.sea: {msg}") from None
         if heading not in (None, 0, 0.0):
             raise InputError(f"{source}.sea.WaveDir = {heading:g} deg: the spectral answer is of waves along the "
@@ -144,10 +149,9 @@ def parse(data, source: str = "optimize", base: Path = Path(".")) -> dict:
         if sea.spectrum(np.ones(1)) is None:
             raise InputError(f"{source}.sea: {sea.describe()} has no spectrum: the spectral quantities need one "
                              "(WaveMod 2, a JONSWAP, or a user spectrum)")
-        sea.check(platform.site)
     elif wants:
-        raise InputError(f"{source}: {', '.join(wants)} are the sea's: give the design sea state as sea: "
-                         "{WaveMod: 2, WaveHs: ..., WaveTp: ...}")
+        raise InputError(f"{source}: {', '.join(wants)} {'is' if len(wants) == 1 else 'are'} of the sea: give the "
+                         "design sea state as sea: {WaveMod: 2, WaveHs: ..., WaveTp: ...}")
     check = data.get("check")
     if check is not None:
         if not isinstance(check, str) or not check.endswith((".yaml", ".yml")):

@@ -22,8 +22,9 @@ EXTREMES = {"tension_max": "N", "tension_low": "N", "surge_abs": "m", "pitch_abs
 
 
 def tendon_weight(platform) -> float:
-    """A tendon's submerged weight w L_u, N: its top tension less its bottom one while taut."""
-    return float(platform.tendon_weight * platform.derived.L_u)
+    """A tendon's submerged weight w L_u, N: its top tension less its bottom one while taut (of a
+    platform read through dual numbers, tlpgen.gradients.Seeded, a Dual)."""
+    return platform.tendon_weight * platform.derived.L_u
 
 
 def bottom_tension(res, top):
@@ -71,7 +72,7 @@ def measures(res, t_cut: float):
         peaks[name] = upper_peaks(np.concatenate(xs_mpm))
     legs = {k + 1: res.channel(n)[sel] for k, n in enumerate(contract().leg_channels)}
     row["tension_mean_N"] = float(np.mean([x.mean() for x in legs.values()]))
-    row["tendon_weight_N"] = tendon_weight(res.platform)
+    row["tendon_weight_N"] = float(tendon_weight(res.platform))
     snaps = [e for e in res.slack_episodes() if e["start_s"] >= t_cut and e["snap_peak_N"] is not None]
     row["snap_max_N"] = max((e["snap_peak_N"] for e in snaps), default=None)
     row["snap_complete_share"] = (sum(1 for e in snaps if e["snap_complete"]) / len(snaps)) if snaps else None

@@ -360,4 +360,3 @@ def _figure_workers(conns, parent_ends) -> None:
         os._exit(0)
     for pid in children:
         os.waitpid(pid, 0)
-

@@ -28,7 +28,7 @@ from .errors import InputError
 from .inputs import parameter_values
 from .linear import equilibrium, undamped_modes
 from .options import ModelOptions
-from .params import DOF, Derived, Platform
+from .params import Derived, Platform
 
 # the platform fields a gradient may be taken along (those the parameter map reads as numbers)
 FIELDS = ("diameter", "draft", "mass", "cg_z", "pitch_inertia", "spoke_length", "tether_ea", "fairlead_radius",
@@ -127,28 +127,34 @@ def at_rest(platform: Platform, fields=(), options: ModelOptions | None = None, 
 def finite_differences(platform: Platform, fields, options: ModelOptions | None = None, step: float = 1e-3,
                        backend: str = "sympy") -> dict:
     """Central differences of :func:`at_rest`'s values along each field, Richardson-extrapolated
-    over a relative ``step`` and its half ((4 D(h/2) - D(h)) / 3: an error of order h^4, where a
-    plain central difference's h^2 alone is 1e-4 of surge's period derivative at h = 1e-3):
-    d_equilibrium, d_tension, d_periods as :func:`at_rest` gives them, the reference of the tests
-    and of the gradient check."""
+    (:func:`richardson`; at h = 1e-3 a plain central difference's h^2 alone is 1e-4 of surge's
+    period derivative): d_equilibrium, d_tension, d_periods as :func:`at_rest` gives them, the
+    reference of the tests and of the gradient check."""
+    def values(p):
+        v = at_rest(p, (), options, backend)
+        return dict(equilibrium=v["equilibrium"], tension=v["tension"], **{f"period_{k}": t for k, t in v["periods"].items()})
+    d = richardson(platform, fields, values, step)
+    return dict(fields=check_fields(platform, fields), d_equilibrium=d["equilibrium"], d_tension=d["tension"],
+                d_periods={k[7:]: v for k, v in d.items() if k.startswith("period_")})
+
+
+def richardson(platform: Platform, fields, values, step: float) -> dict:
+    """Central differences of ``values(platform)`` (a dict of numbers or arrays) along each field,
+    each a new platform, Richardson-extrapolated over a relative ``step`` and its half ((4 D(h/2)
+    - D(h)) / 3: an error of order h^4): per value, its derivatives (its shape x the fields)."""
     import dataclasses
     fields = check_fields(platform, fields)
 
     def central(f, h):
         x = getattr(platform, f)
-        hi, lo = (at_rest(dataclasses.replace(platform, **{f: x + s}), (), options, backend) for s in (h, -h))
-        return dict(d_equilibrium=(hi["equilibrium"] - lo["equilibrium"]) / (2 * h),
-                    d_tension=(hi["tension"] - lo["tension"]) / (2 * h),
-                    d_periods={k: (hi["periods"][k] - lo["periods"][k]) / (2 * h) for k in hi["periods"]})
+        hi, lo = (values(dataclasses.replace(platform, **{f: x + s})) for s in (h, -h))
+        return {k: (np.asarray(hi[k]) - np.asarray(lo[k])) / (2 * h) for k in hi}
     cols = []
     for f in fields:
         h = step * max(abs(getattr(platform, f)), 1.0)
         coarse, fine = central(f, h), central(f, h / 2)
-        cols.append({k: ({n: (4 * fine[k][n] - coarse[k][n]) / 3 for n in fine[k]} if isinstance(fine[k], dict)
-                         else (4 * fine[k] - coarse[k]) / 3) for k in fine})
-    return dict(fields=fields, d_equilibrium=np.array([c["d_equilibrium"] for c in cols]).T,
-                d_tension=np.array([c["d_tension"] for c in cols]).T,
-                d_periods={k: np.array([c["d_periods"][k] for c in cols]) for k in cols[0]["d_periods"]})
+        cols.append({k: (4 * fine[k] - coarse[k]) / 3 for k in fine})
+    return {k: np.moveaxis(np.array([c[k] for c in cols]), 0, -1) for k in cols[0]}
 
 
 # what a gradient check calls zero: a quantity's change per unit relative change of a field
@@ -167,4 +173,10 @@ def relative_error(exact: dict, fd: dict) -> float:
     rows = [(exact["d_equilibrium"][i], fd["d_equilibrium"][i], NEGLIGIBLE_POSITION / NEGLIGIBLE) for i in range(3)]
     rows += [(exact["d_tension"][i], fd["d_tension"][i], exact["tension"][i]) for i in range(len(exact["tension"]))]
     rows += [(exact["d_periods"][k], fd["d_periods"][k], exact["periods"][k]) for k in exact["d_periods"]]
+    return worst_relative(rows, x)
+
+
+def worst_relative(rows, x) -> float:
+    """The largest of |a - b| x / max(|b| x, NEGLIGIBLE |v|) over rows (a, b, v): a quantity's two
+    gradients along the fields (of values x) and its value."""
     return float(max(np.max(np.abs(a - b) * x) / max(np.max(np.abs(b) * x), NEGLIGIBLE * abs(v)) for a, b, v in rows))

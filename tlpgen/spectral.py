@@ -39,15 +39,20 @@ def frequencies(sea: SeaState, lin, n: int = 400):
 
 
 def drag_strips(platform: Platform):
-    """The line strips at rest: x and z about G (m), their in-plane normal projections P_xx, P_zz
-    (the member's axis e: 1 - e_x^2 and 1 - e_z^2), and the drag per unit velocity's prefactor
-    (1/2) rho Cd D w (N s/m, without sqrt(8/pi) sigma)."""
+    """The line strips at rest (:func:`line_strips` of the platform's body points)."""
     model = CompiledModel(platform)
-    names, g = manifest()["body_fields"], manifest()["strips"]
+    names = manifest()["body_fields"]
     body = dict(zip(names, model.lib.call("body_points", model.p).reshape(len(names), -1)))
-    P = dict(zip(model.lib.parameter_names, model.p))
-    line = slice(0, g["n_line"])
-    lw = platform.draft                      # the wetted length at rest
+    return line_strips(body, dict(zip(model.lib.parameter_names, model.p)), platform.draft)
+
+
+def line_strips(body: dict, P: dict, lw):
+    """The line strips from the generated body points (``body``: their fields by name), the
+    model's parameters by name and the wetted length lw (m): x and z about G (m), their in-plane
+    normal projections P_xx, P_zz (the member's axis e: 1 - e_x^2 and 1 - e_z^2), and the drag
+    per unit velocity's prefactor (1/2) rho Cd D w (N s/m, without sqrt(8/pi) sigma). Arithmetic
+    alone, so that complex inputs carry a derivative (tlpgen.spectral_gradients's complex step)."""
+    line = slice(0, manifest()["strips"]["n_line"])
     zeta = body["zeta0"][line] + body["zeta_lw"][line] * lw
     weight = body["w0"][line] + body["w_lw"][line] * lw
     ex, ez = body["ax_a"][line], body["ax_c"][line]
@@ -167,13 +172,18 @@ def relative_velocities(system: dict, H):
     return st["pxx"] * (system["u_hat"] - vx), st["pzz"] * (system["w_hat"] - vz)
 
 
+def strip_sigmas(system: dict, H):
+    """The standard deviations of the relative normal velocities at the line strips (m/s, along
+    x and z) that the response H gives."""
+    weight = (system["S"] * system["dw"])[:, None]
+    return tuple(np.sqrt(np.sum(np.abs(e) ** 2 * weight, 0)) for e in relative_velocities(system, H))
+
+
 def strip_damping(system: dict, H):
     """The damping per strip (Bx, Bz, N s/m) that the response H gives: B = (1/2) rho Cd D w
     sqrt(8/pi) sigma, sigma the standard deviation of the relative normal velocity."""
-    weight = (system["S"] * system["dw"])[:, None]
-    ex, ez = relative_velocities(system, H)
     b = system["strips"]["b"] * GAUSSIAN_DRAG
-    return b * np.sqrt(np.sum(np.abs(ex) ** 2 * weight, 0)), b * np.sqrt(np.sum(np.abs(ez) ** 2 * weight, 0))
+    return tuple(b * s for s in strip_sigmas(system, H))
 
 
 def wave_band(sea: SeaState, lin_result: dict):

@@ -26,12 +26,12 @@ import numpy as np
 from .compiled import CompiledModel
 from .dual import value_and_tangent
 from .errors import InputError, check_number
-from .gradients import MORISON_C, NEGLIGIBLE, Seeded, at_rest, check_fields, parameter_tangents
+from .gradients import MORISON_C, Seeded, at_rest, check_fields, parameter_tangents, richardson, worst_relative
 from .options import ModelOptions
 from .params import Platform
 from .rao import excitation_model
-from .spectral import GAUSSIAN_DRAG, body_velocities, impedances, relative_velocities, sigmas, solve, \
-    spectral_response, strip_damping
+from .spectral import GAUSSIAN_DRAG, body_velocities, impedances, line_strips, relative_velocities, sigmas, \
+    solve, spectral_response, strip_damping, strip_sigmas
 from .verdict.measures import tendon_weight
 from .waves import maccamy_fuchs_radius_derivative, model_components, wave_numbers
 
@@ -40,6 +40,7 @@ FIXED_POINT_TOL = 1e-8  # the relaxation's relative change before Newton's polis
 NEWTON_STEPS = 4        # at most, after it; each squares the relaxation's error
 NEWTON_TOL = 1e-13      # the fixed point's residual |B - G(B)|, relative to max |B|
 EXCITATION_AMPLITUDE = 1e-4  # m: tlpgen.rao.excitations's
+COMPLEX_STEP = 1e-20    # the strips' complex step: f(x + i h dx) = f + i h df + O(h^2), no subtraction
 
 
 def spectral(platform: Platform, sea, fields=(), options: ModelOptions | None = None, k_sigma: float = K_SIGMA,
@@ -176,32 +177,25 @@ def _excitation_tangents(platform, omegas, fields, options, backend) -> np.ndarr
 
 
 def _strip_tangents(platform, system, fields, backend) -> dict:
-    """The line strips' tangents (tlpgen.spectral.drag_strips, from the generated body points'
-    derivative along each field's parameter tangent) and their wave velocities'."""
+    """The line strips' tangents along each field (tlpgen.spectral.line_strips by a complex step
+    of COMPLEX_STEP along the generated body points' derivative and the parameters' tangent: the
+    strips' own arithmetic, exact to rounding) and their wave velocities'."""
     from .contract import manifest
     model = CompiledModel(platform, None, None, 0.0, backend)
-    names, g = manifest()["body_fields"], manifest()["strips"]
+    names = manifest()["body_fields"]
     P = parameter_tangents(model, fields)
-    line = slice(0, g["n_line"])
     body = dict(zip(names, model.lib.call("body_points", model.p).reshape(len(names), -1)))
     prm = dict(zip(model.lib.parameter_names, model.p))
-    dprm = dict(zip(model.lib.parameter_names, P))
-    lw = platform.draft
     out = {k: [] for k in ("dx", "dz", "dzg", "dpxx", "dpzz", "db")}
     for j, f in enumerate(fields):
-        db_ = dict(zip(names, model.lib.call("body_points_jvp", model.p, P[:, j]).reshape(len(names), -1)))
-        dlw = 1.0 if f == "draft" else 0.0
-        b, d = {k: v[line] for k, v in body.items()}, {k: v[line] for k, v in db_.items()}
-        dz = d["zeta0"] + d["zeta_lw"] * lw + b["zeta_lw"] * dlw
-        weight, dweight = b["w0"] + b["w_lw"] * lw, d["w0"] + d["w_lw"] * lw + b["w_lw"] * dlw
-        rho, cd, dr, dcd = prm["rho_w"], prm["Cd"], dprm["rho_w"][j], dprm["Cd"][j]
-        out["dx"].append(d["xi"])
-        out["dz"].append(dz)
-        out["dzg"].append(dz + dprm["z_G"][j])
-        out["dpxx"].append(-2 * b["ax_a"] * d["ax_a"])
-        out["dpzz"].append(-2 * b["ax_c"] * d["ax_c"])
-        out["db"].append(0.5 * (dr * cd * b["diameter"] * weight + rho * dcd * b["diameter"] * weight
-                                + rho * cd * d["diameter"] * weight + rho * cd * b["diameter"] * dweight))
+        d_body = dict(zip(names, model.lib.call("body_points_jvp", model.p, P[:, j]).reshape(len(names), -1)))
+        moved = line_strips({k: v + 1j * COMPLEX_STEP * d_body[k] for k, v in body.items()},
+                            {k: v + 1j * COMPLEX_STEP * P[i, j] for i, (k, v) in enumerate(prm.items())},
+                            platform.draft + 1j * COMPLEX_STEP * (f == "draft"))
+        d = {k: np.imag(v) / COMPLEX_STEP for k, v in moved.items()}
+        for key, value in (("dx", d["x"]), ("dz", d["z"]), ("dzg", d["z"] + d["z_G"]), ("dpxx", d["pxx"]),
+                           ("dpzz", d["pzz"]), ("db", d["b"])):
+            out[key].append(value)
     out = {k: np.array(v) for k, v in out.items()}
     s = system
     out["du"] = s["u_x"][:, None, :] * out["dx"] + s["u_z"][:, None, :] * out["dzg"]
@@ -257,9 +251,10 @@ def _tangent(system, H, B, d, D: int) -> tuple:
     b = st["b"] * GAUSSIAN_DRAG
     out = []
     (ex, ez), (vx, vz) = relative_velocities(system, H), body_velocities(system, H)
-    for e, vb, p_, dp_, v_, dv_, axis, arm, darm, sign in (
-            (ex, vx, st["pxx"], d.get("dpxx"), u, d.get("du"), 0, st["z"], d.get("dz"), 1.0),
-            (ez, vz, st["pzz"], d.get("dpzz"), wv, d.get("dw"), 1, st["x"], d.get("dx"), -1.0)):
+    sx, sz = strip_sigmas(system, H)
+    for e, s, vb, p_, dp_, v_, dv_, axis, arm, darm, sign in (
+            (ex, sx, vx, st["pxx"], d.get("dpxx"), u, d.get("du"), 0, st["z"], d.get("dz"), 1.0),
+            (ez, sz, vz, st["pzz"], d.get("dpzz"), wv, d.get("dw"), 1, st["x"], d.get("dx"), -1.0)):
         dvb = -1j * w[:, None, None] * (dH[:, :, [axis]] + sign * dH[:, :, [2]] * arm)     # the body's velocity
         if darm is not None:
             dvb = dvb - 1j * w[:, None, None] * sign * H[:, None, [2]] * darm
@@ -268,7 +263,6 @@ def _tangent(system, H, B, d, D: int) -> tuple:
             de = de + p_ * dv_
         if dp_ is not None:
             de = de + dp_ * (v_ - vb)[:, None]
-        s = np.sqrt(weight @ np.abs(e) ** 2)
         ds = ein("nj,ndj,n->dj", e.conj(), de, weight).real / np.where(s > 0, s, 1.0)
         dG = b * ds
         if d.get("db") is not None:
@@ -289,33 +283,21 @@ def _row(arm, sign):
 def finite_differences(platform: Platform, sea, fields, omegas, options: ModelOptions | None = None,
                        step: float = 1e-4, k_sigma: float = K_SIGMA) -> dict:
     """Central differences of :func:`spectral`'s values along each field on the grid ``omegas``,
-    Richardson-extrapolated over a relative ``step`` and its half (tlpgen.gradients's). The step
-    is smaller than the at-rest one's 1e-3: a tendon length's 1e-3 (0.15 m for the MIT/NREL TLP)
-    is a third of the tendons' stretch, and the differences of the tension sigma were then 2e-4
-    off; at 1e-4, 2e-8 (the fixed point's 1e-13 residual leaves the differences 1e-9 of noise)."""
-    import dataclasses
-    fields = check_fields(platform, fields)
+    Richardson-extrapolated (tlpgen.gradients.richardson). The step is smaller than the at-rest
+    one's 1e-3: a tendon length's 1e-3 (0.15 m for the MIT/NREL TLP) is a third of the tendons'
+    stretch, and the differences of the tension sigma were then 2e-4 off; at 1e-4, 2e-8 (the fixed
+    point's 1e-13 residual leaves the differences 1e-9 of noise)."""
     keys = ("sigma", "tension_sigma", "tension_mean", "tension_low")
 
-    def central(f, h):
-        x = getattr(platform, f)
-        hi, lo = (spectral(dataclasses.replace(platform, **{f: x + s}), sea, (), options, k_sigma, omegas)
-                  for s in (h, -h))
-        return {k: (hi[k] - lo[k]) / (2 * h) for k in keys}
-    cols = []
-    for f in fields:
-        h = step * max(abs(getattr(platform, f)), 1.0)
-        coarse, fine = central(f, h), central(f, h / 2)
-        cols.append({k: (4 * fine[k] - coarse[k]) / 3 for k in keys})
-    return {f"d_{k}": np.array([c[k] for c in cols]).T for k in keys}
+    def values(p):
+        v = spectral(p, sea, (), options, k_sigma, omegas)
+        return {k: v[k] for k in keys}
+    return {f"d_{k}": v for k, v in richardson(platform, fields, values, step).items()}
 
 
 def relative_error(exact: dict, fd: dict) -> float:
     """The largest difference of two spectral gradients, each quantity's relative to its largest
     change per unit relative change of a field, x df/dx, or to NEGLIGIBLE of its value."""
-    x = np.abs(np.asarray(exact["field_values"], float))
-    worst = 0.0
-    for k in ("sigma", "tension_sigma", "tension_mean", "tension_low"):
-        for a, b, v in zip(exact[f"d_{k}"], fd[f"d_{k}"], exact[k]):
-            worst = max(worst, float(np.max(np.abs(a - b) * x) / max(np.max(np.abs(b) * x), NEGLIGIBLE * abs(v))))
-    return worst
+    return worst_relative([row for k in ("sigma", "tension_sigma", "tension_mean", "tension_low")
+                           for row in zip(exact[f"d_{k}"], fd[f"d_{k}"], exact[k])],
+                          np.abs(np.asarray(exact["field_values"], float)))

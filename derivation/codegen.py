@@ -20,7 +20,7 @@ import numpy as np
 import sympy as sp
 from sympy.printing.c import C99CodePrinter
 
-from . import contract, stages
+from . import contract, stages, tangents
 from . import model as m
 from .linearised import TETHER_PARAMETERS, all_functions
 from .mathns import CasadiMath, Dag, SymPyMath
@@ -271,17 +271,28 @@ def _manifest_entry(args, outs):
             "out_size": _n_out(outs)}
 
 
+def _with_tangents(ns):
+    """The flat pieces and the point loops of one engine, the right-hand side's tangent pieces
+    (derivation/tangents.py) among them."""
+    flat, loops = all_functions(ns, STRIPS), point_functions(ns)
+    flat.update(tangents.flat_tangents(ns, flat))
+    loops.update(tangents.point_tangents(ns))
+    return flat, loops
+
+
 def generate(digest, written, timings):
     """Write the header, the stage table and both backends' C into generated/; return the
     manifest. ``timings`` receives (what, seconds) of each step."""
     head = f"/* {stamp(digest, 'model sources')} */"
     t0 = time.perf_counter()
-    sym, sym_loops = all_functions(SymPyMath(), STRIPS), point_functions(SymPyMath())
-    timings.append(("sympy model and Jacobians", time.perf_counter() - t0))
+    sym, sym_loops = _with_tangents(SymPyMath())
+    timings.append(("sympy model, Jacobians and tangents", time.perf_counter() - t0))
     t0 = time.perf_counter()
-    cas, cas_loops = all_functions(CasadiMath(), STRIPS), point_functions(CasadiMath())
-    timings.append(("casadi model and Jacobians", time.perf_counter() - t0))
-    texts = {HEADER: _header(sym, sym_loops, head), STAGES: stages.c_source(sym, sym_loops, head),
+    cas, cas_loops = _with_tangents(CasadiMath())
+    timings.append(("casadi model, Jacobians and tangents", time.perf_counter() - t0))
+    base_loops = point_functions(SymPyMath())
+    texts = {HEADER: _header(sym, sym_loops, head),
+             STAGES: stages.c_source(sym, base_loops, head, held=tangents.HELD),
              FILES["sympy"]: _sympy_source(sym, sym_loops, head, digest, timings)}
     t0 = time.perf_counter()
     texts[FILES["casadi"]] = _casadi_source(cas, cas_loops, head, digest)
@@ -305,6 +316,7 @@ def generate(digest, written, timings):
         "contract": contract.manifest_entry(),
         "parameters": [{"name": n, "unit": u, "meaning": d} for n, u, d in m.PARAMETERS],
         "tether_parameters": list(TETHER_PARAMETERS),
+        "sea_parameters": tangents.sea_parameters(SymPyMath()),
         "functions": {name: _manifest_entry(args, outs) for name, (args, outs) in sym.items()},
         "point_functions": {name: {**_manifest_entry(args, outs), "points": [a for a, _ in points], "kind": kind}
                             for name, (args, points, outs, kind) in sym_loops.items()},

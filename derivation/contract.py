@@ -91,6 +91,7 @@ LIMITS = (
     ("BOX_FIELDS", 4, "fields per node of a wet-point box: the width of the driver's vector gather"),
     ("RUNAWAY_PITCH", 1.0, "rad: a run whose |pitch| passes this stops with status runaway (the geometry fails at 90 deg)"),
     ("MAX_RAD", 48, "radiation states a run may have (potential flow: tlpgen/hydro/radiation.py)"),
+    ("MAX_SENS", 16, "design directions a run's forward sensitivities may follow (tlpgen/time_gradients.py)"),
 )
 LIMIT = {n: v for n, v, _ in LIMITS}
 
@@ -173,11 +174,18 @@ RUN_CONFIG = (
     ("rad_a", "const double *", "n_rad * n_rad", "n_rad x n_rad: z' = rad_a z + rad_b q'"),
     ("rad_b", "const double *", "n_rad * 3", "n_rad x 3"),
     ("rad_c", "const double *", "3 * n_rad", "3 x n_rad: the radiation memory's load -rad_c z (N, N, N m)"),
+    ("n_sens", "long", None, "design directions whose forward sensitivities dy/dp are integrated with the state "
+     "(0 .. MAX_SENS; > 0 needs the direct sum, no potential flow)"),
+    ("sens_p", "const double *", "n_sens * NP", "n_sens x TLP_NP: each direction's dp (the sea's parameters unmoved)"),
+    ("sens_y0", "const double *", "n_sens * 6 if n_out else 0", "n_sens x 6: each direction's d y0"),
+    ("sens_atol", "const double *", "6 if n_sens * n_out > 0 else 0",
+     "absolute tolerance per state of the sensitivities, 6 (dopri5; their relative one is rtol)"),
 )
 RUN_OUTPUT = (
     ("y", "double *", "run.n_out * 6", "n_out x 6 states"),
     ("chan", "double *", "run.n_out * NCHAN if run.channels else 0", "n_out x TLP_NCHAN channels (run.channels = 1)"),
     ("info", "double *", "NINFO", "TLP_NINFO"),
+    ("sens", "double *", "run.n_out * run.n_sens * 6", "n_out x n_sens x 6: the sensitivities dy/dp at the rows"),
     ("events", "double *", "n_event_cap * NEVENT", "n_event_cap x TLP_NEVENT: the slack events, in time order"),
     ("n_event_cap", "long", None, "room for events"),
     ("stop", "const volatile int *", "0", "read at every step: nonzero stops the run there (status interrupted); NULL: never"),

@@ -234,9 +234,19 @@ def _c_size(over):
     return {"wet": "TLP_NWET", "tower": "TLP_NTOWER"}[over]
 
 
-def c_source(flat, points, head):
+def _c_dot(name):
+    """A buffer's tangent as a C pointer (tangent mode: ``dot_`` before its name)."""
+    return {"q": "dot_y", "qd": "dot_y + 3", "eta_c": "&dot_eta_c", "l_w": "&dot_l_w", "x_c": "&dot_x_c",
+            "acc": "dot_acc"}.get(name, "dot_" + name)
+
+
+def c_source(flat, points, head, held=()):
     """generated/tlp_model_stages.h: the stages as one C function the driver calls, and the
-    prototypes of the driver's sea hooks."""
+    prototypes of the driver's sea hooks. With ``n_dir`` directions the same function also gives
+    the right-hand side's tangents along them (derivation/tangents.py: each stage's ``_jvp``
+    piece; a sea hook's ``tlp_sea_<hook>_d`` adds its value to out as the hook does, and writes
+    into d_out its value and then its spatial derivatives, computed once); ``held``: the
+    arguments whose tangent is zero."""
     sig = Signatures(flat, points)
     lo_c = {"wet": ("0", "TLP_NWET"), "line": ("0", "TLP_NLINE"), "keel": ("TLP_NLINE", "TLP_NWET"),
             "tower": ("0", "TLP_NTOWER"), "probe": ("0", "1")}
@@ -248,21 +258,28 @@ def c_source(flat, points, head):
     lines = [head, "/* The right-hand side's stages, in the order of derivation/stages.py (RHS). */",
              "#ifndef TLP_B_STAGES_H", "#define TLP_B_STAGES_H", ""]
     for hook, (pts, _) in SEA_HOOKS.items():
-        lines.append(f"static void tlp_{hook}(void *sea, const double *tr, long n, "
-                     + ", ".join(f"const double *{a}" for a in pts) + ", double *out);")
+        head_args = f"static void tlp_{hook}(void *sea, const double *tr, long n, " + ", ".join(
+            f"const double *{a}" for a in pts)
+        lines += [head_args + ", double *out);", head_args.replace(f"tlp_{hook}(", f"tlp_{hook}_d(") +
+                  ", double *out, double *d_out);"]
     lines += ["", "/* acc (TLP_NACC) receives q'' and the loads (hydro: the potential-flow loads, 3); eta_c_out (may be "
-              "NULL) the free surface at the column. */",
+              "NULL) the free surface at the column. With n_dir > 0, dacc (n_dir x TLP_NACC) receives their",
+              " * derivatives along n_dir directions: dp (n_dir x TLP_NP), dbody (n_dir x TLP_NBODY TLP_NWET), "
+              "dtower (n_dir x TLP_NTFIELD TLP_NTOWER), dy (n_dir x 6) (the time, ramp, turbulence and",
+              " * potential-flow loads held). */",
               "static void tlp_model_rhs_stages(const double *p, const double *body, const double *tower, void *sea, "
-              "double t, const double *y, double u_turb, const double *hydro, double *acc, double *eta_c_out)", "{",
+              "double t, const double *y, double u_turb, const double *hydro, double *acc, double *eta_c_out, "
+              "long n_dir, const double *dp, const double *dbody, const double *dtower, const double *dy, double *dacc)",
+              "{",
               "    double tr[2] = {t, 0.0}, trig[2], x_c = 0.0, eta_c = 0.0, l_w = 0.0;",
               f"    double pts[TLP_NFIELD * TLP_NWET]{init('pts')}, eta[TLP_NWET]{init('eta')}, "
               f"zs[TLP_NWET]{init('zs')}, kin[TLP_NKIN * TLP_NWET]{init('kin')};",
-              "    double wave[6] = {0.0}, wind[3] = {0.0};"]
-    for st in RHS:
-        if not st.over:
-            args = [_c_buffer(ARGS[a]) for a in sig.flat[st.fn]]
-            lines.append(f"    {contract.PREFIX}_{st.fn}({', '.join(args + [_c_buffer(st.out)])});")
-            continue
+              "    double wave[6] = {0.0}, wind[3] = {0.0};",
+              "    double d_eta_c[2], d_eta[2 * TLP_NWET], d_kin[3 * TLP_NKIN * TLP_NWET];"
+              "   /* the sea hooks' values, then their d/dx (and d/dz') */"]
+    tangent = []
+
+    def point_columns(st, dot):
         scalars, per_point, kind = sig.points[st.fn]
         lo, hi = lo_c[st.over]
         if kind != "sum" and lo != "0":
@@ -272,16 +289,47 @@ def c_source(flat, points, head):
             buf, field = _source_of(name, st.points)
             if field is not None:
                 fields, over = TABLES[buf]
-                base = f"{buf} + {fields.index(field)} * {_c_size(over)}"
+                base = f"{'dot_' if dot else ''}{buf} + {fields.index(field)} * {_c_size(over)}"
             else:
-                base = _c_buffer(buf)
+                base = _c_dot(buf) if dot else _c_buffer(buf)
             cols.append(base if lo == "0" else f"{base} + {lo}")
-        n = hi if lo == "0" else f"{hi} - {lo}"
+        return cols, (hi if lo == "0" else f"{hi} - {lo}")
+
+    for st in RHS:
+        if not st.over:
+            args = [_c_buffer(ARGS[a]) for a in sig.flat[st.fn]]
+            lines.append(f"    {contract.PREFIX}_{st.fn}({', '.join(args + [_c_buffer(st.out)])});")
+            if st.fn != "ramp":
+                dots = [_c_dot(ARGS[a]) for a in sig.flat[st.fn] if a not in held]
+                tangent.append(f"{contract.PREFIX}_{st.fn}_jvp({', '.join(args + dots + [_c_dot(st.out)])});")
+            continue
+        scalars = sig.points[st.fn][0]
+        cols, n = point_columns(st, False)
         if st.fn in SEA_HOOKS:
-            call = f"tlp_{st.fn}(sea, tr, {n}, {', '.join(cols)}, {_c_buffer(st.out)})"
-        else:
-            args = [_c_buffer(ARGS[a]) for a in scalars]
-            call = f"{contract.PREFIX}_{st.fn}({', '.join(args)}, {n}, {', '.join(cols)}, {_c_buffer(st.out)})"
-        lines.append(f"    {call};")
-    lines += ["    if (eta_c_out) *eta_c_out = eta_c;", "}", "", "#endif", ""]
+            lines.append(f"    if (n_dir) tlp_{st.fn}_d(sea, tr, {n}, {', '.join(cols)}, {_c_buffer(st.out)}, d_{st.out});")
+            lines.append(f"    else tlp_{st.fn}(sea, tr, {n}, {', '.join(cols)}, {_c_buffer(st.out)});")
+            dcols, _ = point_columns(st, True)
+            width = SEA_HOOKS[st.fn][1]
+            terms = " + ".join(f"d_{st.out}[({(a + 1) * width} + f) * ({n}) + i] * ({c})[i]"
+                               for a, c in enumerate(dcols))
+            target = f"dot_{st.out}" if st.out != "eta_c" else "(&dot_eta_c)"
+            tangent.append(f"for (long f = 0; f < {width}; f++) for (long i = 0; i < {n}; i++) "
+                           f"{target}[f * ({n}) + i] = {terms};")
+            continue
+        args = [_c_buffer(ARGS[a]) for a in scalars]
+        lines.append(f"    {contract.PREFIX}_{st.fn}({', '.join(args)}, {n}, {', '.join(cols)}, {_c_buffer(st.out)});")
+        dots = [_c_dot(ARGS[a]) for a in scalars if a not in held]
+        dcols, _ = point_columns(st, True)
+        tangent.append(f"{contract.PREFIX}_{st.fn}_jvp({', '.join(args + dots)}, {n}, {', '.join(cols + dcols)}, "
+                       f"{_c_dot(st.out)});")
+    lines += ["    if (eta_c_out) *eta_c_out = eta_c;",
+              "    for (long k = 0; k < n_dir; k++) {",
+              "        const double *dot_p = dp + k * TLP_NP, *dot_body = dbody + k * TLP_NBODY * TLP_NWET, "
+              "*dot_tower = dtower + k * TLP_NTFIELD * TLP_NTOWER, *dot_y = dy + 6 * k;",
+              "        double *dot_acc = dacc + k * TLP_NACC, dot_trig[2], dot_x_c = 0.0, dot_eta_c = 0.0, dot_l_w = 0.0;",
+              f"        double dot_pts[TLP_NFIELD * TLP_NWET]{init('pts')}, dot_eta[TLP_NWET], dot_zs[TLP_NWET], "
+              "dot_kin[TLP_NKIN * TLP_NWET];",
+              "        double dot_wave[6] = {0.0}, dot_wind[3] = {0.0};"]
+    lines += [f"        {line}" for line in tangent]
+    lines += ["    }", "}", "", "#endif", ""]
     return "\n".join(lines)

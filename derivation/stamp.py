@@ -17,7 +17,7 @@ GENERATED = ROOT / "generated"
 _D = ROOT / "derivation"
 # What the C and the manifest are a function of: the model, its pieces and stages, the contract,
 # the code generators and the math namespaces.
-MODEL_SOURCES = [_D / f"{n}.py" for n in ("codegen", "contract", "linearised", "mathns", "model", "pieces", "stages")] + [
+MODEL_SOURCES = [_D / f"{n}.py" for n in ("codegen", "contract", "linearised", "mathns", "model", "pieces", "stages", "tangents")] + [
     ROOT / "tlpgen" / "airy.py"]
 # What the report reads besides the model: its own text, the printed equations, layer C's matrices,
 # and the presets and parameter values of the runtime's plain-data modules.

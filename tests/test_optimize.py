@@ -116,7 +116,7 @@ def test_check_gradients_prints_one_line_per_path(capsys):
     assert lines[0].startswith("gradient check (at rest: equilibrium, tensions, natural periods): max relative error")
     assert float(lines[0].split("error ")[1].split()[0]) < 1e-6
     assert "gradient check (frequency domain): not available (no design sea state" in lines[1]
-    assert any(line.startswith("gradient check (time domain)") for line in lines)
+    assert "gradient check (time domain): not available (no design sea state" in lines[2]
 
 
 SEA = {"WaveMod": 2, "WaveHs": 6.6, "WaveTp": 9.5}
@@ -135,7 +135,7 @@ def _in_the_sea(tmp_path, **constraints):
 def test_an_optimisation_in_the_sea_converges_to_one_design_and_its_gradients_check(tmp_path, capsys):
     """With the design sea state, the tendons' mean - 3 sigma tension (the linear spectral answer)
     bounds the design: from two starts one design, the constraint active at its limit; the
-    frequency-domain gradient check is a line under 1e-6."""
+    frequency-domain gradient check is a line under 1e-6, the time domain's under 1e-4."""
     spec = load(_in_the_sea(tmp_path, tension_low_min=1.0e5))
     runs = [optimize(spec, start=s, progress=None) for s in (None, [23.0, 3.5e9])]
     assert all(r["converged"] for r in runs)
@@ -148,6 +148,9 @@ def test_an_optimisation_in_the_sea_converges_to_one_design_and_its_gradients_ch
     lines = capsys.readouterr().out.splitlines()
     freq = next(line for line in lines if line.startswith("gradient check (frequency domain"))
     assert float(freq.split("error ")[1].split()[0]) < 1e-6
+    # the time domain's: a run in that sea, its tendons slack again and again (differences at 1e-9)
+    time = next(line for line in lines if line.startswith("gradient check (time domain"))
+    assert float(time.split("error ")[1].split()[0]) < 1e-4 and "slack events" in time, time
     # a log of this optimisation does not resume another sea (a cut-off the spectral answer reads)
     from tlpgen.optimizer.log import Log, read
     Log(tmp_path, spec, runs[0]["history"][:2])

@@ -21,6 +21,7 @@ from .errors import BuildError, InputError, SimulationError, check_seed, finite
 EXIT_OK, EXIT_FAILED_CASES, EXIT_INPUT, EXIT_RUN_STOPPED, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 EXIT_SYSTEM, EXIT_INTERNAL = 74, 70     # sysexits' EX_IOERR (the file system, the memory) and EX_SOFTWARE (a bug)
 GRADIENT_TOL = 1e-6    # optimize --check-gradients: the largest relative error that passes (issue 26's target)
+TIME_GRADIENT_TOL = 1e-4   # the same of the time domain's (issue 26's target: whole runs' differences carry more noise)
 EXIT_DESIGN_FAILS = 4                   # design-check: not a pass (a criterion fails or was not assessed, a design is infeasible)
 
 
@@ -190,15 +191,17 @@ def cmd_optimize(args):
     if args.check_gradients:
         g = check_gradients(spec)
 
-        def line(path, err):
+        def line(path, err, tol=GRADIENT_TOL):
             return (f"gradient check ({path}): max relative error {err:.2e} over {g['variables']} design variables"
-                    + ("" if err <= GRADIENT_TOL else f": FAILS (more than {GRADIENT_TOL:g})"))
+                    + ("" if err <= tol else f": FAILS (more than {tol:g})"))
         _print([line("at rest: equilibrium, tensions, natural periods", g["at_rest"]),
                 line("frequency domain: the sea's sigmas and tensions", g["spectral"]) if g["spectral"] is not None
                 else "gradient check (frequency domain): not available (no design sea state: give sea: in the file)",
-                "gradient check (time domain): not available (not built yet)"])
-        worst = max(g["at_rest"], g["spectral"] or 0.0)
-        return EXIT_OK if worst <= GRADIENT_TOL else EXIT_FAILED_CASES
+                line("time domain: a run's means, sigmas, peaks, KS tension minimum", g["time_domain"], TIME_GRADIENT_TOL)
+                + f" ({g['time_domain_note']})" if g["time_domain"] is not None
+                else f"gradient check (time domain): not available ({g['time_domain_note']})"])
+        passed = max(g["at_rest"], g["spectral"] or 0.0) <= GRADIENT_TOL and (g["time_domain"] or 0.0) <= TIME_GRADIENT_TOL
+        return EXIT_OK if passed else EXIT_FAILED_CASES
     from .optimizer.log import Log, read
     out = output_dir(args.out if args.out is not None else Path("out") / "optimize" / spec["name"])
     resumed = read(out, spec) if args.resume else []

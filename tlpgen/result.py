@@ -34,6 +34,7 @@ class Result:
     sea: object = None                   # the sea state run (tlpgen.sea; None: raw components)
     kinematics: dict | None = None       # how the wave field was evaluated: mode, grid, its cost
     hydro: dict | None = None            # the hull's hydrodynamics: model, and with potential flow its source and memory
+    sens: np.ndarray | None = None       # (n, directions, 6): the states' forward sensitivities (simulate's tangents)
 
     @property
     def ok(self):

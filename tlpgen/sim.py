@@ -28,7 +28,7 @@ def default_ramp(periods) -> float:
 
 def simulate(platform: Platform, case: LoadCase, settings: RunSettings | None = None,
              options: ModelOptions | None = None, *, wind=None, y0=None, sea=None, grid: kin.GridSpec | None = None,
-             progress: bool = False, **overrides) -> Result:
+             progress: bool = False, tangents=None, **overrides) -> Result:
     """Integrate a run of Eq. 44 and return its time histories.
 
     settings: the run (tlpgen.options.RunSettings: duration s, output step dt s, method, rtol,
@@ -39,7 +39,11 @@ def simulate(platform: Platform, case: LoadCase, settings: RunSettings | None = 
     :func:`rest_state`). sea: a sea state (tlpgen.sea) or wave components (n x 4: amplitude m,
     omega rad/s, k 1/m, phase rad) instead of the load case's. grid: the kinematics grid's
     resolution (tlpgen.kinematics.GridSpec; the settings' grid_dt and grid_reach override it).
-    progress: the simulated time on stderr once the run has taken a few seconds. A run that
+    progress: the simulated time on stderr once the run has taken a few seconds. tangents: None,
+    or (dp, dy0) of design directions (n x TLP_NP parameter tangents, n x 6 initial-state
+    tangents; tlpgen.time_gradients builds them) whose forward sensitivities dy/dp the driver
+    integrates with the state, under the same error control (the result's ``sens``, n_rows x n x
+    6; the direct sum, no potential flow). A run that
     fails returns what it has, with ``status`` and ``message`` naming the time and the state;
     Ctrl-C stops the integration at its next step (tlpgen.interrupt) and raises KeyboardInterrupt."""
     if not isinstance(platform, Platform):
@@ -66,6 +70,7 @@ def simulate(platform: Platform, case: LoadCase, settings: RunSettings | None = 
     wind_dt, wind_u = wind
     y0 = rest_state(platform, options, s.backend) if y0 is None else _given_state(y0, platform)
     kin_grid = _kinematics_grid(model, platform, case, components, sea_state, record, s.kinematics, spec)
+    sens_fields, out_sens = _sensitivity_fields(model, tangents, kin_grid, n, s.atol * STATE_SCALE)
 
     out_y = np.empty((n, 6))   # rows past n_written are dropped
     out_chan = np.empty((n, len(c.channels))) if s.channels else None
@@ -76,7 +81,7 @@ def simulate(platform: Platform, case: LoadCase, settings: RunSettings | None = 
                            atol=_with_memory(s.atol * STATE_SCALE, model, s.atol), h_max=h_max, n_sub=s.rk4_substeps,
                            max_steps=int(s.duration / 1e-4) + 10000, event_tol=s.event_tol,
                            **(kin_grid.run_fields() if kin_grid else {}),
-                           **_excitation_history(model, components, sea_state, record, kin_grid))
+                           **_excitation_history(model, components, sea_state, record, kin_grid), **sens_fields)
     from .budget import rhs_cost, run_work
     from .compiled import Handle
     run_work(rhs_count(s, n, h_max), rhs_cost(Handle(model.lib, run)), f"a run of {s.duration:g} s at dt = {s.dt:g} s"
@@ -86,7 +91,7 @@ def simulate(platform: Platform, case: LoadCase, settings: RunSettings | None = 
     events = np.empty((event_rows(n), len(c.events)))   # room for the slack events (a count beyond)
     reached = np.zeros(1)
     out = c.struct("tlp_out", {"run": run}, y=out_y, chan=out_chan, info=info, events=events, n_event_cap=len(events),
-                   stop=interrupt.STOP, progress=reached)
+                   stop=interrupt.STOP, progress=reached, sens=out_sens)
     t0 = time.perf_counter()
     interrupt.call(model.lib.driver["tlp_simulate"], run, out,
                    progress=(reached, s.duration, "s simulated") if progress else None)
@@ -113,7 +118,25 @@ def simulate(platform: Platform, case: LoadCase, settings: RunSettings | None = 
                   status=status, message=message, stats=stats, wall_time=wall, platform=platform, case=case,
                   settings=s.replace(ramp=float(ramp)), options=options,
                   omega=float(components[0, 1]) if len(components) == 1 else 0.0, sea=sea_state, kinematics=kin_info,
-                  hydro=hydro_info(model, kin_grid))
+                  hydro=hydro_info(model, kin_grid), sens=out_sens[:written] if out_sens is not None else None)
+
+
+def _sensitivity_fields(model, tangents, kin_grid, n, atol):
+    """The run's sensitivity fields (derivation/contract.py: n_sens, sens_p, sens_y0, sens_atol) of
+    ``tangents`` = (dp, dy0), and the array that receives them (n x directions x 6); none without."""
+    if tangents is None:
+        return {}, None
+    dp, dy0 = (np.atleast_2d(np.asarray(a, float)) for a in tangents)
+    n_p, limit = len(model.p), contract().limits["MAX_SENS"]
+    if dp.shape[1] != n_p or dy0.shape != (len(dp), 6) or not 1 <= len(dp) <= limit:
+        raise InputError(f"tangents: (dp, dy0) of 1 to {limit} directions, n x {n_p} and n x 6")
+    if not (np.all(np.isfinite(dp)) and np.all(np.isfinite(dy0))):
+        raise InputError("tangents: must be finite")
+    if kin_grid is not None or model.radiation is not None:
+        raise InputError("tangents: a run's sensitivities need the wave field summed directly (kinematics = "
+                         "'direct') and no potential flow (hydro = morison)")
+    return (dict(n_sens=len(dp), sens_p=np.ascontiguousarray(dp), sens_y0=np.ascontiguousarray(dy0),
+                 sens_atol=np.ascontiguousarray(atol, float)), np.empty((n, len(dp), 6)))
 
 
 def hydro_info(model, kin_grid) -> dict:
@@ -308,11 +331,18 @@ def rest_state(platform: Platform, options: ModelOptions, backend: str = "sympy"
     """The state a run starts from: at rest in still water without wind, q = 0 for layer B (the
     paper's model takes it as balanced); layer C's own equilibrium, which differs from q = 0 when
     the tendons are given as built (platform.derived.imbalance), by millimetres for mit_nrel_tlp."""
-    y0, dv = np.zeros(6), platform.derived
-    if options.layer == "C" and abs(dv.imbalance) > 1e-9 * dv.buoyancy:     # below: the balance's rounding
+    y0 = np.zeros(6)
+    if starts_at_equilibrium(platform, options):
         from .linear import equilibrium
         y0[:3] = equilibrium(platform, None, backend=backend, options=options)
     return y0
+
+
+def starts_at_equilibrium(platform: Platform, options: ModelOptions) -> bool:
+    """Whether :func:`rest_state` is layer C's equilibrium (not q = 0): an imbalance of the
+    tendons as built above the balance's rounding."""
+    dv = platform.derived
+    return options.layer == "C" and abs(dv.imbalance) > 1e-9 * dv.buoyancy
 
 
 def largest_step(components, periods):

@@ -29,6 +29,9 @@ __attribute__((simd("notinbranch"))) double log(double);
 #include "tlp_model_stages.h"
 
 #define TLP_NSTATE_MAX (6 + TLP_MAX_RAD)   /* the body's 6 states and the radiation states */
+/* a run's integrated vector: the state, then each direction's sensitivity dy/dp (6; a run with
+ * sensitivities has no radiation states) */
+#define TLP_NAUG_MAX (TLP_NSTATE_MAX > 6 * (1 + TLP_MAX_SENS) ? TLP_NSTATE_MAX : 6 * (1 + TLP_MAX_SENS))
 
 #if TLP_BOX_FIELDS != 4
 #error "box_gather reads a wet-point box's node as 4 floats (TLP_BOX_FIELDS, derivation/contract.py)"
@@ -65,6 +68,9 @@ typedef struct {
     const double *exc_coef;/* (exc_n_t + 5) x 3 quintic B-spline coefficients, periodic */
     long n_rad, n_state;   /* radiation states; the whole state's length, 6 + n_rad */
     const double *rad_a, *rad_b, *rad_c;   /* z' = rad_a z + rad_b q', load -rad_c z */
+    long n_sens;           /* design directions followed (forward sensitivities) */
+    const double *sens_p;  /* n_sens x TLP_NP: their dp */
+    double *sens_body, *sens_tower;   /* their d body (n_sens x TLP_NBODY TLP_NWET), d tower (n_sens x TLP_NTFIELD TLP_NTOWER) */
     tlp_grid_box gb[TLP_MAX_BOXES + 1];   /* 0: the surface box, 1 + b: wet-point box b */
     /* The boxes' slabs: each box's coefficients at one time, interpolated from the record only
      * over the x rows that this right-hand side's points need (windows grow on demand). Slab k:
@@ -132,7 +138,9 @@ static int sea_open(tlp_sea *s, const tlp_run *run)
     if (!run->p || run->n_comp < 0 || (run->n_comp && !run->comps) || run->n_wind < 0 || (run->n_wind && !run->wind)
         || run->kin_n_t < 0 || run->n_rad < 0 || run->n_rad > TLP_MAX_RAD
         || (run->n_rad && (!run->rad_a || !run->rad_b || !run->rad_c)) || (run->hydro && run->n_comp && !run->exc)
-        || run->exc_n_t < 0 || (run->exc_n_t && (run->exc_n_t < 6 || !(run->exc_dt > 0) || !run->exc_coef)))
+        || run->exc_n_t < 0 || (run->exc_n_t && (run->exc_n_t < 6 || !(run->exc_dt > 0) || !run->exc_coef))
+        || run->n_sens < 0 || run->n_sens > TLP_MAX_SENS
+        || (run->n_sens && (!run->sens_p || run->kin_n_t || run->hydro || run->n_rad)))
         return TLP_STATUS_BAD_RUN;
     s->p = run->p; s->n_comp = run->n_comp; s->comps = run->comps;
     s->n_wind = run->n_wind; s->wind_dt = run->wind_dt; s->wind = run->wind;
@@ -141,6 +149,7 @@ static int sea_open(tlp_sea *s, const tlp_run *run)
     s->hydro = run->hydro; s->exc = run->exc; s->exc_n_t = run->exc_n_t; s->exc_dt = run->exc_dt;
     s->exc_coef = run->exc_coef; s->n_rad = run->n_rad; s->n_state = 6 + run->n_rad;
     s->rad_a = run->rad_a; s->rad_b = run->rad_b; s->rad_c = run->rad_c;
+    s->n_sens = run->n_sens; s->sens_p = run->sens_p;
     for (long b = 0; b < TLP_MAX_BOXES; b++) s->box_t[b] = NAN;
     if (s->kin_n_t) {
         if (!grid_ok(s)) return TLP_STATUS_BAD_GRID;
@@ -167,6 +176,16 @@ static int sea_open(tlp_sea *s, const tlp_run *run)
     s->phase = s->aux + 3 * n;
     tlp_model_body_points(s->p, s->body);
     tlp_model_tower_points(s->p, s->tower);
+    if (s->n_sens) {
+        const long nb = TLP_NBODY * TLP_NWET, nt = TLP_NTFIELD * TLP_NTOWER;
+        s->sens_body = malloc(sizeof(double) * (size_t)(s->n_sens * (nb + nt)));
+        if (!s->sens_body) { free(s->aux); free(s->slab); return TLP_STATUS_NOMEM; }
+        s->sens_tower = s->sens_body + s->n_sens * nb;
+        for (long k = 0; k < s->n_sens; k++) {
+            tlp_model_body_points_jvp(s->p, s->sens_p + TLP_NP * k, s->sens_body + nb * k);
+            tlp_model_tower_points_jvp(s->p, s->sens_p + TLP_NP * k, s->sens_tower + nt * k);
+        }
+    }
     for (long c = 0; c < s->n_comp; c++) tlp_model_constants(s->comps + TLP_NWAVE * c, s->p, s->aux + 3 * c);
     return TLP_STATUS_OK;
 }
@@ -175,6 +194,7 @@ static void sea_close(tlp_sea *s)
 {
     free(s->aux);
     free(s->slab);
+    free(s->sens_body);
 }
 
 /* -- the precomputed grid (tlpgen/kinematics.py) ------------------------------------------- */
@@ -489,6 +509,49 @@ static void tlp_sea_field(void *sea, const double *tr, long n, const double *x, 
     }
 }
 
+/* The sea hooks with their spatial derivatives at the points, for a run's sensitivities
+ * (derivation/tangents.py): each adds its value to out as the hook does, and writes into d_out its
+ * value and then its derivatives (d eta / dx; or d kin / dx, d kin / dz'), summed over the
+ * components, value j of point i at d_out[j n + i], derivative a after it at d_out[((a + 1) m + j) n + i]
+ * (m the hook's outputs per point). Direct sum only: a run with sensitivities has no grid (sea_open). */
+static void sea_d_add(long m, long n, const double *d_out, double *out)
+{
+    for (long j = 0; j < m * n; j++) out[j] += d_out[j];
+}
+
+static void tlp_sea_surface_d(void *sea, const double *tr, long n, const double *x, double *out, double *d_out)
+{
+    tlp_sea *s = sea;
+    memset(d_out, 0, sizeof(double) * (size_t)(2 * n));
+    for (long c = 0; c < s->n_comp; c++) tlp_model_surface_dx(s->comps + TLP_NWAVE * c, tr, n, x, d_out);
+    sea_d_add(1, n, d_out, out);
+}
+
+static void tlp_sea_elevations_d(void *sea, const double *tr, long n, const double *x, double *out, double *d_out)
+{
+    tlp_sea *s = sea;
+    memset(d_out, 0, sizeof(double) * (size_t)(2 * n));
+    for (long c = 0; c < s->n_comp; c++) {   /* the phases kept for the field */
+        double *ph = s->phase + 2 * TLP_NWET * c;
+        tlp_model_phases(s->comps + TLP_NWAVE * c, tr, n, x, ph);
+        tlp_model_elevations_dx(s->comps + TLP_NWAVE * c, tr, n, ph, ph + n, d_out);
+    }
+    sea_d_add(1, n, d_out, out);
+}
+
+static void tlp_sea_field_d(void *sea, const double *tr, long n, const double *x, const double *zs, double *out,
+                            double *d_out)
+{
+    tlp_sea *s = sea;
+    (void)x;   /* the phases the elevations left */
+    memset(d_out, 0, sizeof(double) * (size_t)(3 * TLP_NKIN * n));
+    for (long c = 0; c < s->n_comp; c++) {
+        const double *ph = s->phase + 2 * TLP_NWET * c;
+        tlp_model_field_d(s->comps + TLP_NWAVE * c, s->aux + 3 * c, tr, s->p, n, zs, ph, ph + n, d_out);
+    }
+    sea_d_add(TLP_NKIN, n, d_out, out);
+}
+
 static double turbulence_at(const tlp_sea *s, double t)
 {
     if (s->n_wind <= 0) return 0.0;
@@ -532,15 +595,24 @@ static void hydro_loads(const tlp_sea *s, double t, const double *y, double *exc
 }
 
 /* f = (q', q'', z') at (t, y) (n_state values); acc (TLP_NACC) and eta_c (may be NULL) receive the
- * loads and the free surface, hl (may be NULL) the potential-flow loads (excitation 3, radiation 3). */
-static void rhs(tlp_sea *s, double t, const double *y, double *f, double *acc, double *eta_c, double *hl)
+ * loads and the free surface, hl (may be NULL) the potential-flow loads (excitation 3, radiation 3).
+ * With n_dir (the run's n_sens, or 0), y and f go on with each direction's sensitivity s (6) and its
+ * rate s' = f_y s + f_p dp (the stages in tangent mode). */
+static void rhs(tlp_sea *s, double t, const double *y, double *f, double *acc, double *eta_c, double *hl, long n_dir)
 {
-    double loads[6], hydro[3];
+    double loads[6], hydro[3], dacc[TLP_MAX_SENS * TLP_NACC];
     hydro_loads(s, t, y, loads, loads + 3);
     for (int d = 0; d < 3; d++) hydro[d] = loads[d] + loads[3 + d];
-    tlp_model_rhs_stages(s->p, s->body, s->tower, s, t, y, turbulence_at(s, t), hydro, acc, eta_c);
+    tlp_model_rhs_stages(s->p, s->body, s->tower, s, t, y, turbulence_at(s, t), hydro, acc, eta_c,
+                         n_dir, s->sens_p, s->sens_body, s->sens_tower, y + s->n_state, dacc);
     f[0] = y[3]; f[1] = y[4]; f[2] = y[5];
     f[3] = acc[TLP_ACC_QDD_SURGE]; f[4] = acc[TLP_ACC_QDD_HEAVE]; f[5] = acc[TLP_ACC_QDD_PITCH];
+    for (long k = 0; k < n_dir; k++) {
+        const double *sk = y + s->n_state + 6 * k, *ak = dacc + TLP_NACC * k;
+        double *fk = f + s->n_state + 6 * k;
+        fk[0] = sk[3]; fk[1] = sk[4]; fk[2] = sk[5];
+        fk[3] = ak[TLP_ACC_QDD_SURGE]; fk[4] = ak[TLP_ACC_QDD_HEAVE]; fk[5] = ak[TLP_ACC_QDD_PITCH];
+    }
     for (long k = 0; k < s->n_rad; k++) {
         double v = 0.0;
         for (long j = 0; j < s->n_rad; j++) v += s->rad_a[s->n_rad * k + j] * y[6 + j];
@@ -558,7 +630,7 @@ static void rhs(tlp_sea *s, double t, const double *y, double *f, double *acc, d
 static void channel_row(tlp_sea *s, double t, const double *y, double *row, double *f)
 {
     double tr[2] = {t, 0.0}, x_ref = 0.0, u_turb = turbulence_at(s, t);
-    rhs(s, t, y, f, row + TLP_CH_ACC, row + TLP_CH_ETA_COLUMN, row + TLP_CH_HYDRO);
+    rhs(s, t, y, f, row + TLP_CH_ACC, row + TLP_CH_ETA_COLUMN, row + TLP_CH_HYDRO, 0);
     tlp_model_ramp(&t, s->p, tr + 1);
     row[TLP_CH_ETA_REF] = 0.0;
     tlp_sea_surface(s, tr, 1, &x_ref, row + TLP_CH_ETA_REF);
@@ -601,7 +673,7 @@ int tlp_rhs_many(void *handle, long n, long n_state, const double *t, const doub
 {
     if (!handle || n < 0 || n_state != ((tlp_sea *)handle)->n_state) return TLP_STATUS_BAD_RUN;
     double acc[TLP_NACC];
-    for (long i = 0; i < n; i++) rhs(handle, t[i], y + n_state * i, f + n_state * i, acc, NULL, NULL);
+    for (long i = 0; i < n; i++) rhs(handle, t[i], y + n_state * i, f + n_state * i, acc, NULL, NULL, 0);
     return TLP_STATUS_OK;
 }
 
@@ -622,11 +694,12 @@ static int runaway(const double *y)
     return fabs(y[2]) > TLP_RUNAWAY_PITCH;
 }
 
-/* Write output row k at (t, y): the state, and with run->channels every channel. */
+/* Write output row k at (t, y): the state, its sensitivities, and with run->channels every channel. */
 static void write_row(tlp_sea *s, const tlp_run *run, const tlp_out *out, long k, double t, const double *y)
 {
     double f[TLP_NSTATE_MAX];
     memcpy(out->y + 6 * k, y, 6 * sizeof(double));
+    if (s->n_sens) memcpy(out->sens + 6 * s->n_sens * k, y + s->n_state, sizeof(double) * (size_t)(6 * s->n_sens));
     if (run->channels) channel_row(s, t, y, out->chan + TLP_NCHAN * k, f);
 }
 
@@ -651,8 +724,7 @@ static void fail(double *info, int status, double t, const double *y)
 /* A step's continuous extension: the state at t0 + th h, th in [0, 1] (Dormand-Prince's 4th-order
  * dense output, or linear between the ends for RK4). */
 typedef struct {
-    double t0, h, y0[TLP_NSTATE_MAX], ydiff[TLP_NSTATE_MAX], bspl[TLP_NSTATE_MAX], r4[TLP_NSTATE_MAX],
-        r5[TLP_NSTATE_MAX];
+    double t0, h, y0[TLP_NAUG_MAX], ydiff[TLP_NAUG_MAX], bspl[TLP_NAUG_MAX], r4[TLP_NAUG_MAX], r5[TLP_NAUG_MAX];
     long n;
     int linear;
 } tlp_dense;
@@ -682,7 +754,7 @@ static void record_event(tlp_out *out, long *n_events, double t, int leg, int ki
 
 static void find_events(tlp_sea *s, const tlp_run *run, tlp_out *out, const tlp_dense *d, double *margin, long *n_events)
 {
-    double th_prev = 0.0, prev[TLP_NLEGS], now[TLP_NLEGS], yk[TLP_NSTATE_MAX];
+    double th_prev = 0.0, prev[TLP_NLEGS], now[TLP_NLEGS], yk[TLP_NAUG_MAX];
     memcpy(prev, margin, sizeof prev);
     for (int j = 1; j <= TLP_EVENT_SAMPLES; j++) {
         double th = (double)j / TLP_EVENT_SAMPLES;
@@ -734,22 +806,29 @@ int tlp_simulate(const tlp_run *run, tlp_out *out)
     double *info = out->info;
     for (int i = 0; i < TLP_NINFO; i++) info[i] = 0.0;
     if (run->n_out < 1 || !(run->dt_out > 0) || !run->y0 || !run->atol || run->n_sub < 1 || run->max_steps < 0
-        || !out->y || (run->channels && !out->chan) || out->n_event_cap < 0 || (out->n_event_cap && !out->events)) {
+        || !out->y || (run->channels && !out->chan) || out->n_event_cap < 0 || (out->n_event_cap && !out->events)
+        || (run->n_sens > 0 && (!out->sens || !run->sens_y0 || !run->sens_atol))) {
         info[TLP_INFO_STATUS] = TLP_STATUS_BAD_RUN;
         return TLP_STATUS_BAD_RUN;
     }
     int opened = sea_open(&s, run);
     if (opened) { fail(info, opened, 0.0, run->y0); return opened; }
     const long n_out = run->n_out;
-    const double dt_out = run->dt_out, rtol = run->rtol, h_max = run->h_max, *atol = run->atol;
-    const long N = s.n_state;   /* the body's 6 states, then the radiation states */
-    double y[TLP_NSTATE_MAX], y1[TLP_NSTATE_MAX], yt[TLP_NSTATE_MAX], k1[TLP_NSTATE_MAX], k2[TLP_NSTATE_MAX],
-        k3[TLP_NSTATE_MAX], k4[TLP_NSTATE_MAX], k5[TLP_NSTATE_MAX], k6[TLP_NSTATE_MAX], k7[TLP_NSTATE_MAX], acc[TLP_NACC];
+    const double dt_out = run->dt_out, rtol = run->rtol, h_max = run->h_max;
+    /* the integrated vector: the body's 6 states, the radiation states, then the sensitivities (each
+     * direction's 6, under error control with their own absolute tolerance) */
+    const long N = s.n_state + 6 * s.n_sens, D = s.n_sens;
+    double y[TLP_NAUG_MAX], y1[TLP_NAUG_MAX], yt[TLP_NAUG_MAX], k1[TLP_NAUG_MAX], k2[TLP_NAUG_MAX],
+        k3[TLP_NAUG_MAX], k4[TLP_NAUG_MAX], k5[TLP_NAUG_MAX], k6[TLP_NAUG_MAX], k7[TLP_NAUG_MAX], acc[TLP_NACC],
+        atol[TLP_NAUG_MAX];
+    memcpy(atol, run->atol, sizeof(double) * (size_t)s.n_state);
+    for (long i = s.n_state; i < N; i++) atol[i] = run->sens_atol[(i - s.n_state) % 6];
     long steps = 0, rejected = 0, k = 0, n_events = 0;
     double t = 0.0, t_end = (n_out - 1) * dt_out, margin[TLP_NLEGS];
     tlp_dense dense = {0};
     dense.n = N;
-    memcpy(y, run->y0, sizeof(double) * (size_t)N);
+    memcpy(y, run->y0, sizeof(double) * (size_t)s.n_state);
+    if (D) memcpy(y + s.n_state, run->sens_y0, sizeof(double) * (size_t)(6 * D));
     if (!finite_n(y, N)) { fail(info, TLP_STATUS_NONFINITE, t, y); goto done; }
     write_row(&s, run, out, k++, t, y);
     tlp_model_slack_margins(y, s.p, margin);
@@ -761,13 +840,13 @@ int tlp_simulate(const tlp_run *run, tlp_out *out)
         for (; k < n_out; k++) {
             for (long j = 0; j < run->n_sub; j++) {
                 double tj = (k - 1) * dt_out + j * h;
-                rhs(&s, tj, y, k1, acc, NULL, NULL);
+                rhs(&s, tj, y, k1, acc, NULL, NULL, D);
                 for (long i = 0; i < N; i++) yt[i] = y[i] + 0.5 * h * k1[i];
-                rhs(&s, tj + 0.5 * h, yt, k2, acc, NULL, NULL);
+                rhs(&s, tj + 0.5 * h, yt, k2, acc, NULL, NULL, D);
                 for (long i = 0; i < N; i++) yt[i] = y[i] + 0.5 * h * k2[i];
-                rhs(&s, tj + 0.5 * h, yt, k3, acc, NULL, NULL);
+                rhs(&s, tj + 0.5 * h, yt, k3, acc, NULL, NULL, D);
                 for (long i = 0; i < N; i++) yt[i] = y[i] + h * k3[i];
-                rhs(&s, tj + h, yt, k4, acc, NULL, NULL);
+                rhs(&s, tj + h, yt, k4, acc, NULL, NULL, D);
                 for (long i = 0; i < N; i++) y1[i] = y[i] + h / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
                 steps++;
                 if (stopped(out)) { fail(info, TLP_STATUS_INTERRUPTED, tj, y); goto done; }
@@ -791,7 +870,7 @@ int tlp_simulate(const tlp_run *run, tlp_out *out)
     }
 
     /* Dormand-Prince 5(4) */
-    rhs(&s, t, y, k1, acc, NULL, NULL);
+    rhs(&s, t, y, k1, acc, NULL, NULL, D);
     double h;
     {   /* initial step (Hairer's hinit) */
         double d0 = 0, d1 = 0, d2 = 0;
@@ -804,7 +883,7 @@ int tlp_simulate(const tlp_run *run, tlp_out *out)
         double h0 = (d0 < 1e-5 || d1 < 1e-5) ? 1e-6 : 0.01 * d0 / d1;
         h0 = fmin(h0, h_max);
         for (long i = 0; i < N; i++) yt[i] = y[i] + h0 * k1[i];
-        rhs(&s, t + h0, yt, k2, acc, NULL, NULL);
+        rhs(&s, t + h0, yt, k2, acc, NULL, NULL, D);
         for (long i = 0; i < N; i++) {
             double sk = atol[i] + rtol * fabs(y[i]);
             double r = (k2[i] - k1[i]) / sk;
@@ -822,21 +901,21 @@ int tlp_simulate(const tlp_run *run, tlp_out *out)
         if (h < 1e-12 * fmax(1.0, fabs(t))) { fail(info, TLP_STATUS_STEP_COLLAPSE, t, y); goto done; }
         if (t + h > t_end) h = fmax(t_end - t, 1e-12);
         for (long i = 0; i < N; i++) yt[i] = y[i] + h * A21 * k1[i];
-        rhs(&s, t + C2 * h, yt, k2, acc, NULL, NULL);
+        rhs(&s, t + C2 * h, yt, k2, acc, NULL, NULL, D);
         for (long i = 0; i < N; i++) yt[i] = y[i] + h * (A31 * k1[i] + A32 * k2[i]);
-        rhs(&s, t + C3 * h, yt, k3, acc, NULL, NULL);
+        rhs(&s, t + C3 * h, yt, k3, acc, NULL, NULL, D);
         for (long i = 0; i < N; i++) yt[i] = y[i] + h * (A41 * k1[i] + A42 * k2[i] + A43 * k3[i]);
-        rhs(&s, t + C4 * h, yt, k4, acc, NULL, NULL);
+        rhs(&s, t + C4 * h, yt, k4, acc, NULL, NULL, D);
         for (long i = 0; i < N; i++) yt[i] = y[i] + h * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i]);
-        rhs(&s, t + C5 * h, yt, k5, acc, NULL, NULL);
+        rhs(&s, t + C5 * h, yt, k5, acc, NULL, NULL, D);
         for (long i = 0; i < N; i++)
             yt[i] = y[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
-        rhs(&s, t + h, yt, k6, acc, NULL, NULL);
+        rhs(&s, t + h, yt, k6, acc, NULL, NULL, D);
         for (long i = 0; i < N; i++)
             y1[i] = y[i] + h * (A71 * k1[i] + A73 * k3[i] + A74 * k4[i] + A75 * k5[i] + A76 * k6[i]);
-        rhs(&s, t + h, y1, k7, acc, NULL, NULL);
+        rhs(&s, t + h, y1, k7, acc, NULL, NULL, D);
         steps++;
-        double e[TLP_NSTATE_MAX];
+        double e[TLP_NAUG_MAX];
         for (long i = 0; i < N; i++)
             e[i] = h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
         double err = err_norm(e, y, y1, rtol, atol, N);
@@ -863,7 +942,7 @@ int tlp_simulate(const tlp_run *run, tlp_out *out)
         }
         find_events(&s, run, out, &dense, margin, &n_events);
         while (k < n_out && k * dt_out <= t1 + 1e-12 * fmax(1.0, t1)) {
-            double yk[TLP_NSTATE_MAX];
+            double yk[TLP_NAUG_MAX];
             dense_at(&dense, (k * dt_out - t) / h, yk);
             write_row(&s, run, out, k, k * dt_out, yk);
             k++;

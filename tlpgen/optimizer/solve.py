@@ -12,6 +12,7 @@ from ..dual import Dual, value_and_tangent
 from ..errors import InputError
 from ..gradients import Seeded, at_rest, finite_differences, relative_error
 from ..params import DOF
+from .. import time_gradients
 from ..spectral_gradients import spectral
 from .spec import CONSTRAINTS
 
@@ -181,14 +182,21 @@ def check_gradients(spec: dict, x=None) -> dict:
     """The gradients at x (default the start) against Richardson-extrapolated central differences
     (tlpgen.gradients.finite_differences, tlpgen.spectral_gradients.finite_differences): the
     largest relative error over the variables at rest and, with a design sea state, of the
-    spectral answer (None without one)."""
+    spectral answer and of a run's statistics in it (tlpgen.time_gradients.check; None without
+    one, time_domain_note says why, or what was compared)."""
     from .. import spectral_gradients as sg
     platform = platform_at(spec, spec["start"] if x is None else x)
     exact = at_rest(platform, spec["fields"], spec["options"])
     fd = finite_differences(platform, spec["fields"], spec["options"])
-    out = dict(at_rest=relative_error(exact, fd), spectral=None, variables=len(spec["fields"]))
+    out = dict(at_rest=relative_error(exact, fd), spectral=None, variables=len(spec["fields"]), time_domain=None,
+               time_domain_note="no design sea state: give sea: in the file")
     if spec.get("sea") is not None:
         exact = spectral(platform, spec["sea"], spec["fields"], spec["options"], omegas=spec["omegas"])
         fd = sg.finite_differences(platform, spec["sea"], spec["fields"], spec["omegas"], spec["options"])
         out["spectral"] = sg.relative_error(exact, fd)
+        if spec["options"].hydro_model == "morison":
+            out["time_domain"], out["time_domain_note"] = time_gradients.check(platform, spec["sea"], spec["fields"],
+                                                                              spec["options"])
+        else:
+            out["time_domain_note"] = f"hydro = {spec['options'].hydro_model}: the run's sensitivities follow Morison's"
     return out

@@ -1,0 +1,148 @@
+"""Time-domain design gradients (tlpgen.time_gradients, MODEL.md section 10.4): the forward
+sensitivities the C driver integrates against central differences of whole runs, on every design
+field, in a regular and a JONSWAP sea, tethers taut, near slack and through slack events; the
+right-hand side's tangent against differences of one step; the two backends against each other."""
+import dataclasses
+
+import numpy as np
+import pytest
+
+from tlpgen.compiled import CompiledModel
+from tlpgen.errors import InputError
+from tlpgen.gradients import FIELDS, MORISON_C
+from tlpgen.options import ModelOptions
+from tlpgen.params import Platform, load_case
+from tlpgen.sea import Jonswap
+from tlpgen.sim import simulate
+from tlpgen import time_gradients as tg
+
+MODEL1 = Platform.preset("model1")
+RK4 = dict(duration=80.0, dt=0.1, method="rk4", rk4_substeps=2, ramp=20.0)
+
+
+def fields_of(platform):
+    return tuple(f for f in FIELDS if getattr(platform, f))     # given, and not 0 (a weight of 0 has no step below)
+
+
+def wave(height):
+    """Load case 2's period (9.5 s) at another height: 2 m taut, 5 m near slack, 6.6 m (the
+    paper's) through slack events on model 1."""
+    return dataclasses.replace(load_case(2), wave_height=height)
+
+
+def check_against_differences(platform, case, tol, **kw):
+    fields = fields_of(platform)
+    exact = tg.time_domain(platform, case, fields, **kw)
+    fd = tg.finite_differences(platform, case, fields, t_start=exact["t_start"], ks_rho=exact["ks_rho"], **kw)
+    err = tg.relative_error(exact, fd)
+    assert err < tol, err
+    return exact
+
+
+def test_one_step_tangent_matches_differences_taut_and_slack():
+    """One RK4 step from a taut and from a slack pose (leg 3's tendon slack): the sensitivity along
+    each state and each field's direction against central differences of the step (the tangent
+    of the right-hand side, f_y s + f_p dp, through the slack switch)."""
+    kw = dict(duration=0.1, dt=0.1, method="rk4", rk4_substeps=1, ramp=0.0, kinematics="direct", options=MORISON_C)
+    case = load_case(2)
+    model = CompiledModel(MODEL1, case, MORISON_C)
+    fields = fields_of(MODEL1)
+    dp, x = tg.directions(model, fields)
+    values = [getattr(MODEL1, f) for f in fields]
+    for y0 in ([3.0, 0.3, 0.03, 0.2, 0.05, 0.003], [-3.0, 0.1, -0.03, 0.2, 0.05, 0.003]):
+        y0 = np.array(y0)
+        assert (model.lib.call("slack_margins", y0[:3], model.p) < 0).any() == (y0[0] < 0)
+        dirs = (np.vstack([np.zeros((6, len(model.p))), dp]), np.vstack([np.eye(6), np.zeros((len(fields), 6))]))
+        for a in range(0, len(dirs[0]), 8):
+            r = simulate(MODEL1, case, y0=y0, tangents=(dirs[0][a:a + 8], dirs[1][a:a + 8]), **kw)
+            for j, k in enumerate(range(a, min(a + 8, len(dirs[0])))):
+                if k < 6:
+                    h = 1e-6
+                    hi, lo = (simulate(MODEL1, case, y0=y0 + s * h * np.eye(6)[k], **kw).y[-1] for s in (1, -1))
+                else:
+                    f, v, scale = fields[k - 6], values[k - 6], x[k - 6]
+                    h = 1e-4 * scale       # the parameter map's rounding: 1e-13 of a state, so not smaller
+                    hi, lo = (simulate(dataclasses.replace(MODEL1, **{f: v + s * h}), case, y0=y0, **kw).y[-1]
+                              for s in (1, -1))
+                    h /= scale                               # the directions are per relative change
+                fd = (hi - lo) / (2 * h)
+                assert np.max(np.abs(r.sens[-1, j] - fd)) <= 1e-6 * np.max(np.abs(fd)), (k, r.sens[-1, j], fd)
+
+
+def test_regular_wave_taut_every_field():
+    """Model 1 in a 2 m, 9.5 s wave (taut throughout), RK4: every statistic's gradient along every
+    field within 1e-5 of Richardson central differences of whole runs (the target is 1e-4)."""
+    res = check_against_differences(MODEL1, wave(2.0), 1e-5, **RK4)
+    assert len(res["result"].events) == 0
+
+
+def test_regular_wave_near_slack_every_field():
+    """5 m: no slack event, the bottom tension's minimum within a sixth of its mean."""
+    res = check_against_differences(MODEL1, wave(5.0), 1e-4, **RK4)
+    top = np.stack([res["result"].channel(f"tension_leg{k}") for k in range(1, 5)], 1)
+    assert len(res["result"].events) == 0 and top.min() < top.mean() / 6, (top.min(), top.mean())
+
+
+@pytest.mark.parametrize("method", ["rk4", "dopri5"])
+def test_jonswap_every_field(method):
+    """A JONSWAP sea (hs 1 m, tp 9.5 s, 55 components; at hs 2 m model 1's tendons go slack 42 times
+    in 100 s), RK4 and Dormand-Prince with its error control on the sensitivities too: within 1e-4
+    of central differences (those of dopri5 carry its adaptive steps' noise, about rtol / step)."""
+    kw = dict(method="rk4", rk4_substeps=2) if method == "rk4" else dict(rtol=1e-10)
+    res = check_against_differences(MODEL1, load_case(2), 1e-4, sea=Jonswap(hs=1.0, tp=9.5, tmax=100.0),
+                                    duration=100.0, dt=0.1, ramp=20.0, **kw)
+    assert len(res["result"].events) == 0
+
+
+def test_mit_nrel_tlp_from_its_equilibrium():
+    """The MIT/NREL TLP starts at layer C's equilibrium (its tendons as built), whose move along
+    each field is the sensitivities' start d y0 (the implicit function theorem)."""
+    tlp = Platform.preset("mit_nrel_tlp")
+    check_against_differences(tlp, load_case(2), 1e-4, duration=60.0, dt=0.1, method="rk4", rk4_substeps=2,
+                              ramp=15.0)
+
+
+def test_through_slack_events():
+    """6.6 m on model 1: tendons go slack and taut again (events). The run's dependence on a field
+    has kinks wherever a step's stage changes a tendon's slack state, so differences at the
+    usual step average over them (a percent off); at a relative step of 1e-7, which no stage's
+    switch falls inside, they agree with the sensitivities, which are the run's derivative."""
+    case = wave(6.6)
+    exact = tg.time_domain(MODEL1, case, ("draft", "tether_ea"), **RK4)
+    assert len(exact["result"].events) > 0
+    x = exact["field_scales"]
+    for k, f in enumerate(("draft", "tether_ea")):
+        h = 1e-7 * x[k]
+        hi, lo = (tg.time_domain(dataclasses.replace(MODEL1, **{f: x[k] + s * h}), case, (), t_start=exact["t_start"],
+                                 ks_rho=exact["ks_rho"], **RK4) for s in (1, -1))
+        for key in ("surge_mean", "surge_std", "heave_std", "pitch_std", "tension_ks_min"):
+            fd = (hi[key] - lo[key]) / (2 * h)
+            assert abs(exact[f"d_{key}"][k] - fd) <= 1e-4 * abs(fd) + 1e-12 * abs(exact[key]) / x[k], (f, key)
+
+
+def test_backends_agree():
+    case = wave(2.0)
+    a, b = (tg.time_domain(MODEL1, case, ("diameter", "tether_ea"), backend=be, **RK4) for be in ("sympy", "casadi"))
+    for k in tg.KEYS:
+        assert np.allclose(a[f"d_{k}"], b[f"d_{k}"], rtol=1e-9, atol=1e-12 * np.max(np.abs(a[f"d_{k}"]))), k
+
+
+@pytest.mark.parametrize("kwargs, words", [
+    (dict(options=ModelOptions(layer="C", hydro="mcf")), "hydro = morison"),
+    (dict(options=ModelOptions(layer="B")), "layer C"),
+    (dict(kinematics="grid"), "kinematics = direct"),
+    (dict(n_peaks=0), "n_peaks"),
+    (dict(t_start=1e6), "t_start"),
+])
+def test_refusals(kwargs, words):
+    kw = {**RK4, **kwargs}
+    with pytest.raises(InputError, match=words):
+        tg.time_domain(MODEL1, wave(2.0), ("draft",), **kw)
+
+
+def test_too_many_directions_refused():
+    model = CompiledModel(MODEL1, wave(2.0), MORISON_C)
+    n = 17
+    with pytest.raises(InputError, match="1 to 16 directions"):
+        simulate(MODEL1, wave(2.0), options=MORISON_C, kinematics="direct",
+                 tangents=(np.zeros((n, len(model.p))), np.zeros((n, 6))), **RK4)

@@ -1,0 +1,256 @@
+"""Exact time-domain design gradients of layer C (MODEL.md section 10.4): a run's forward
+sensitivities s_k = dy/dp_k along design directions, integrated with the state by the C driver,
+and the gradients of smooth statistics of the run.
+
+The sensitivity obeys s' = f_y s + f_p dp, s(0) = d y0: the driver evaluates f_y s + f_p dp with
+the right-hand side's stages in tangent mode (derivation/tangents.py: each piece's generated
+``_jvp``, the wave field's spatial derivatives summed over the components once per evaluation),
+and integrates s with the state under the same error control (Dormand-Prince 5(4), each state's
+sensitivity with its own absolute tolerance and the run's relative one; with RK4 it is the exact
+derivative of the discrete run). A direction is a platform field's: dp/d field by dual numbers
+through the parameter map (tlpgen.gradients.parameter_tangents), the Rayleigh damping's by its
+generated derivative, d y0 the equilibrium's move by the implicit function theorem when the run
+starts there. Each direction is scaled by its field's value (a relative change), so that the
+sensitivities have the units of the states and share their tolerances; the gradients returned
+are per unit of each field.
+
+What is held: the sea (its components, the water depth and density: site fields, whose tangents
+the wave field's derivatives do not follow, :func:`directions` refuses them), the start-up ramp
+(the run's, resolved once), the turbulence. Morison's inertia only (hydro = morison):
+MacCamy-Fuchs's factors are per component and move with the diameter, potential flow's come from
+a BEM solve. The wave field is summed directly (kinematics = direct): the grid's float B-splines
+are not differentiated here.
+
+Statistics over the window t >= t_start (default: after the ramp), each with its gradient:
+mean and standard deviation of surge, heave, pitch and of each leg's top tension; the mean of
+the N largest peaks (local maxima) of each; and the Kreisselmeier-Steinhauser aggregate of the
+bottom tension's minimum over the legs and the window, KS = -(1/rho) ln sum exp(-rho T_b), a
+smooth lower bound of the minimum within ln(n)/rho. Through a slack event the right-hand side is
+continuous but its derivative jumps (the tendon's stiffness switches off): the sensitivities stay
+those of the run, and the statistics' derivatives hold while no sample's slack state changes
+between the compared designs; the KS aggregate stays smooth."""
+from __future__ import annotations
+
+import numpy as np
+
+from .compiled import CompiledModel
+from .dual import value_and_tangent
+from .errors import InputError, SimulationError, check_number
+from .gradients import MORISON_C, Seeded, at_rest, check_fields, parameter_tangents, richardson, worst_relative
+from .options import ModelOptions, settings_and_options
+from .params import LoadCase, Platform
+from .sim import simulate, starts_at_equilibrium
+from .verdict.measures import tendon_weight
+
+N_PEAKS = 10          # peaks averaged per channel
+KS_SHARPNESS = 50.0   # rho = KS_SHARPNESS / the bottom tension's standard deviation at the first design
+ROWS = 4096           # output rows per block of the tension tangents
+STATES = ("surge", "heave", "pitch")
+
+
+def directions(model: CompiledModel, fields) -> tuple:
+    """(dp, x): each field's parameter tangent times its scale x (n x TLP_NP) and the scales: the
+    field's magnitude, or 1 where it is 0 (a relative change; per unit of a zero field). The sea's
+    parameters (manifest: sea_parameters) must not move."""
+    lib, p = model.lib, model.p
+    P = parameter_tangents(model, fields)
+    damping = [lib.parameter_names.index(n) for n in ("c11", "c33", "c55")]
+    P[damping] = lib.call("damping_p", p).reshape(3, -1) @ P
+    for name in lib.manifest["sea_parameters"]:
+        row = P[lib.parameter_names.index(name)]
+        if np.any(row != 0):
+            moved = [f for f, v in zip(fields, row) if v != 0]
+            raise InputError(f"time-domain gradients: {', '.join(moved)} move(s) the sea's parameter {name}, which "
+                             "the wave field's derivatives do not follow")
+    x = np.abs(np.array([getattr(model.platform, f) for f in fields], float))
+    x[x == 0] = 1.0
+    return (P * x).T, x
+
+
+def time_domain(platform: Platform, case: LoadCase, fields=(), settings=None, options: ModelOptions | None = None, *,
+                sea=None, wind=None, t_start=None, ks_rho=None, n_peaks: int = N_PEAKS, **overrides) -> dict:
+    """A run of layer C (Morison, the direct sum) and its statistics, with their derivatives along
+    ``fields`` (tlpgen.gradients.FIELDS) by forward sensitivities. settings/overrides: as
+    :func:`tlpgen.sim.simulate` (its ramp resolved by the first run: pass ``ramp`` to hold it for
+    another design); t_start: the statistics' window's start, s (default the ramp's end); ks_rho:
+    the KS aggregate's sharpness, 1/N (default KS_SHARPNESS over the bottom tension's standard
+    deviation). Returns the statistics (:func:`statistics`), each with d_<name> (its shape x the
+    fields, per unit of each field), and the run's ``result``, ``ramp``, ``t_start``, ``ks_rho``."""
+    options = options or MORISON_C
+    if not isinstance(platform, Platform):
+        raise InputError(f"platform = {platform!r}: must be a tlpgen.Platform")
+    if not isinstance(options, ModelOptions) or options.layer != "C" or options.hydro_model != "morison":
+        raise InputError("time-domain gradients: layer C with hydro = morison (MacCamy-Fuchs's factors are per wave "
+                         "component and move with the diameter; potential flow's come from a BEM solve)")
+    n_peaks = int(check_number("n_peaks", n_peaks, "an integer from 1 to 1000", lambda v: v == int(v) and 1 <= v <= 1000))
+    settings, options = settings_and_options(settings, options, **overrides)
+    if settings.kinematics == "grid":
+        raise InputError("time-domain gradients: kinematics = direct (the grid's float B-splines are not "
+                         "differentiated)")
+    settings = settings.replace(kinematics="direct")
+    fields = check_fields(platform, fields) if fields else ()
+    tangents = None
+    if fields:
+        model = CompiledModel(platform, case, options, 0.0, settings.backend)
+        dp, x = directions(model, fields)
+        dy0 = np.zeros((len(fields), 6))
+        if starts_at_equilibrium(platform, options):
+            dy0[:, :3] = (at_rest(platform, fields, options, settings.backend)["d_equilibrium"] * x).T
+        tangents = (dp, dy0)
+    res = simulate(platform, case, settings, options, sea=sea, wind=wind, tangents=tangents)
+    if not res.ok:
+        raise SimulationError(f"time-domain gradients: the run stopped: {res.message}", result=res)
+    ramp = res.settings.ramp
+    t_start = ramp if t_start is None else check_number("t_start", t_start, f"from 0 to {res.t[-1]:g} s",
+                                                        lambda v: 0 <= v < res.t[-1])
+    out = statistics(res, platform, fields, t_start, ks_rho, n_peaks, x if fields else None)
+    if fields:
+        for k in [k for k in out if k.startswith("d_")]:
+            out[k] = out[k] / x                       # per unit of each field
+        out["field_values"], out["field_scales"] = np.array([getattr(platform, f) for f in fields], float), x
+    out.update(result=res, ramp=ramp, t_start=t_start, fields=fields)
+    return out
+
+
+def statistics(res, platform: Platform, fields, t_start: float, ks_rho=None, n_peaks: int = N_PEAKS,
+               scales=None) -> dict:
+    """The run's statistics over t >= t_start and, with its sensitivities (res.sens, along the
+    directions of :func:`directions`, whose ``scales`` they are), their derivatives d_<name> along
+    those directions: <state>_mean, _std, _peaks (m or rad), and tension_mean, tension_std,
+    tension_peaks (N per leg, top), tension_ks_min (N, the bottom's)."""
+    keep = res.t >= t_start - 1e-9
+    if keep.sum() < 3:
+        raise InputError(f"t_start = {t_start:g} s: the window must hold 3 or more output rows")
+    y, S = res.y[keep], (res.sens[keep] if res.sens is not None else None)
+    n = len(fields)
+    model = CompiledModel(platform, res.case, res.options, res.settings.ramp, res.settings.backend)
+    tension, d_tension = _tensions(model, y[:, :3], S, fields)
+    weight = value_and_tangent(tendon_weight(Seeded.along(platform, fields) if n else platform), n)
+    bottom = tension - weight[0]
+    out = {}
+    for i, name in enumerate(STATES):
+        _moments(out, name, y[:, i], S[:, :, i] if n else None, n_peaks)
+    per_leg = [{} for _ in range(tension.shape[1])]
+    for leg, o in enumerate(per_leg):
+        _moments(o, "tension", tension[:, leg], d_tension[:, leg] if n else None, n_peaks)
+    for key in per_leg[0]:
+        out[key] = np.array([o[key] for o in per_leg])
+    rho = (KS_SHARPNESS / max(np.std(bottom), 1e-6 * np.max(np.abs(bottom)), 1e-300)) if ks_rho is None else \
+        check_number("ks_rho", ks_rho, "> 0 (1/N)", lambda v: v > 0)
+    b = bottom.ravel()
+    m = b.min()
+    w = np.exp(-rho * (b - m))
+    out["tension_ks_min"] = m - np.log(w.sum()) / rho
+    if n:
+        db = (d_tension - (np.asarray(weight[1]) * scales)[None, None, :]).reshape(-1, n)
+        out["d_tension_ks_min"] = (w / w.sum()) @ db
+    out["ks_rho"] = rho
+    return out
+
+
+def _moments(out, name, v, dv, n_peaks):
+    """mean, std and the mean of the n_peaks largest peaks of v (:func:`_peaks`), with their
+    derivatives from dv (rows x directions)."""
+    mean, dev = v.mean(), v - v.mean()
+    std = np.sqrt(np.mean(dev ** 2))
+    peaks, d_peaks = _peaks(v, dv, n_peaks)
+    out.update({f"{name}_mean": mean, f"{name}_std": std, f"{name}_peaks": peaks})
+    if dv is not None:
+        dmean = dv.mean(0)
+        out.update({f"d_{name}_mean": dmean,
+                    f"d_{name}_std": (dev @ (dv - dmean)) / len(v) / std if std > 0 else np.zeros(dv.shape[1]),
+                    f"d_{name}_peaks": d_peaks})
+
+
+def _peaks(v, dv, n_peaks):
+    """The mean of the n_peaks largest local maxima of v, each the vertex of the parabola through
+    its sample and their neighbours (v1 - a^2 / 8c, a = v2 - v0, c = v2 - 2 v1 + v0: no kink
+    where a peak's highest sample moves to its neighbour), and its derivative from dv (None: not
+    asked). It is piecewise smooth: its derivative jumps where two peaks swap ranks."""
+    i = np.flatnonzero((v[1:-1] > v[:-2]) & (v[1:-1] >= v[2:])) + 1
+    if not len(i):                                    # monotonic: its largest sample
+        k = int(np.argmax(v))
+        return v[k], (dv[k] if dv is not None else None)
+    v0, v1, v2 = v[i - 1], v[i], v[i + 1]
+    a, c = v2 - v0, v2 - 2 * v1 + v0
+    c = np.where(c < 0, c, -np.inf)                   # a flat top (c = 0): its sample
+    top = v1 - a * a / (8 * c)
+    pick = np.argsort(top)[::-1][:n_peaks]
+    if dv is None:
+        return top[pick].mean(), None
+    i, a, c = i[pick], a[pick, None], c[pick, None]
+    d0, d1, d2 = dv[i - 1], dv[i], dv[i + 1]
+    d_top = d1 - a * (d2 - d0) / (4 * c) + a * a * (d2 - 2 * d1 + d0) / (8 * c * c)
+    return top[pick].mean(), d_top.mean(0)
+
+
+def _tensions(model, q, S, fields):
+    """Each leg's top tension at the rows (n x legs, N) and, with S, its tangents (n x legs x
+    directions): T_q s + T_p dp (the generated tensions_qp), in blocks of ROWS rows."""
+    lib, p = model.lib, model.p
+    T = lib.call_rows("tensions", q, p)
+    if not fields:
+        return T, None
+    dp, _ = directions(model, fields)
+    dT = np.empty(T.shape + (len(fields),))
+    for a in range(0, len(q), ROWS):
+        J = lib.call_rows("tensions_qp", q[a:a + ROWS], p).reshape(-1, T.shape[1], 3 + len(p))
+        dT[a:a + ROWS] = np.einsum("nla,nka->nlk", J[:, :, :3], S[a:a + ROWS, :, :3]) + J[:, :, 3:] @ dp.T
+    dT[T == 0] = 0.0      # a slack tendon without weight: |force| = 0 nearby, whose sqrt's derivative is 0/0
+    return T, dT
+
+
+KEYS = tuple(f"{s}_{m}" for s in STATES for m in ("mean", "std", "peaks")) + \
+    ("tension_mean", "tension_std", "tension_peaks", "tension_ks_min")
+
+
+def finite_differences(platform: Platform, case: LoadCase, fields, step: float = 1e-4, **kwargs) -> dict:
+    """Central differences of whole runs (:func:`time_domain`'s statistics) along each field,
+    Richardson-extrapolated (tlpgen.gradients.richardson); ``kwargs`` as time_domain's, with the
+    ramp, t_start and ks_rho to hold (the first design's)."""
+    def values(pl):
+        v = time_domain(pl, case, (), **kwargs)
+        return {k: v[k] for k in KEYS}
+    return {f"d_{k}": v for k, v in richardson(platform, fields, values, step).items()}
+
+
+def relative_error(exact: dict, fd: dict) -> float:
+    """The largest difference of two time-domain gradients, each statistic's relative to its
+    largest change per unit relative change of a field, x df/dx (x the field's scale: its
+    magnitude, 1 where it is 0), or to NEGLIGIBLE of its value."""
+    rows = []
+    for k in KEYS:
+        a, b, v = np.atleast_2d(exact[f"d_{k}"]), np.atleast_2d(fd[f"d_{k}"]), np.atleast_1d(exact[k])
+        rows += list(zip(a, b, v))
+    return worst_relative(rows, exact["field_scales"])
+
+
+# the gradient check's run (assumption: 300 s after a 60 s ramp hold a few dozen wave periods, and RK4's
+# fixed steps make the run a smooth function of the design wherever no slack switch falls between two designs)
+CHECK_RUN = dict(duration=360.0, dt=0.1, method="rk4", rk4_substeps=2, ramp=60.0)
+SLACK_STEP = 1e-9     # the differences' relative step through slack events: model 1 in a JONSWAP of Hs 6.6 m (198
+                      # events in 300 s) agreed with the sensitivities within 1e-6 at 1e-8 and 1e-9, not at 1e-7 (6 %)
+
+
+def check(platform: Platform, sea, fields, options: ModelOptions | None = None) -> tuple:
+    """The time-domain gradient check: :func:`time_domain` in ``sea`` (a spectral sea on a record
+    of the run's length) against Richardson central differences of whole runs, at a relative
+    step of 1e-4, or of SLACK_STEP when the run has slack events (the run's dependence on the
+    design has kinks where a stage's slack state switches, which a larger step averages over:
+    the derivative is the run's, but it holds only over changes of the design that move no
+    switch, and through many events the statistics are rough functions of the design that no
+    gradient describes at a useful scale). Returns (the largest relative error, what was compared)."""
+    import dataclasses
+    if hasattr(sea, "tmax"):
+        sea = dataclasses.replace(sea, tmax=CHECK_RUN["duration"])
+    case = LoadCase(wave_height=0.0, wind_speed=0.0)
+    exact = time_domain(platform, case, fields, options=options, sea=sea, **CHECK_RUN)
+    events = len(exact["result"].events)
+    step = SLACK_STEP if events else 1e-4
+    fd = finite_differences(platform, case, fields, step, options=options, sea=sea, t_start=exact["t_start"],
+                            ks_rho=exact["ks_rho"], **CHECK_RUN)
+    what = (f"{CHECK_RUN['duration'] - CHECK_RUN['ramp']:g} s of {sea.describe()} after a {CHECK_RUN['ramp']:g} s "
+            f"ramp, RK4; differences at a relative step of {step:g}"
+            + (f"; {events} slack events: the run is a rough function of the design, its derivative holds over "
+               f"changes below about {10 * step:g} of a field, and an optimiser should not use it" if events else ""))
+    return relative_error(exact, fd), what

@@ -164,9 +164,10 @@ def _moments(out, name, v, dv, n_peaks):
 
 def _peaks(v, dv, n_peaks):
     """The mean of the n_peaks largest local maxima of v, each the vertex of the parabola through
-    its sample and their neighbours (v1 - a^2 / 8c, a = v2 - v0, c = v2 - 2 v1 + v0: no kink
-    where a peak's highest sample moves to its neighbour), and its derivative from dv (None: not
-    asked). It is piecewise smooth: its derivative jumps where two peaks swap ranks."""
+    its sample and their neighbours (v1 - a^2 / 8c, a = v2 - v0, c = v2 - 2 v1 + v0), and its
+    derivative from dv (None: not asked). It is piecewise smooth: it kinks where a peak's highest
+    sample moves to the next (by the parabola's O(dt^3) error: a sample's value would by O(dt^2))
+    and where two peaks swap ranks."""
     i = np.flatnonzero((v[1:-1] > v[:-2]) & (v[1:-1] >= v[2:])) + 1
     if not len(i):                                    # monotonic: its largest sample
         k = int(np.argmax(v))
@@ -228,6 +229,8 @@ def relative_error(exact: dict, fd: dict) -> float:
 # the gradient check's run (assumption: 300 s after a 60 s ramp hold a few dozen wave periods, and RK4's
 # fixed steps make the run a smooth function of the design wherever no slack switch falls between two designs)
 CHECK_RUN = dict(duration=360.0, dt=0.1, method="rk4", rk4_substeps=2, ramp=60.0)
+TAUT_STEP = 1e-5      # the check's relative step without slack events: RK4's runs carry no step-size noise, and at
+                      # 1e-4 a peak whose highest sample moves inside the step kinks the peaks' mean (MODEL.md 10.4)
 SLACK_STEP = 1e-9     # the differences' relative step through slack events: model 1 in a JONSWAP of Hs 6.6 m (198
                       # events in 300 s) agreed with the sensitivities within 1e-6 at 1e-8 and 1e-9, not at 1e-7 (6 %)
 
@@ -235,7 +238,7 @@ SLACK_STEP = 1e-9     # the differences' relative step through slack events: mod
 def check(platform: Platform, sea, fields, options: ModelOptions | None = None) -> tuple:
     """The time-domain gradient check: :func:`time_domain` in ``sea`` (a spectral sea on a record
     of the run's length) against Richardson central differences of whole runs, at a relative
-    step of 1e-4, or of SLACK_STEP when the run has slack events (the run's dependence on the
+    step of TAUT_STEP, or of SLACK_STEP when the run has slack events (the run's dependence on the
     design has kinks where a stage's slack state switches, which a larger step averages over:
     the derivative is the run's, but it holds only over changes of the design that move no
     switch, and through many events the statistics are rough functions of the design that no
@@ -246,7 +249,7 @@ def check(platform: Platform, sea, fields, options: ModelOptions | None = None) 
     case = LoadCase(wave_height=0.0, wind_speed=0.0)
     exact = time_domain(platform, case, fields, options=options, sea=sea, **CHECK_RUN)
     events = len(exact["result"].events)
-    step = SLACK_STEP if events else 1e-4
+    step = SLACK_STEP if events else TAUT_STEP
     fd = finite_differences(platform, case, fields, step, options=options, sea=sea, t_start=exact["t_start"],
                             ks_rho=exact["ks_rho"], **CHECK_RUN)
     what = (f"{CHECK_RUN['duration'] - CHECK_RUN['ramp']:g} s of {sea.describe()} after a {CHECK_RUN['ramp']:g} s "

@@ -456,6 +456,42 @@ def spectral_gradient_cost(rows, rounds=3):
                 spectral_gradient_cost={str(n): {k: float(np.median(v)) for k, v in r.items()} for n, r in ratios.items()})
 
 
+def time_gradient_cost(rows, rounds=3):
+    """tlpgen.time_gradients on the MIT/NREL TLP, a 300 s run (Dormand-Prince, the direct sum) in
+    load case 2's regular wave and in a JONSWAP (Hs 1.5 m, Tp 9.5 s, a 300 s record; taut: at 2 m its
+    Morison model's pitch resonance slackens the fore and aft tendons, at 6.6 m 172 times): the time of
+    the run's statistics with their exact gradient over 1, 4 and 8 fields (forward sensitivities
+    in the driver), and of Richardson-extrapolated central differences of whole runs (4 runs a
+    field), over the time of the statistics alone (one run); medians of ``rounds`` interleaved
+    rounds."""
+    from ..sea import Jonswap
+    from ..time_gradients import finite_differences, time_domain
+    pl = Platform.preset("mit_nrel_tlp")
+    fields = ["diameter", "draft", "tether_ea", "tendon_length", "mass", "fairlead_radius", "cg_z", "pitch_inertia"]
+    run = dict(duration=300.0, dt=0.1, ramp=60.0)
+    out = {}
+    for label, sea in (("regular", None), ("jonswap", Jonswap(hs=1.5, tp=9.5, tmax=300.0))):
+        first = time_domain(pl, load_case(2), (), sea=sea, **run)      # the libraries loaded, the window fixed
+        hold = dict(sea=sea, t_start=first["t_start"], ks_rho=first["ks_rho"], **run)
+
+        def timed(fn):
+            t0 = time.perf_counter()
+            fn()
+            return time.perf_counter() - t0
+        ratios = {n: {"exact": [], "fd": []} for n in (1, 4, 8)}
+        evals = []
+        for _ in range(rounds):
+            one = timed(lambda: time_domain(pl, load_case(2), (), **hold))
+            evals.append(one)
+            for n in ratios:
+                ratios[n]["exact"].append(timed(lambda: time_domain(pl, load_case(2), fields[:n], **hold)) / one)
+                ratios[n]["fd"].append(timed(lambda: finite_differences(pl, load_case(2), fields[:n], **hold)) / one)
+        out[label] = dict(eval_s=float(np.median(evals)), components=first["result"].kinematics["n_components"],
+                          events=len(first["result"].events),
+                          cost={str(n): {k: float(np.median(v)) for k, v in r.items()} for n, r in ratios.items()})
+    rows["time_gradient"] = out
+
+
 def optimize_cost(rows, rounds=5):
     """tlpgen/examples/optimize_model1.yaml solved (no time-domain check) with the exact gradients
     and with scipy's forward differences of the same values, in interleaved rounds: the time
@@ -567,6 +603,7 @@ def main(argv=None):
     print("  verdict timed", flush=True)
     gradient_cost(rows, args.rounds, 20 if big else 2)
     spectral_gradient_cost(rows, 3 if big else 1)
+    time_gradient_cost(rows, 3 if big else 1)
     optimize_cost(rows, args.rounds)
     keep()
     print("  gradients timed", flush=True)
@@ -659,6 +696,12 @@ def main(argv=None):
            f"exact / Richardson central differences, over one evaluation ({r['spectral_gradient_eval_s']:.2f} s)",
            f"{g['exact']:.2f} / {g['fd']:.1f}", "cost")
           for n, g in ((int(k), v) for k, v in r["spectral_gradient_cost"].items())],
+        *[(f"design gradient of a run's statistics (means, sigmas, peaks, KS tension minimum; MIT/NREL TLP, 300 s, "
+           f"{'load case 2' if label == 'regular' else 'JONSWAP 1.5 m / 9.5 s'}, {t['components']} component"
+           f"{'s' if t['components'] > 1 else ''}, {t['events']} slack events) over {n} field{'s' if n > 1 else ''}: "
+           f"forward sensitivities / Richardson central differences of runs, over one run ({t['eval_s']:.2f} s; "
+           f"target 1 + 0.5 n = {1 + 0.5 * n:g})", f"{g['exact']:.2f} / {g['fd']:.1f}", "cost")
+          for label, t in r["time_gradient"].items() for n, g in ((int(k), v) for k, v in t["cost"].items())],
         (f"optimize_model1 (2 variables, no time-domain check): exact gradients "
          f"({r['optimize_evaluations']['exact']} evaluations, {r['optimize_iterations']['exact']} iterations) / "
          f"scipy's forward differences ({r['optimize_evaluations']['differences']} evaluations, "

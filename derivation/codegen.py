@@ -292,7 +292,7 @@ def generate(digest, written, timings):
     timings.append(("casadi model, Jacobians and tangents", time.perf_counter() - t0))
     base_loops = point_functions(SymPyMath())
     texts = {HEADER: _header(sym, sym_loops, head),
-             STAGES: stages.c_source(sym, base_loops, head, held=tangents.HELD),
+             STAGES: stages.c_source(sym, base_loops, head),
              FILES["sympy"]: _sympy_source(sym, sym_loops, head, digest, timings)}
     t0 = time.perf_counter()
     texts[FILES["casadi"]] = _casadi_source(cas, cas_loops, head, digest)

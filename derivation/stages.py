@@ -53,6 +53,10 @@ RHS = (
 # elevations computed at the same points (the direct sum computes them once for both).
 SEA_HOOKS = {"sea_surface": (("x",), 1), "sea_elevations": (("x",), 1), "sea_field": (("x", "zs"), m.N_KIN)}
 
+# The pieces' arguments whose tangent is zero (tangent mode, derivation/tangents.py): the time, the
+# start-up ramp, the turbulence and the potential-flow loads do not move with the design.
+HELD = frozenset({"t", "tr", "u_turb", "hydro"})
+
 # Buffers of fields per point: their fields and their point set.
 TABLES = {"body": (m.BODY_FIELDS, "wet"), "tower": (m.TOWER_FIELDS, "tower"),
           "pts": (m.STRIP_FIELDS, "wet"), "kin": (m.KIN_FIELDS, "wet")}
@@ -240,13 +244,12 @@ def _c_dot(name):
             "acc": "dot_acc"}.get(name, "dot_" + name)
 
 
-def c_source(flat, points, head, held=()):
+def c_source(flat, points, head, held=HELD):
     """generated/tlp_model_stages.h: the stages as one C function the driver calls, and the
     prototypes of the driver's sea hooks. With ``n_dir`` directions the same function also gives
     the right-hand side's tangents along them (derivation/tangents.py: each stage's ``_jvp``
-    piece; a sea hook's ``tlp_sea_<hook>_d`` adds its value to out as the hook does, and writes
-    into d_out its value and then its spatial derivatives, computed once); ``held``: the
-    arguments whose tangent is zero."""
+    piece; a sea hook given d_out, not NULL, also writes there its value and then its spatial
+    derivatives, computed once); ``held``: the arguments whose tangent is zero."""
     sig = Signatures(flat, points)
     lo_c = {"wet": ("0", "TLP_NWET"), "line": ("0", "TLP_NLINE"), "keel": ("TLP_NLINE", "TLP_NWET"),
             "tower": ("0", "TLP_NTOWER"), "probe": ("0", "1")}
@@ -258,10 +261,8 @@ def c_source(flat, points, head, held=()):
     lines = [head, "/* The right-hand side's stages, in the order of derivation/stages.py (RHS). */",
              "#ifndef TLP_B_STAGES_H", "#define TLP_B_STAGES_H", ""]
     for hook, (pts, _) in SEA_HOOKS.items():
-        head_args = f"static void tlp_{hook}(void *sea, const double *tr, long n, " + ", ".join(
-            f"const double *{a}" for a in pts)
-        lines += [head_args + ", double *out);", head_args.replace(f"tlp_{hook}(", f"tlp_{hook}_d(") +
-                  ", double *out, double *d_out);"]
+        lines.append(f"static void tlp_{hook}(void *sea, const double *tr, long n, "
+                     + ", ".join(f"const double *{a}" for a in pts) + ", double *out, double *d_out);")
     lines += ["", "/* acc (TLP_NACC) receives q'' and the loads (hydro: the potential-flow loads, 3); eta_c_out (may be "
               "NULL) the free surface at the column. With n_dir > 0, dacc (n_dir x TLP_NACC) receives their",
               " * derivatives along n_dir directions: dp (n_dir x TLP_NP), dbody (n_dir x TLP_NBODY TLP_NWET), "
@@ -306,8 +307,7 @@ def c_source(flat, points, head, held=()):
         scalars = sig.points[st.fn][0]
         cols, n = point_columns(st, False)
         if st.fn in SEA_HOOKS:
-            lines.append(f"    if (n_dir) tlp_{st.fn}_d(sea, tr, {n}, {', '.join(cols)}, {_c_buffer(st.out)}, d_{st.out});")
-            lines.append(f"    else tlp_{st.fn}(sea, tr, {n}, {', '.join(cols)}, {_c_buffer(st.out)});")
+            lines.append(f"    tlp_{st.fn}(sea, tr, {n}, {', '.join(cols)}, {_c_buffer(st.out)}, n_dir ? d_{st.out} : NULL);")
             dcols, _ = point_columns(st, True)
             width = SEA_HOOKS[st.fn][1]
             terms = " + ".join(f"d_{st.out}[({(a + 1) * width} + f) * ({n}) + i] * ({c})[i]"

@@ -7,7 +7,7 @@ the same pieces:
 - every piece a stage applies has a ``<piece>_jvp``: its outputs' directional derivative along
   tangents of its arguments (``dot_<argument>``), by SymPy's or CasADi's forward mode of the
   piece's own expressions. The time, the start-up ramp, the turbulence and the potential-flow
-  loads have none: they do not move with the design (:data:`HELD`);
+  loads have none: they do not move with the design (:data:`derivation.stages.HELD`);
 - the sea hooks with their spatial derivatives at the wet points, summed over the components
   like the hooks themselves (the direct sum), each one component's value and then its
   derivatives, in one loop that shares their transcendentals: ``surface_dx`` (eta, d eta / dx
@@ -26,8 +26,8 @@ from __future__ import annotations
 from . import model as m
 from . import stages
 from .pieces import point_functions
+from .stages import HELD
 
-HELD = frozenset({"t", "tr", "u_turb", "hydro"})   # arguments whose tangent is zero
 PREFIX = "dot_"
 
 

@@ -479,36 +479,6 @@ static void grid_field(tlp_sea *s, const double *tr, long n, const double *x, co
     }
 }
 
-/* The sea hooks of the stage table: the wave field from the grid, or summed over the components.
- * The direct elevations keep each component's phases at the points (cos, sin) for the field. */
-static void tlp_sea_surface(void *sea, const double *tr, long n, const double *x, double *out)
-{
-    tlp_sea *s = sea;
-    if (s->kin_n_t) { grid_surface(s, tr, n, x, out); return; }
-    for (long c = 0; c < s->n_comp; c++) tlp_model_surface(s->comps + TLP_NWAVE * c, tr, n, x, out);
-}
-
-static void tlp_sea_elevations(void *sea, const double *tr, long n, const double *x, double *out)
-{
-    tlp_sea *s = sea;
-    if (s->kin_n_t) { grid_elevations(s, tr, n, x, out); return; }
-    for (long c = 0; c < s->n_comp; c++) {
-        double *ph = s->phase + 2 * TLP_NWET * c;
-        tlp_model_phases(s->comps + TLP_NWAVE * c, tr, n, x, ph);
-        tlp_model_elevations(s->comps + TLP_NWAVE * c, tr, n, ph, out);
-    }
-}
-
-static void tlp_sea_field(void *sea, const double *tr, long n, const double *x, const double *zs, double *out)
-{
-    tlp_sea *s = sea;
-    if (s->kin_n_t) { grid_field(s, tr, n, x, zs, out); return; }
-    for (long c = 0; c < s->n_comp; c++) {
-        const double *ph = s->phase + 2 * TLP_NWET * c;
-        tlp_model_field(s->comps + TLP_NWAVE * c, s->aux + 3 * c, tr, s->p, n, zs, ph, ph + n, out);
-    }
-}
-
 /* The sea hooks with their spatial derivatives at the points, for a run's sensitivities
  * (derivation/tangents.py): each adds its value to out as the hook does, and writes into d_out its
  * value and then its derivatives (d eta / dx; or d kin / dx, d kin / dz'), summed over the
@@ -519,17 +489,15 @@ static void sea_d_add(long m, long n, const double *d_out, double *out)
     for (long j = 0; j < m * n; j++) out[j] += d_out[j];
 }
 
-static void tlp_sea_surface_d(void *sea, const double *tr, long n, const double *x, double *out, double *d_out)
+static void surface_d(tlp_sea *s, const double *tr, long n, const double *x, double *out, double *d_out)
 {
-    tlp_sea *s = sea;
     memset(d_out, 0, sizeof(double) * (size_t)(2 * n));
     for (long c = 0; c < s->n_comp; c++) tlp_model_surface_dx(s->comps + TLP_NWAVE * c, tr, n, x, d_out);
     sea_d_add(1, n, d_out, out);
 }
 
-static void tlp_sea_elevations_d(void *sea, const double *tr, long n, const double *x, double *out, double *d_out)
+static void elevations_d(tlp_sea *s, const double *tr, long n, const double *x, double *out, double *d_out)
 {
-    tlp_sea *s = sea;
     memset(d_out, 0, sizeof(double) * (size_t)(2 * n));
     for (long c = 0; c < s->n_comp; c++) {   /* the phases kept for the field */
         double *ph = s->phase + 2 * TLP_NWET * c;
@@ -539,17 +507,49 @@ static void tlp_sea_elevations_d(void *sea, const double *tr, long n, const doub
     sea_d_add(1, n, d_out, out);
 }
 
-static void tlp_sea_field_d(void *sea, const double *tr, long n, const double *x, const double *zs, double *out,
-                            double *d_out)
+static void field_d(tlp_sea *s, const double *tr, long n, const double *zs, double *out, double *d_out)
 {
-    tlp_sea *s = sea;
-    (void)x;   /* the phases the elevations left */
     memset(d_out, 0, sizeof(double) * (size_t)(3 * TLP_NKIN * n));
-    for (long c = 0; c < s->n_comp; c++) {
+    for (long c = 0; c < s->n_comp; c++) {   /* the phases the elevations left */
         const double *ph = s->phase + 2 * TLP_NWET * c;
         tlp_model_field_d(s->comps + TLP_NWAVE * c, s->aux + 3 * c, tr, s->p, n, zs, ph, ph + n, d_out);
     }
     sea_d_add(TLP_NKIN, n, d_out, out);
+}
+
+/* The sea hooks of the stage table: the wave field from the grid, or summed over the components;
+ * with d_out (not NULL) also its spatial derivatives (the direct sum: surface_d, elevations_d,
+ * field_d). The direct elevations keep each component's phases at the points (cos, sin) for the field. */
+static void tlp_sea_surface(void *sea, const double *tr, long n, const double *x, double *out, double *d_out)
+{
+    tlp_sea *s = sea;
+    if (d_out) { surface_d(s, tr, n, x, out, d_out); return; }
+    if (s->kin_n_t) { grid_surface(s, tr, n, x, out); return; }
+    for (long c = 0; c < s->n_comp; c++) tlp_model_surface(s->comps + TLP_NWAVE * c, tr, n, x, out);
+}
+
+static void tlp_sea_elevations(void *sea, const double *tr, long n, const double *x, double *out, double *d_out)
+{
+    tlp_sea *s = sea;
+    if (d_out) { elevations_d(s, tr, n, x, out, d_out); return; }
+    if (s->kin_n_t) { grid_elevations(s, tr, n, x, out); return; }
+    for (long c = 0; c < s->n_comp; c++) {
+        double *ph = s->phase + 2 * TLP_NWET * c;
+        tlp_model_phases(s->comps + TLP_NWAVE * c, tr, n, x, ph);
+        tlp_model_elevations(s->comps + TLP_NWAVE * c, tr, n, ph, out);
+    }
+}
+
+static void tlp_sea_field(void *sea, const double *tr, long n, const double *x, const double *zs, double *out,
+                          double *d_out)
+{
+    tlp_sea *s = sea;
+    if (d_out) { field_d(s, tr, n, zs, out, d_out); return; }
+    if (s->kin_n_t) { grid_field(s, tr, n, x, zs, out); return; }
+    for (long c = 0; c < s->n_comp; c++) {
+        const double *ph = s->phase + 2 * TLP_NWET * c;
+        tlp_model_field(s->comps + TLP_NWAVE * c, s->aux + 3 * c, tr, s->p, n, zs, ph, ph + n, out);
+    }
 }
 
 static double turbulence_at(const tlp_sea *s, double t)
@@ -633,7 +633,7 @@ static void channel_row(tlp_sea *s, double t, const double *y, double *row, doub
     rhs(s, t, y, f, row + TLP_CH_ACC, row + TLP_CH_ETA_COLUMN, row + TLP_CH_HYDRO, 0);
     tlp_model_ramp(&t, s->p, tr + 1);
     row[TLP_CH_ETA_REF] = 0.0;
-    tlp_sea_surface(s, tr, 1, &x_ref, row + TLP_CH_ETA_REF);
+    tlp_sea_surface(s, tr, 1, &x_ref, row + TLP_CH_ETA_REF, NULL);
     tlp_model_outputs(y, y + 3, &u_turb, s->p, row + TLP_CH_OUTPUTS);
 }
 

@@ -96,11 +96,12 @@ class CompiledModel:
         self.platform, self.options = platform, options or ModelOptions()
         self.case = case or LoadCase(wave_height=0.0, wind_speed=0.0)
         self.lib = load(backend)
-        self.hydro = self.radiation = None
+        self.hydro = self.radiation = self.mesh = None
         if self.options.hydro_model == "potential":     # the hull's coefficients about G, and its memory's states
             from .hydro.radiation import fitted
             from .hydro.store import coefficients
-            self.hydro = coefficients(platform, mesh_for(platform))
+            self.mesh = mesh_for(platform)
+            self.hydro = coefficients(platform, self.mesh)
             self.radiation = fitted(self.hydro)
         values = parameter_values(platform, self.case, self.options, ramp=ramp, hydro=self.hydro)
         missing = [n for n in self.lib.parameter_names if n not in values]

@@ -14,7 +14,8 @@ lambda dM) phi / psi^T M phi (psi the left eigenvector: K need not be symmetric 
 
 A derivative is partial: the other fields stay as they are (a sweep's design rules, the ballast
 that follows a pretension, are not applied). Potential-flow coefficients come from a BEM solve
-of the hull's mesh, which has no derivative here: their layer is refused."""
+of the hull's mesh, which CasADi cannot differentiate: their A_inf's derivatives are central
+differences of solves at the perturbed hull (tlpgen.hydro.sensitivity, cached), the rest exact."""
 from __future__ import annotations
 
 import math
@@ -25,7 +26,7 @@ import scipy.linalg
 from .compiled import CompiledModel
 from .dual import Dual, value_and_tangent
 from .errors import InputError
-from .inputs import parameter_values
+from .inputs import ADDED_MASS, parameter_values
 from .linear import equilibrium, undamped_modes
 from .options import ModelOptions
 from .params import Derived, Platform
@@ -73,10 +74,18 @@ def check_fields(platform: Platform, fields) -> tuple:
 
 def parameter_tangents(model: CompiledModel, fields) -> np.ndarray:
     """dp/d fields (n_p x n) of the model's parameter vector, exact (dual numbers through the
-    one parameter map); the damping entries c11, c33, c55, which no quantity here reads, are 0."""
+    one parameter map); the damping entries c11, c33, c55, which no quantity here reads, are 0.
+    With potential flow, the hull's A_inf entries come from central differences of its
+    coefficients (tlpgen.hydro.sensitivity: BEM solves along the diameter and the draft)."""
     n = len(fields)
     values = parameter_values(Seeded.along(model.platform, fields), model.case, model.options)
-    return np.array([value_and_tangent(values[name], n)[1] for name in model.lib.parameter_names])
+    P = np.array([value_and_tangent(values[name], n)[1] for name in model.lib.parameter_names])
+    if model.hydro is not None:
+        from .hydro.sensitivity import coefficient_tangents
+        dA = coefficient_tangents(model.platform, fields, model.mesh)["A_inf"]
+        for name, (i, j) in ADDED_MASS.items():
+            P[model.index(name)] = dA[:, i, j]
+    return P
 
 
 def _split(J, n_q=3):
@@ -89,9 +98,8 @@ def at_rest(platform: Platform, fields=(), options: ModelOptions | None = None, 
     undamped natural periods by mode name (s) and theirs (n each). ``options``: layer C with
     Morison or MacCamy-Fuchs hydrodynamics (default Morison)."""
     options = options or MORISON_C
-    if not isinstance(options, ModelOptions) or options.layer != "C" or options.hydro_model == "potential":
-        raise InputError("gradients: layer C with Morison or MacCamy-Fuchs hydrodynamics (hydro = morison or mcf): "
-                         "potential-flow coefficients come from a BEM solve with no derivative along the hull's fields")
+    if not isinstance(options, ModelOptions) or options.layer != "C":
+        raise InputError("gradients: layer C (the engineering model), with hydro = morison, mcf or potential")
     fields = check_fields(platform, fields) if fields else ()
     model = CompiledModel(platform, None, options, 0.0, backend)
     lib, p = model.lib, model.p

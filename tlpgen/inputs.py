@@ -41,8 +41,11 @@ def parameter_values(platform: Platform, case: LoadCase | None = None, options: 
         **_added_mass(hydro), **model_parameters(options))
 
 
+# the parameters of the hull's A_inf the mass matrix takes: name -> its (row, column) in A_inf
+ADDED_MASS = dict(A11_inf=(0, 0), A15_inf=(0, 2), A33_inf=(1, 1), A55_inf=(2, 2))
+
+
 def _added_mass(hydro) -> dict:
     """A_inf's entries the mass matrix takes (0 without potential flow)."""
     A = hydro.A_inf if hydro is not None else None
-    return {name: float(A[i, j]) if A is not None else 0.0
-            for name, (i, j) in dict(A11_inf=(0, 0), A15_inf=(0, 2), A33_inf=(1, 1), A55_inf=(2, 2)).items()}
+    return {name: float(A[i, j]) if A is not None else 0.0 for name, (i, j) in ADDED_MASS.items()}

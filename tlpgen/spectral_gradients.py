@@ -17,8 +17,9 @@ G_B)^-1 G_x dx, G_B from the same tangent map along each strip's damping.
 Left out of the derivative (not of the value): the damping at rest of the drag's regularisation
 (|v| as sqrt(v.v + eps^2), eps = 1e-6 m/s, derivation/model.py DRAG_EPS), 3e-6 of the Rayleigh
 damping in surge and 3e-7 in pitch (tests/test_spectral_gradients.py bounds it below 1e-5).
-Layer C with Morison or MacCamy-Fuchs hydrodynamics: potential-flow coefficients come from a BEM
-solve with no derivative along the hull's fields (MODEL.md section 10.2)."""
+Layer C with Morison, MacCamy-Fuchs or potential-flow hydrodynamics; potential flow's A(omega),
+B(omega), X(omega) come from a BEM solve CasADi cannot differentiate: their derivatives are central
+differences of solves at the perturbed hull (tlpgen.hydro.sensitivity, MODEL.md section 10.5)."""
 from __future__ import annotations
 
 import numpy as np
@@ -45,7 +46,7 @@ COMPLEX_STEP = 1e-20    # the strips' complex step: f(x + i h dx) = f + i h df +
 
 def spectral(platform: Platform, sea, fields=(), options: ModelOptions | None = None, k_sigma: float = K_SIGMA,
              omegas=None, n: int = 400, backend: str = "sympy") -> dict:
-    """The spectral answer of layer C (Morison or MacCamy-Fuchs) in ``sea`` and its derivatives
+    """The spectral answer of layer C (Morison, MacCamy-Fuchs or potential flow) in ``sea`` and its derivatives
     along ``fields`` (tlpgen.gradients.FIELDS): sigma (m, m, rad), tension_sigma (N per leg),
     tension_mean (N per leg, the top's at the equilibrium), tension_low (N per leg: the bottom's,
     where design-check judges slack, mean - k_sigma sigma: top mean - w_t L_u - k_sigma sigma, the
@@ -57,10 +58,7 @@ def spectral(platform: Platform, sea, fields=(), options: ModelOptions | None = 
     if not isinstance(platform, Platform):
         raise InputError(f"platform = {platform!r}: must be a tlpgen.Platform")
     if not isinstance(options, ModelOptions) or options.layer != "C":
-        raise InputError("spectral gradients: layer C (the engineering model), with hydro = morison or mcf")
-    if options.hydro_model == "potential":
-        raise InputError("spectral gradients: hydro = morison or mcf: potential-flow coefficients come from a BEM "
-                         "solve with no derivative along the hull's fields")
+        raise InputError("spectral gradients: layer C (the engineering model), with hydro = morison, mcf or potential")
     k_sigma = check_number("k_sigma", k_sigma, "from 0 to 10 (sigmas below the mean)", lambda v: 0 <= v <= 10)
     fields = check_fields(platform, fields) if fields else ()
     if omegas is not None:
@@ -148,9 +146,15 @@ def _field_tangents(platform, system, rest, fields, options, backend) -> dict:
     q = rest["equilibrium"]
     dg = np.stack([lib.call("tensions_jacobian_jvp", q, p, rest["d_equilibrium"][:, k], P[:, k]).reshape(-1, 3)
                    for k in range(n)], axis=2)
-    return dict(dM=np.moveaxis(rest["d_mass"], 2, 0), dK=np.moveaxis(rest["d_stiffness"], 2, 0), dC=dC,
-                dF=_excitation_tangents(platform, system["omega"], fields, options, backend), tension_q=dg,
-                **_strip_tangents(platform, system, fields, backend))
+    out = dict(dM=np.moveaxis(rest["d_mass"], 2, 0), dK=np.moveaxis(rest["d_stiffness"], 2, 0), dC=dC,
+               dF=_excitation_tangents(platform, system["omega"], fields, options, backend), tension_q=dg,
+               **_strip_tangents(platform, system, fields, backend))
+    if model.hydro is not None:      # the hull's A(omega) - A_inf, B(omega), X(omega): differences of BEM solves
+        from .hydro.sensitivity import coefficient_tangents
+        hull = coefficient_tangents(platform, fields, model.mesh, system["omega"])
+        out.update(dA_w=hull["dA"], dB_w=hull["B"])
+        out["dF"] = out["dF"] + hull["X"]
+    return out
 
 
 def _excitation_tangents(platform, omegas, fields, options, backend) -> np.ndarray:
@@ -214,7 +218,8 @@ def _damping_directions(system, H, B):
 
 def _tangent(system, H, B, d, D: int) -> tuple:
     """The tangent map of one relaxation step at (H, B) along D directions (the tangents in
-    ``d``: dM, dK, dC (D x 3 x 3), dF (n_omega x D x 3), the strips' dx, dz, dzg, dpxx, dpzz, db
+    ``d``: dM, dK, dC (D x 3 x 3), the hull's dA_w, dB_w (n_omega x D x 3 x 3, potential flow),
+    dF (n_omega x D x 3), the strips' dx, dz, dzg, dpxx, dpzz, db
     (D x J) and their wave velocities' du, dw (n_omega x D x J), dBx, dBz (D x J); a missing one
     is 0 and costs nothing): dH (n_omega x D x 3) and d G(B) (2J x D), G(B) the strips' damping
     (tlpgen.spectral.strip_damping)."""
@@ -242,8 +247,8 @@ def _tangent(system, H, B, d, D: int) -> tuple:
         if dv_ is not None:
             dFd += ein("j,ndj,ja->nda", B_ * p_, dv_, J_)
     zero3 = np.zeros((D, 3, 3))
-    dZ = (-w[:, None, None, None] ** 2 * d.get("dM", zero3) + d.get("dK", zero3)
-          - 1j * w[:, None, None, None] * (d.get("dC", zero3) + dCd))
+    dZ = (-w[:, None, None, None] ** 2 * (d.get("dM", zero3) + d.get("dA_w", 0.0)) + d.get("dK", zero3)
+          - 1j * w[:, None, None, None] * (d.get("dC", zero3) + dCd + d.get("dB_w", 0.0)))
     rhs = d.get("dF", 0.0) + dFd - ein("ndab,nb->nda", dZ, H)
     dH = np.linalg.solve(impedances(system, Bx, Bz)[:, None], rhs[..., None])[..., 0]
     # the strips' relative normal velocities e = P (v_wave - v_body) and their sigma's tangent

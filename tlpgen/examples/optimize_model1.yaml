@@ -11,7 +11,7 @@
 #   tlpgen optimize tlpgen/examples/optimize_model1.yaml --check-gradients  # the gradients against differences
 name: optimize_model1
 platform: model1
-hydro: morison                # the optimisation's layer C hydrodynamics (potential flow has no gradient)
+hydro: morison                # the optimisation's layer C hydrodynamics (morison or mcf: potential flow's gradient costs BEM solves)
 variables:                    # bounds, the fields' units
   diameter: [16.0, 24.0]      # m (model 1's: 18; below about 15.5 m its buoyancy does not carry its weight)
   tether_ea: [0.75e9, 4.0e9]  # N (1.5e9)

@@ -2,7 +2,7 @@
 
     name: optimize_model1
     platform: model1              # a preset or a platform file (relative to this file)
-    hydro: morison                # layer C's hydrodynamics: morison or mcf (potential flow has no gradient)
+    hydro: morison                # layer C's hydrodynamics: morison or mcf (potential flow's gradient costs BEM solves)
     variables:                    # platform fields (tlpgen.gradients.FIELDS) and their bounds, the field's unit
       diameter: [12.0, 24.0]
       draft: [30.0, 60.0]
@@ -75,8 +75,10 @@ def parse(data, source: str = "optimize", base: Path = Path(".")) -> dict:
     platform = resolve.platform(platform_spec)
     hydro = data.get("hydro", "morison")
     if hydro not in HYDRO:
-        raise InputError(f"{source}.hydro = {hydro!r}: must be one of {', '.join(HYDRO)} (potential-flow "
-                         "coefficients have no gradient along the hull's fields)")
+        raise InputError(f"{source}.hydro = {hydro!r}: must be one of {', '.join(HYDRO)} (potential flow's gradient "
+                         "along the diameter or the draft costs two BEM solves of about a minute each at every design "
+                         "the optimiser tries, tlpgen.hydro.sensitivity: optimise with morison or mcf, and let the "
+                         "check: sweep judge the optimum with potential flow)")
     variables = data["variables"]
     if not isinstance(variables, dict) or not variables:
         raise InputError(f"{source}.variables: must be a mapping of platform fields ({', '.join(FIELDS)}) to "

@@ -401,6 +401,30 @@ def verdict_share(rows, quick=False, rounds=3):
                 verdict_rounds=len(shares))
 
 
+# the MIT/NREL TLP's fields the gradient rows differentiate along (the first 1, 4 and 8)
+GRADIENT_FIELDS = ["diameter", "draft", "tether_ea", "tendon_length", "mass", "fairlead_radius", "cg_z", "pitch_inertia"]
+
+
+def _timed(fn):
+    t0 = time.perf_counter()
+    fn()
+    return time.perf_counter() - t0
+
+
+def _gradient_rounds(one, exact, fd, rounds, timed=_timed):
+    """(the median time of one(), {n: medians of timed(exact(fields)) and timed(fd(fields)) over
+    it}) for the first n = 1, 4, 8 of GRADIENT_FIELDS, in ``rounds`` interleaved rounds."""
+    ratios = {n: {"exact": [], "fd": []} for n in (1, 4, 8)}
+    evals = []
+    for _ in range(rounds):
+        t_one = timed(one)
+        evals.append(t_one)
+        for n in ratios:
+            ratios[n]["exact"].append(timed(lambda: exact(GRADIENT_FIELDS[:n])) / t_one)
+            ratios[n]["fd"].append(timed(lambda: fd(GRADIENT_FIELDS[:n])) / t_one)
+    return float(np.median(evals)), {str(n): {k: float(np.median(v)) for k, v in r.items()} for n, r in ratios.items()}
+
+
 def gradient_cost(rows, rounds=5, repeats=20):
     """tlpgen.gradients at rest on the MIT/NREL TLP: the time of the values with their exact
     gradient over 1, 4 and 8 fields, and of Richardson-extrapolated central differences of the
@@ -408,24 +432,15 @@ def gradient_cost(rows, rounds=5, repeats=20):
     ``rounds`` interleaved rounds of ``repeats`` calls each."""
     from ..gradients import at_rest, finite_differences
     pl = Platform.preset("mit_nrel_tlp")
-    fields = ["diameter", "draft", "tether_ea", "tendon_length", "mass", "fairlead_radius", "cg_z", "pitch_inertia"]
-    at_rest(pl, fields)                                    # the libraries loaded
+    at_rest(pl, GRADIENT_FIELDS)                           # the libraries loaded
 
     def per_call(fn):
         t0 = time.perf_counter()
         for _ in range(repeats):
             fn()
         return (time.perf_counter() - t0) / repeats
-    ratios = {n: {"exact": [], "fd": []} for n in (1, 4, 8)}
-    evals = []
-    for _ in range(rounds):
-        one = per_call(lambda: at_rest(pl))
-        evals.append(one)
-        for n in ratios:
-            ratios[n]["exact"].append(per_call(lambda: at_rest(pl, fields[:n])) / one)
-            ratios[n]["fd"].append(per_call(lambda: finite_differences(pl, fields[:n])) / one)
-    rows.update(gradient_eval_s=float(np.median(evals)),
-                gradient_cost={str(n): {k: float(np.median(v)) for k, v in r.items()} for n, r in ratios.items()})
+    rows["gradient_eval_s"], rows["gradient_cost"] = _gradient_rounds(
+        lambda: at_rest(pl), lambda f: at_rest(pl, f), lambda f: finite_differences(pl, f), rounds, per_call)
 
 
 def spectral_gradient_cost(rows, rounds=3):
@@ -437,23 +452,11 @@ def spectral_gradient_cost(rows, rounds=3):
     from ..sea import Jonswap
     from ..spectral_gradients import finite_differences, spectral
     pl, sea = Platform.preset("mit_nrel_tlp"), Jonswap(hs=6.6, tp=9.5)
-    fields = ["diameter", "draft", "tether_ea", "tendon_length", "mass", "fairlead_radius", "cg_z", "pitch_inertia"]
     omegas = spectral(pl, sea)["omega"]                    # the libraries loaded, the grid fixed
-
-    def timed(fn):
-        t0 = time.perf_counter()
-        fn()
-        return time.perf_counter() - t0
-    ratios = {n: {"exact": [], "fd": []} for n in (1, 4, 8)}
-    evals = []
-    for _ in range(rounds):
-        one = timed(lambda: spectral(pl, sea, omegas=omegas))
-        evals.append(one)
-        for n in ratios:
-            ratios[n]["exact"].append(timed(lambda: spectral(pl, sea, fields[:n], omegas=omegas)) / one)
-            ratios[n]["fd"].append(timed(lambda: finite_differences(pl, sea, fields[:n], omegas)) / one)
-    rows.update(spectral_gradient_eval_s=float(np.median(evals)), spectral_gradient_frequencies=len(omegas),
-                spectral_gradient_cost={str(n): {k: float(np.median(v)) for k, v in r.items()} for n, r in ratios.items()})
+    rows["spectral_gradient_eval_s"], rows["spectral_gradient_cost"] = _gradient_rounds(
+        lambda: spectral(pl, sea, omegas=omegas), lambda f: spectral(pl, sea, f, omegas=omegas),
+        lambda f: finite_differences(pl, sea, f, omegas), rounds)
+    rows["spectral_gradient_frequencies"] = len(omegas)
 
 
 def time_gradient_cost(rows, rounds=3):
@@ -466,29 +469,17 @@ def time_gradient_cost(rows, rounds=3):
     rounds."""
     from ..sea import Jonswap
     from ..time_gradients import finite_differences, time_domain
-    pl = Platform.preset("mit_nrel_tlp")
-    fields = ["diameter", "draft", "tether_ea", "tendon_length", "mass", "fairlead_radius", "cg_z", "pitch_inertia"]
+    pl, case = Platform.preset("mit_nrel_tlp"), load_case(2)
     run = dict(duration=300.0, dt=0.1, ramp=60.0)
     out = {}
     for label, sea in (("regular", None), ("jonswap", Jonswap(hs=1.5, tp=9.5, tmax=300.0))):
-        first = time_domain(pl, load_case(2), (), sea=sea, **run)      # the libraries loaded, the window fixed
+        first = time_domain(pl, case, (), sea=sea, **run)      # the libraries loaded, the window fixed
         hold = dict(sea=sea, t_start=first["t_start"], ks_rho=first["ks_rho"], **run)
-
-        def timed(fn):
-            t0 = time.perf_counter()
-            fn()
-            return time.perf_counter() - t0
-        ratios = {n: {"exact": [], "fd": []} for n in (1, 4, 8)}
-        evals = []
-        for _ in range(rounds):
-            one = timed(lambda: time_domain(pl, load_case(2), (), **hold))
-            evals.append(one)
-            for n in ratios:
-                ratios[n]["exact"].append(timed(lambda: time_domain(pl, load_case(2), fields[:n], **hold)) / one)
-                ratios[n]["fd"].append(timed(lambda: finite_differences(pl, load_case(2), fields[:n], **hold)) / one)
-        out[label] = dict(eval_s=float(np.median(evals)), components=first["result"].kinematics["n_components"],
-                          events=len(first["result"].events),
-                          cost={str(n): {k: float(np.median(v)) for k, v in r.items()} for n, r in ratios.items()})
+        eval_s, cost = _gradient_rounds(lambda: time_domain(pl, case, (), **hold),
+                                        lambda f: time_domain(pl, case, f, **hold),
+                                        lambda f: finite_differences(pl, case, f, **hold), rounds)
+        out[label] = dict(eval_s=eval_s, components=first["result"].kinematics["n_components"],
+                          events=len(first["result"].events), cost=cost)
     rows["time_gradient"] = out
 
 

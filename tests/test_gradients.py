@@ -106,8 +106,8 @@ def test_design_gradients_see_what_a_field_changes():
 
 def test_gradients_refuse_what_they_cannot_differentiate():
     pl = Platform.preset("mit_nrel_tlp")
-    with pytest.raises(InputError, match="potential-flow"):
-        G.at_rest(pl, ["diameter"], ModelOptions(layer="C", hydro="potential"))
+    with pytest.raises(InputError, match="step = 0.2: must be > 0 and <= 0.01"):
+        G.finite_differences(pl, ["draft"], step=0.2)
     with pytest.raises(InputError, match="layer C"):
         G.at_rest(pl, ["diameter"], ModelOptions(layer="B"))
     with pytest.raises(InputError, match="turbine.hub_height.*one of"):

@@ -101,8 +101,6 @@ def test_the_values_are_the_spectral_answers_and_its_linearisation_the_gradients
 
 def test_spectral_gradients_refuse_what_they_cannot_differentiate():
     pl = Platform.preset("mit_nrel_tlp")
-    with pytest.raises(InputError, match="potential-flow"):
-        SG.spectral(pl, SEA, ["diameter"], ModelOptions(layer="C", hydro="potential"))
     with pytest.raises(InputError, match="layer C"):
         SG.spectral(pl, SEA, ["diameter"], ModelOptions(layer="B"))
     with pytest.raises(InputError, match="one of"):

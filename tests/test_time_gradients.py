@@ -133,6 +133,11 @@ def test_backends_agree():
     (dict(kinematics="grid"), "kinematics = direct"),
     (dict(n_peaks=0), "n_peaks"),
     (dict(t_start=1e6), "t_start"),
+    (dict(hydro="mcf"), "hydro = morison, not layer C with mcf"),        # model options as keywords too
+    (dict(layer="B"), "not layer B"),
+    (dict(options="C"), "must be a tlpgen.options.ModelOptions"),
+    (dict(ks_rho=1e-310), "ks_rho"),
+    (dict(ramp=None, duration=60.0), "ends before its start-up ramp"),
 ])
 def test_refusals(kwargs, words):
     kw = {**RK4, **kwargs}
@@ -146,3 +151,18 @@ def test_too_many_directions_refused():
     with pytest.raises(InputError, match="1 to 16 directions"):
         simulate(MODEL1, wave(2.0), options=MORISON_C, kinematics="direct",
                  tangents=(np.zeros((n, len(model.p))), np.zeros((n, 6))), **RK4)
+
+
+def test_differences_refuse_a_bad_step_and_reach_a_field_at_its_bound():
+    """A step outside (0, 0.01] is one message; a field at the bound of its range (model 1's tendon
+    weight, 0 N/m) is differenced forwards, and agrees on what it moves (its step, 1e-4 N/m, is
+    too small a weight for the motions' tiny derivatives to rise above the differences' rounding)."""
+    with pytest.raises(InputError, match="step = 0: must be > 0"):
+        tg.finite_differences(MODEL1, wave(2.0), ("draft",), 0, **RK4)
+    exact = tg.time_domain(MODEL1, wave(2.0), ("tendon_weight",), **RK4)
+    fd = tg.finite_differences(MODEL1, wave(2.0), ("tendon_weight",), t_start=exact["t_start"], ks_rho=exact["ks_rho"],
+                               **RK4)
+    for key in ("tension_ks_min", "surge_mean"):
+        assert exact[f"d_{key}"][0] == pytest.approx(fd[f"d_{key}"][0], rel=1e-4), key
+    with pytest.raises(InputError, match="the same fields"):
+        tg.relative_error(exact, {**fd, "fields": ("draft",)})

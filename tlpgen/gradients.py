@@ -25,7 +25,7 @@ import scipy.linalg
 
 from .compiled import CompiledModel
 from .dual import Dual, value_and_tangent
-from .errors import InputError
+from .errors import InputError, check_number
 from .inputs import ADDED_MASS, parameter_values
 from .linear import equilibrium, undamped_modes
 from .options import ModelOptions
@@ -86,6 +86,12 @@ def parameter_tangents(model: CompiledModel, fields) -> np.ndarray:
         for name, (i, j) in ADDED_MASS.items():
             P[model.index(name)] = dA[:, i, j]
     return P
+
+
+def field_scales(values) -> np.ndarray:
+    """Each field's scale, max(|value|, 1) in its unit: a relative change of a field is one of its
+    scale (the differences' steps, the gradient checks' weights; a field at 0 still has a step)."""
+    return np.maximum(np.abs(np.asarray(values, float)), 1.0)
 
 
 def _split(J, n_q=3):
@@ -149,19 +155,32 @@ def finite_differences(platform: Platform, fields, options: ModelOptions | None 
 def richardson(platform: Platform, fields, values, step: float) -> dict:
     """Central differences of ``values(platform)`` (a dict of numbers or arrays) along each field,
     each a new platform, Richardson-extrapolated over a relative ``step`` and its half ((4 D(h/2)
-    - D(h)) / 3: an error of order h^4): per value, its derivatives (its shape x the fields)."""
+    - D(h)) / 3: an error of order h^4): per value, its derivatives (its shape x the fields). A
+    field at the bound of its range (a tendon weight of 0) is differenced forwards, (2 D(h/2) -
+    D(h)): an error of order h^2."""
     import dataclasses
     fields = check_fields(platform, fields)
+    step = check_number("step", step, "> 0 and <= 0.01 (a relative change of each field)", lambda v: 0 < v <= 0.01)
 
-    def central(f, h):
+    def at(f, x):
+        return values(dataclasses.replace(platform, **{f: x}))
+
+    def difference(f, h, forward):
         x = getattr(platform, f)
-        hi, lo = (values(dataclasses.replace(platform, **{f: x + s})) for s in (h, -h))
-        return {k: (np.asarray(hi[k]) - np.asarray(lo[k])) / (2 * h) for k in hi}
+        hi, lo = (at(f, x + h), at(f, x) if forward else at(f, x - h))
+        return {k: (np.asarray(hi[k]) - np.asarray(lo[k])) / (h if forward else 2 * h) for k in hi}
     cols = []
     for f in fields:
-        h = step * max(abs(getattr(platform, f)), 1.0)
-        coarse, fine = central(f, h), central(f, h / 2)
-        cols.append({k: (4 * fine[k] - coarse[k]) / 3 for k in fine})
+        x = getattr(platform, f)
+        h = step * field_scales(x)
+        try:
+            dataclasses.replace(platform, **{f: x - h})
+            forward = False
+        except InputError:                           # below the field's range: forwards
+            forward = True
+        coarse, fine = difference(f, h, forward), difference(f, h / 2, forward)
+        a = 2 if forward else 4
+        cols.append({k: (a * fine[k] - coarse[k]) / (a - 1) for k in fine})
     return {k: np.moveaxis(np.array([c[k] for c in cols]), 0, -1) for k in cols[0]}
 
 
@@ -176,8 +195,8 @@ def relative_error(exact: dict, fd: dict) -> float:
     """The largest difference of two gradients (:func:`at_rest`'s with its values, and another's),
     each quantity's (a DOF of the equilibrium, a leg's tension, a period) relative to its largest
     change per unit relative change of a field, x df/dx, or to :data:`NEGLIGIBLE` of its value
-    (:data:`NEGLIGIBLE_POSITION` for the equilibrium)."""
-    x = np.abs(np.asarray(exact["field_values"], float))
+    (:data:`NEGLIGIBLE_POSITION` for the equilibrium); x is the field's scale (:func:`field_scales`)."""
+    x = field_scales(exact["field_values"])
     rows = [(exact["d_equilibrium"][i], fd["d_equilibrium"][i], NEGLIGIBLE_POSITION / NEGLIGIBLE) for i in range(3)]
     rows += [(exact["d_tension"][i], fd["d_tension"][i], exact["tension"][i]) for i in range(len(exact["tension"]))]
     rows += [(exact["d_periods"][k], fd["d_periods"][k], exact["periods"][k]) for k in exact["d_periods"]]
@@ -186,5 +205,12 @@ def relative_error(exact: dict, fd: dict) -> float:
 
 def worst_relative(rows, x) -> float:
     """The largest of |a - b| x / max(|b| x, NEGLIGIBLE |v|) over rows (a, b, v): a quantity's two
-    gradients along the fields (of values x) and its value."""
-    return float(max(np.max(np.abs(a - b) * x) / max(np.max(np.abs(b) * x), NEGLIGIBLE * abs(v)) for a, b, v in rows))
+    gradients along the fields (of values x) and its value; a row whose two gradients are both
+    below NEGLIGIBLE |v| agrees (0: both say the quantity does not move, a difference's rounding
+    is no error of the gradient)."""
+    def one(a, b, v):
+        floor = NEGLIGIBLE * abs(v)
+        if max(np.max(np.abs(a) * x), np.max(np.abs(b) * x)) < floor:
+            return 0.0
+        return np.max(np.abs(a - b) * x) / max(np.max(np.abs(b) * x), floor)
+    return float(max(one(np.asarray(a), np.asarray(b), v) for a, b, v in rows))

@@ -27,7 +27,8 @@ import numpy as np
 from .compiled import CompiledModel
 from .dual import value_and_tangent
 from .errors import InputError, check_number
-from .gradients import MORISON_C, Seeded, at_rest, check_fields, parameter_tangents, richardson, worst_relative
+from .gradients import MORISON_C, Seeded, at_rest, check_fields, field_scales, parameter_tangents, richardson, \
+    worst_relative
 from .options import ModelOptions
 from .params import Platform
 from .rao import excitation_model
@@ -305,4 +306,4 @@ def relative_error(exact: dict, fd: dict) -> float:
     change per unit relative change of a field, x df/dx, or to NEGLIGIBLE of its value."""
     return worst_relative([row for k in ("sigma", "tension_sigma", "tension_mean", "tension_low")
                            for row in zip(exact[f"d_{k}"], fd[f"d_{k}"], exact[k])],
-                          np.abs(np.asarray(exact["field_values"], float)))
+                          field_scales(exact["field_values"]))

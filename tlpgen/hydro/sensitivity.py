@@ -10,11 +10,13 @@ not change meshes."""
 from __future__ import annotations
 
 import dataclasses
+import sys
 
 import numpy as np
 
+from ..gradients import field_scales
 from .coefficients import hull_key
-from .store import coefficients
+from .store import cache_path, coefficients, shipped_path
 
 STEP = 1e-2   # relative step of the differences (assumption, measured: at 1e-2 and 5e-3 model 1's d/dD of its
               # pitch period agreed within 0.3 %; below, the mesh's own re-panelling noise grows as 1/step)
@@ -32,9 +34,16 @@ def coefficient_tangents(platform, fields, mesh: str, omegas=None, step: float =
         out.update(dA=np.zeros((w, n, 3, 3)), B=np.zeros((w, n, 3, 3)), X=np.zeros((w, n, 3), complex))
     for k, f in enumerate(fields):
         x = getattr(platform, f)
-        moved = dataclasses.replace(platform, **{f: x + step * max(abs(x), 1.0)})
-        h = (step if hull_key(moved, mesh) != hull_key(platform, mesh) else KEPT_STEP) * max(abs(x), 1.0)
-        sides = [coefficients(dataclasses.replace(platform, **{f: x + s * h}), mesh) for s in (1, -1)]
+        moved = dataclasses.replace(platform, **{f: x + step * field_scales(x)})
+        h = (step if hull_key(moved, mesh) != hull_key(platform, mesh) else KEPT_STEP) * field_scales(x)
+        pair = [dataclasses.replace(platform, **{f: x + s * h}) for s in (1, -1)]
+        unsolved = [p for p in pair if not (shipped_path(p, mesh).exists() or cache_path(p, mesh).exists())]
+        if unsolved and not platform.hydro.wamit:
+            print(f"tlpgen: the potential-flow gradient along {f} needs the hull at {f} = "
+                  f"{' and '.join(f'{getattr(p, f):.6g}' for p in unsolved)}: {len(unsolved)} BEM solve"
+                  f"{'s' if len(unsolved) > 1 else ''} ({mesh} mesh, about a minute each, once; then cached)",
+                  file=sys.stderr, flush=True)
+        sides = [coefficients(p, mesh) for p in pair]
         out["A_inf"][k] = (sides[0].A_inf - sides[1].A_inf) / (2 * h)
         if omegas is not None:
             (A1, B1, X1), (A0, B0, X0) = (c.at(omegas) for c in sides)

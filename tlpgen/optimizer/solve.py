@@ -198,5 +198,6 @@ def check_gradients(spec: dict, x=None) -> dict:
             out["time_domain"], out["time_domain_note"] = time_gradients.check(platform, spec["sea"], spec["fields"],
                                                                               spec["options"])
         else:
-            out["time_domain_note"] = f"hydro = {spec['options'].hydro_model}: the run's sensitivities follow Morison's"
+            out["time_domain_note"] = (f"hydro = {spec['options'].hydro_model}: a run's sensitivities follow Morison's "
+                                       "inertia only, not MacCamy-Fuchs's factors, which move with the diameter")
     return out

@@ -74,9 +74,10 @@ def check_fields(platform: Platform, fields) -> tuple:
 
 def parameter_tangents(model: CompiledModel, fields) -> np.ndarray:
     """dp/d fields (n_p x n) of the model's parameter vector, exact (dual numbers through the
-    one parameter map); the damping entries c11, c33, c55, which no quantity here reads, are 0.
-    With potential flow, the hull's A_inf entries come from central differences of its
-    coefficients (tlpgen.hydro.sensitivity: BEM solves along the diameter and the draft)."""
+    one parameter map). With potential flow, the hull's A_inf entries come from central
+    differences of its coefficients (tlpgen.hydro.sensitivity: BEM solves along the diameter and
+    the draft); the Rayleigh damping's c11, c33, c55 (which the map leaves to the model) from its
+    generated derivative ``damping_p`` along the others."""
     n = len(fields)
     values = parameter_values(Seeded.along(model.platform, fields), model.case, model.options)
     P = np.array([value_and_tangent(values[name], n)[1] for name in model.lib.parameter_names])
@@ -85,6 +86,8 @@ def parameter_tangents(model: CompiledModel, fields) -> np.ndarray:
         dA = coefficient_tangents(model.platform, fields, model.mesh)["A_inf"]
         for name, (i, j) in ADDED_MASS.items():
             P[model.index(name)] = dA[:, i, j]
+    damping = [model.index(name) for name in ("c11", "c33", "c55")]
+    P[damping] = model.lib.call("damping_p", model.p).reshape(3, -1) @ P
     return P
 
 

@@ -140,9 +140,8 @@ def _field_tangents(platform, system, rest, fields, options, backend) -> dict:
     model = CompiledModel(platform, None, options, 0.0, backend)
     lib, p = model.lib, model.p
     P = parameter_tangents(model, fields)
-    dc = lib.call("damping_p", p).reshape(3, -1) @ P                       # (3, n)
     dC = np.zeros((n, 3, 3))
-    dC[:, [0, 1, 2], [0, 1, 2]] = dc.T
+    dC[:, [0, 1, 2], [0, 1, 2]] = P[[model.index(name) for name in ("c11", "c33", "c55")]].T
     # the legs' tension tangent g = dT/dq at the equilibrium, and its move
     q = rest["equilibrium"]
     dg = np.stack([lib.call("tensions_jacobian_jvp", q, p, rest["d_equilibrium"][:, k], P[:, k]).reshape(-1, 3)

@@ -53,12 +53,9 @@ def directions(model: CompiledModel, fields) -> tuple:
     """(dp, x): each field's parameter tangent times its scale x (n x TLP_NP; a relative change,
     tlpgen.gradients.field_scales) and the scales. The sea's parameters (manifest:
     sea_parameters) must not move."""
-    lib, p = model.lib, model.p
     P = parameter_tangents(model, fields)
-    damping = [lib.parameter_names.index(n) for n in ("c11", "c33", "c55")]
-    P[damping] = lib.call("damping_p", p).reshape(3, -1) @ P
-    for name in lib.manifest["sea_parameters"]:
-        row = P[lib.parameter_names.index(name)]
+    for name in model.lib.manifest["sea_parameters"]:
+        row = P[model.index(name)]
         if np.any(row != 0):
             moved = [f for f, v in zip(fields, row) if v != 0]
             raise InputError(f"time-domain gradients: {', '.join(moved)} move(s) the sea's parameter {name}, which "
@@ -91,9 +88,9 @@ def time_domain(platform: Platform, case: LoadCase, fields=(), settings=None, op
                          "differentiated)")
     settings = settings.replace(kinematics="direct")
     fields = check_fields(platform, fields) if fields else ()
-    tangents = None
+    model = CompiledModel(platform, case, options, 0.0, settings.backend)   # the tensions' (and the directions')
+    tangents = dp = x = None
     if fields:
-        model = CompiledModel(platform, case, options, 0.0, settings.backend)
         dp, x = directions(model, fields)
         dy0 = np.zeros((len(fields), 6))
         if starts_at_equilibrium(platform, options):
@@ -108,7 +105,7 @@ def time_domain(platform: Platform, case: LoadCase, fields=(), settings=None, op
                          "where the statistics' window starts: lengthen it, or give ramp (s) or t_start (s)")
     t_start = ramp if t_start is None else check_number("t_start", t_start, f"from 0 to {res.t[-1]:g} s",
                                                         lambda v: 0 <= v < res.t[-1])
-    out = statistics(res, platform, fields, t_start, ks_rho, n_peaks, x if fields else None)
+    out = statistics(res, model, fields, dp, x, t_start, ks_rho, n_peaks)
     if fields:
         for k in [k for k in out if k.startswith("d_")]:
             out[k] = out[k] / x                       # per unit of each field
@@ -117,19 +114,18 @@ def time_domain(platform: Platform, case: LoadCase, fields=(), settings=None, op
     return out
 
 
-def statistics(res, platform: Platform, fields, t_start: float, ks_rho=None, n_peaks: int = N_PEAKS,
-               scales=None) -> dict:
+def statistics(res, model: CompiledModel, fields, dp, scales, t_start: float, ks_rho=None,
+               n_peaks: int = N_PEAKS) -> dict:
     """The run's statistics over t >= t_start and, with its sensitivities (res.sens, along the
-    directions of :func:`directions`, whose ``scales`` they are), their derivatives d_<name> along
-    those directions: <state>_mean, _std, _peaks (m or rad), and tension_mean, tension_std,
-    tension_peaks (N per leg, top), tension_ks_min (N, the bottom's)."""
+    directions dp of :func:`directions`, whose ``scales`` they are; the model's tensions), their
+    derivatives d_<name> along those directions: <state>_mean, _std, _peaks (m or rad), and
+    tension_mean, tension_std, tension_peaks (N per leg, top), tension_ks_min (N, the bottom's)."""
     keep = res.t >= t_start - 1e-9
     if keep.sum() < 3:
         raise InputError(f"t_start = {t_start:g} s: the window must hold 3 or more output rows")
     y, S = res.y[keep], (res.sens[keep] if res.sens is not None else None)
-    n = len(fields)
-    model = CompiledModel(platform, res.case, res.options, res.settings.ramp, res.settings.backend)
-    tension, d_tension = _tensions(model, y[:, :3], S, fields)
+    n, platform = len(fields), model.platform
+    tension, d_tension = _tensions(model, y[:, :3], S, dp)
     weight = value_and_tangent(tendon_weight(Seeded.along(platform, fields) if n else platform), n)
     bottom = tension - weight[0]
     out = {}
@@ -191,15 +187,15 @@ def _peaks(v, dv, n_peaks):
     return top[pick].mean(), d_top.mean(0)
 
 
-def _tensions(model, q, S, fields):
-    """Each leg's top tension at the rows (n x legs, N) and, with S, its tangents (n x legs x
-    directions): T_q s + T_p dp (the generated tensions_qp), in blocks of ROWS rows."""
+def _tensions(model, q, S, dp):
+    """Each leg's top tension at the rows (n x legs, N) and, with S and the directions dp, its
+    tangents (n x legs x directions): T_q s + T_p dp (the generated tensions_qp), in blocks of
+    ROWS rows."""
     lib, p = model.lib, model.p
     T = lib.call_rows("tensions", q, p)
-    if not fields:
+    if dp is None:
         return T, None
-    dp, _ = directions(model, fields)
-    dT = np.empty(T.shape + (len(fields),))
+    dT = np.empty(T.shape + (len(dp),))
     for a in range(0, len(q), ROWS):
         J = lib.call_rows("tensions_qp", q[a:a + ROWS], p).reshape(-1, T.shape[1], 3 + len(p))
         dT[a:a + ROWS] = np.einsum("nla,nka->nlk", J[:, :, :3], S[a:a + ROWS, :, :3]) + J[:, :, 3:] @ dp.T

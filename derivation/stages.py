@@ -312,9 +312,8 @@ def c_source(flat, points, head, held=HELD):
             width = SEA_HOOKS[st.fn][1]
             terms = " + ".join(f"d_{st.out}[({(a + 1) * width} + f) * ({n}) + i] * ({c})[i]"
                                for a, c in enumerate(dcols))
-            target = f"dot_{st.out}" if st.out != "eta_c" else "(&dot_eta_c)"
             tangent.append(f"for (long f = 0; f < {width}; f++) for (long i = 0; i < {n}; i++) "
-                           f"{target}[f * ({n}) + i] = {terms};")
+                           f"({_c_dot(st.out)})[f * ({n}) + i] = {terms};")
             continue
         args = [_c_buffer(ARGS[a]) for a in scalars]
         lines.append(f"    {contract.PREFIX}_{st.fn}({', '.join(args)}, {n}, {', '.join(cols)}, {_c_buffer(st.out)});")

@@ -18,8 +18,8 @@ the same pieces:
   side, whatever the number of directions.
 
 The sea's own parameters (the water depth, density, gravity and the ramp's duration) are read
-by the hooks, whose derivatives here are along x and z' only: :data:`SEA_PARAMETERS` lists them, and
-the runtime refuses a direction that moves one.
+by the hooks, whose derivatives here are along x and z' only: :func:`sea_parameters` lists them
+(the manifest's ``sea_parameters``), and the runtime refuses a direction that moves one.
 """
 from __future__ import annotations
 

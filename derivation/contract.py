@@ -175,8 +175,10 @@ RUN_CONFIG = (
     ("rad_b", "const double *", "n_rad * 3", "n_rad x 3"),
     ("rad_c", "const double *", "3 * n_rad", "3 x n_rad: the radiation memory's load -rad_c z (N, N, N m)"),
     ("n_sens", "long", None, "design directions whose forward sensitivities dy/dp are integrated with the state "
-     "(0 .. MAX_SENS; > 0 needs the direct sum, no potential flow)"),
+     "(0 .. MAX_SENS; > 0 needs no potential flow)"),
     ("sens_p", "const double *", "n_sens * NP", "n_sens x TLP_NP: each direction's dp (the sea's parameters unmoved)"),
+    ("sens_dcomp", "const double *", "n_comp * 2 if n_sens else 0",
+     "n_comp x 2: each component's MacCamy-Fuchs factor along the column diameter, d (c_re, c_im) / dD (1/m; 0 without mcf)"),
     ("sens_y0", "const double *", "n_sens * 6 if n_out else 0", "n_sens x 6: each direction's d y0"),
     ("sens_atol", "const double *", "6 if n_sens * n_out > 0 else 0",
      "absolute tolerance per state of the sensitivities, 6 (dopri5; their relative one is rtol)"),

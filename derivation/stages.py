@@ -53,6 +53,10 @@ RHS = (
 # elevations computed at the same points (the direct sum computes them once for both).
 SEA_HOOKS = {"sea_surface": (("x",), 1), "sea_elevations": (("x",), 1), "sea_field": (("x", "zs"), m.N_KIN)}
 
+# The design parameters a sea hook's value moves with (tangent mode): the field's MacCamy-Fuchs
+# factors move with the column's diameter (derivation/tangents.py: field_d's last derivative).
+SEA_HOOK_PARAMETERS = {"sea_field": ("D",)}
+
 # The pieces' arguments whose tangent is zero (tangent mode, derivation/tangents.py): the time, the
 # start-up ramp, the turbulence and the potential-flow loads do not move with the design.
 HELD = frozenset({"t", "tr", "u_turb", "hydro"})
@@ -276,8 +280,8 @@ def c_source(flat, points, head, held=HELD):
               f"    double pts[TLP_NFIELD * TLP_NWET]{init('pts')}, eta[TLP_NWET]{init('eta')}, "
               f"zs[TLP_NWET]{init('zs')}, kin[TLP_NKIN * TLP_NWET]{init('kin')};",
               "    double wave[6] = {0.0}, wind[3] = {0.0};",
-              "    double d_eta_c[2], d_eta[2 * TLP_NWET], d_kin[3 * TLP_NKIN * TLP_NWET];"
-              "   /* the sea hooks' values, then their d/dx (and d/dz') */"]
+              "    double d_eta_c[2], d_eta[2 * TLP_NWET], d_kin[4 * TLP_NKIN * TLP_NWET];"
+              "   /* the sea hooks' values, then their d/dx (and d/dz', d/dD) */"]
     tangent = []
 
     def point_columns(st, dot):
@@ -310,8 +314,9 @@ def c_source(flat, points, head, held=HELD):
             lines.append(f"    tlp_{st.fn}(sea, tr, {n}, {', '.join(cols)}, {_c_buffer(st.out)}, n_dir ? d_{st.out} : NULL);")
             dcols, _ = point_columns(st, True)
             width = SEA_HOOKS[st.fn][1]
-            terms = " + ".join(f"d_{st.out}[({(a + 1) * width} + f) * ({n}) + i] * ({c})[i]"
-                               for a, c in enumerate(dcols))
+            moving = [f"({c})[i]" for c in dcols] + [f"dot_p[{m.PARAMETER_NAMES.index(name)}]  /* {name} */"
+                                                    for name in SEA_HOOK_PARAMETERS.get(st.fn, ())]
+            terms = " + ".join(f"d_{st.out}[({(a + 1) * width} + f) * ({n}) + i] * {c}" for a, c in enumerate(moving))
             tangent.append(f"for (long f = 0; f < {width}; f++) for (long i = 0; i < {n}; i++) "
                            f"({_c_dot(st.out)})[f * ({n}) + i] = {terms};")
             continue

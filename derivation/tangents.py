@@ -12,10 +12,12 @@ the same pieces:
   like the hooks themselves (the direct sum), each one component's value and then its
   derivatives, in one loop that shares their transcendentals: ``surface_dx`` (eta, d eta / dx
   from x), ``elevations_dx`` (the same from the phases' cos and sin, which the elevations
-  compute) and ``field_d`` (kin, d kin / dx, d kin / dz'). The phase theta = k x - omega t + phi
-  moves with x at the rate k, so d cos theta / dx = -k sin theta and d sin theta / dx = k cos
-  theta. They do not depend on the direction, so the driver computes them once per right-hand
-  side, whatever the number of directions.
+  compute) and ``field_d`` (kin, d kin / dx, d kin / dz', d kin / dD). The phase theta = k x -
+  omega t + phi moves with x at the rate k, so d cos theta / dx = -k sin theta and d sin theta /
+  dx = k cos theta. d kin / dD is the MacCamy-Fuchs factors' (c_re, c_im of each component, the
+  column's diameter D in them; MODEL.md section 7): the component's ``dcomp``, d (c_re, c_im) / dD
+  (0 without mcf), seeds them. They do not depend on the direction, so the driver computes them
+  once per right-hand side, whatever the number of directions.
 
 The sea's own parameters (the water depth, density, gravity and the ramp's duration) are read
 by the hooks, whose derivatives here are along x and z' only: :func:`sea_parameters` lists them
@@ -100,12 +102,15 @@ def _sea_derivatives(ns, loops):
     scal_f, pts_f, kin, _ = loops["field"]
     zs, cos_th, sin_th = (s for _, s in pts_f)
     moved = {cos_th: -k * sin_th, sin_th: k * cos_th}      # d (cos, sin) theta / dx
+    dfactor = [ns.symbol("dc_re"), ns.symbol("dc_im")]       # d (c_re, c_im) / dD of the component
+    along_d = dict(zip(comp[4:6], dfactor))
     return {
         "surface_dx": (scal_s, [("x", x)], [surface] + list(ns.derivatives([surface], [x])), "each"),
         "elevations_dx": (scal_e, [("cos_th", cos_th), ("sin_th", sin_th)],
                           [elevation] + list(_along(ns, [elevation], moved, False)), "each"),
-        "field_d": (scal_f, pts_f, list(kin) + list(_along(ns, kin, moved, False)) + list(ns.derivatives(kin, [zs])),
-                    "each"),
+        "field_d": (list(scal_f) + [("dcomp", dfactor)], pts_f,
+                    list(kin) + list(_along(ns, kin, moved, False)) + list(ns.derivatives(kin, [zs]))
+                    + list(_along(ns, kin, along_d, False)), "each"),
     }
 
 

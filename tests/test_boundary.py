@@ -111,8 +111,8 @@ def _run_values():
     values = {f: getattr(run, f) for f, t, _ in contract().struct_fields["tlp_run"] if "*" not in t}
     return {**values, "p": MODEL.p, "comps": np.zeros(6), "wind": np.zeros(1), "y0": np.zeros(6), "atol": np.ones(6),
             "eta_box": None, "boxes": None, "point_box": None, "n_comp": 1, "n_wind": 1, "n_out": 1, "exc": None,
-            "exc_coef": None, "rad_a": None, "rad_b": None, "rad_c": None, "sens_p": None, "sens_y0": None,
-            "sens_atol": None}
+            "exc_coef": None, "rad_a": None, "rad_b": None, "rad_c": None, "sens_p": None, "sens_dcomp": None,
+            "sens_y0": None, "sens_atol": None}
 
 
 def test_a_negative_count_is_refused_before_the_call():

@@ -24,27 +24,31 @@ def _example():
 
 
 def test_the_example_converges_to_one_design_from_three_starts():
+    """The example (its tendons' mean - 3 sigma anchor tension in the design sea at least 1 MN):
+    from three starts one design, where that constraint is active on the slackest leg and the
+    tendon EA at its upper bound, and the first-order conditions hold there."""
     spec = load(EXAMPLE)
     runs = [optimize(spec, start=s, progress=None) for s in (None, [23.0, 3.5e9], [16.0, 0.9e9])]
     assert all(r["converged"] for r in runs)
     x = np.array([r["x"] for r in runs])
     assert np.max(np.abs(x - x[0]) / x[0]) < 1e-6
     best = runs[0]["at_optimum"]
-    # the active constraints: the pretension at its minimum, the pitch period at its maximum
-    assert np.allclose(best["rest"]["tension"], spec["constraints"]["tension_min"], rtol=1e-7)
-    assert best["rest"]["periods"]["pitch"] == pytest.approx(spec["constraints"]["pitch_period_max"], rel=1e-7)
+    low = [m for name, m in zip(best["names"], best["margins"]) if name.startswith("tension_low_min")]
+    assert min(low) == pytest.approx(0.0, abs=1e-6 * spec["constraints"]["tension_low_min"])
+    upper = np.isclose(x[0], np.array(spec["bounds"])[:, 1], rtol=1e-9)
+    assert list(upper) == [False, True]                          # EA at its bound, the diameter inside
     # first-order conditions: the objective's gradient is a non-negative combination of the active
-    # constraints' (each margin's gradient points into the feasible side)
+    # constraints' and of the active bounds' (x <= upper: -e_j), per unit relative change of each variable
     active = np.abs(best["margins"] / best["scales"]) < 1e-6
-    A = best["d_margins"][active].T
-    lam, *_ = np.linalg.lstsq(A, best["d_objective"], rcond=None)
+    A = np.vstack([best["d_margins"][active], -np.eye(len(x[0]))[upper]]).T * x[0][:, None]
+    lam, *_ = np.linalg.lstsq(A, best["d_objective"] * x[0], rcond=None)
     assert np.all(lam >= -1e-9 * np.abs(lam).max())
-    assert np.linalg.norm(A @ lam - best["d_objective"]) < 1e-6 * np.linalg.norm(best["d_objective"])
+    assert np.linalg.norm(A @ lam - best["d_objective"] * x[0]) < 1e-6 * np.linalg.norm(best["d_objective"] * x[0])
 
 
 def test_the_optimisers_gradients_match_central_differences():
+    """The objective's and the margins' gradients (at rest and in the sea) at the start."""
     spec = load(EXAMPLE)
-    assert check_gradients(spec)["at_rest"] < 1e-6
     x = np.array(spec["start"])
     e = evaluate(spec, x)
     for j in range(len(x)):
@@ -110,10 +114,23 @@ def test_optimize_cli_writes_its_report_and_runs_the_check(tmp_path, capsys):
                         for r in rows)
 
 
-def test_check_gradients_prints_one_line_per_path(capsys):
+def test_check_gradients_prints_one_line_per_path(tmp_path, capsys):
+    """The example's three lines (at rest, frequency domain under 1e-6, the time domain's under
+    1e-4: its run in a sea the start's tendons stay taut in, the design sea's height halved); and
+    without a design sea the two of the sea say why they are not available."""
     assert main(["optimize", str(EXAMPLE), "--check-gradients"]) == 0
     lines = capsys.readouterr().out.splitlines()
     assert lines[0].startswith("gradient check (at rest: equilibrium, tensions, natural periods): max relative error")
+    assert float(lines[0].split("error ")[1].split()[0]) < 1e-6
+    assert lines[1].startswith("gradient check (frequency domain")
+    assert float(lines[1].split("error ")[1].split()[0]) < 1e-6
+    assert lines[2].startswith("gradient check (time domain")
+    assert float(lines[2].split("error ")[1].split()[0]) < 1e-4 and "slack events" in lines[2], lines[2]
+    data = {k: v for k, v in _example().items() if k not in ("check", "sea")}
+    data["constraints"] = {"tension_min": 7.0e6}
+    (tmp_path / "rest.yaml").write_text(yaml.safe_dump(data))
+    assert main(["optimize", str(tmp_path / "rest.yaml"), "--check-gradients"]) == 0
+    lines = capsys.readouterr().out.splitlines()
     assert float(lines[0].split("error ")[1].split()[0]) < 1e-6
     assert "gradient check (frequency domain): not available (no design sea state" in lines[1]
     assert "gradient check (time domain): not available (no design sea state" in lines[2]
@@ -122,42 +139,16 @@ def test_check_gradients_prints_one_line_per_path(capsys):
 SEA = {"WaveMod": 2, "WaveHs": 6.6, "WaveTp": 9.5}
 
 
-def _in_the_sea(tmp_path, **constraints):
-    """The example with the design sea state and its spectral constraints (no check sweep)."""
-    data = {k: v for k, v in _example().items() if k != "check"}
-    data.update(sea=SEA, constraints={**data["constraints"], **constraints})
-    del data["constraints"]["tension_min"]
-    path = tmp_path / "sea.yaml"
-    path.write_text(yaml.safe_dump(data))
-    return path
-
-
-def test_an_optimisation_in_the_sea_converges_to_one_design_and_its_gradients_check(tmp_path, capsys):
-    """With the design sea state, the tendons' mean - 3 sigma tension (the linear spectral answer)
-    bounds the design: from two starts one design, the constraint active at its limit; the
-    frequency-domain gradient check is a line under 1e-6, the time domain's under 1e-4."""
-    spec = load(_in_the_sea(tmp_path, tension_low_min=1.0e5))
-    runs = [optimize(spec, start=s, progress=None) for s in (None, [23.0, 3.5e9])]
-    assert all(r["converged"] for r in runs)
-    x = np.array([r["x"] for r in runs])
-    assert np.max(np.abs(x - x[0]) / x[0]) < 1e-6
-    e = runs[0]["at_optimum"]
-    low = [m for name, m in zip(e["names"], e["margins"]) if name.startswith("tension_low_min")]
-    assert min(low) == pytest.approx(0.0, abs=1e-6 * 1.0e5)
-    assert main(["optimize", str(tmp_path / "sea.yaml"), "--check-gradients"]) == 0
-    lines = capsys.readouterr().out.splitlines()
-    freq = next(line for line in lines if line.startswith("gradient check (frequency domain"))
-    assert float(freq.split("error ")[1].split()[0]) < 1e-6
-    # the time domain's: a run in that sea, its tendons slack again and again (differences at 1e-9)
-    time = next(line for line in lines if line.startswith("gradient check (time domain"))
-    assert float(time.split("error ")[1].split()[0]) < 1e-4 and "slack events" in time, time
-    # a log of this optimisation does not resume another sea (a cut-off the spectral answer reads)
+def test_a_log_does_not_resume_another_sea(tmp_path):
+    """A log of the example resumes it (a cut-off the spectral answer reads is part of its sea) and
+    refuses the same file with another sea."""
     from tlpgen.optimizer.log import Log, read
-    Log(tmp_path, spec, runs[0]["history"][:2])
-    changed = load(_in_the_sea(tmp_path, tension_low_min=1.0e5))
-    assert len(read(tmp_path, changed)) == 2
-    data = yaml.safe_load((tmp_path / "sea.yaml").read_text())
-    data["sea"]["WvHiCOff"] = 1.5
+    spec = load(EXAMPLE)
+    history = optimize(spec, progress=None)["history"]
+    Log(tmp_path, spec, history[:2])
+    assert len(read(tmp_path, load(EXAMPLE))) == 2
+    data = {**_example(), "check": str(EXAMPLE.parent / "optimize_model1_check.yaml")}
+    data["sea"] = {**data["sea"], "WvHiCOff": 1.5}
     (tmp_path / "sea.yaml").write_text(yaml.safe_dump(data))
     with pytest.raises(InputError, match="the log of another optimisation"):
         read(tmp_path, load(tmp_path / "sea.yaml"))
@@ -169,7 +160,7 @@ def test_an_optimisation_in_the_sea_converges_to_one_design_and_its_gradients_ch
     ({"sea": {**SEA, "WaveDir": 30}}, "sea.WaveDir = 30 deg: the spectral answer is of waves along"),
     ({"sea": {**SEA, "WaveHs": -1}}, r"bad.yaml.sea: .*WaveHs.* = -1 m: must be > 0"),
     ({"sea": "jonswap"}, "sea: must be a mapping"),
-    ({"objective": "pitch_sigma", "sea": None}, "pitch_sigma is of the sea"),
+    ({"objective": "pitch_sigma", "sea": None, "constraints": {"tension_min": 1e6}}, "pitch_sigma is of the sea"),
 ])
 def test_bad_seas_of_an_optimisation_are_one_line(tmp_path, capsys, change, message):
     data = {**{k: v for k, v in _example().items() if k != "check"}, "sea": SEA}
@@ -320,8 +311,13 @@ def test_the_openmdao_component_declares_the_exact_partials(tmp_path, monkeypatc
         assert np.abs(calc - fd).max() <= 1e-4 * np.abs(fd).max() + floor, (of, wrt)
 
 
-def test_forward_differences_reach_the_same_design_with_many_more_evaluations():
-    spec = load(EXAMPLE)
+def test_forward_differences_reach_the_same_design_with_many_more_evaluations(tmp_path):
+    """The example's problem at rest (a pretension of 7 MN in place of the sea's constraint, which
+    makes each evaluation a spectral answer: make bench times the example itself)."""
+    data = {k: v for k, v in _example().items() if k not in ("check", "sea")}
+    data["constraints"] = {"tension_min": 7.0e6, "pitch_period_max": 3.9}
+    (tmp_path / "rest.yaml").write_text(yaml.safe_dump(data))
+    spec = load(tmp_path / "rest.yaml")
     exact, fd = (optimize(spec, progress=None, gradients=g) for g in ("exact", "differences"))
     assert fd["converged"] and np.max(np.abs(fd["x"] - exact["x"]) / exact["x"]) < 1e-6
     assert fd["model_evaluations"] > 5 * exact["model_evaluations"]
@@ -353,4 +349,4 @@ def test_the_optimum_is_written_before_its_check_runs(tmp_path, capsys):
     assert main(["optimize", str(tmp_path / "o.yaml"), "--out", str(tmp_path / "o")]) == 2
     assert "must be <= a tenth of the shortest natural period" in capsys.readouterr().err
     text = (tmp_path / "o" / "OPTIMIZE.md").read_text()
-    assert "19.7301" in text and "its check was refused or did not finish" in text
+    assert "18.8442" in text and "its check was refused or did not finish" in text

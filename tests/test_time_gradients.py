@@ -86,11 +86,12 @@ def test_regular_wave_near_slack_every_field():
 @pytest.mark.parametrize("method", ["rk4", "dopri5"])
 def test_jonswap_every_field(method):
     """A JONSWAP sea (hs 1 m, tp 9.5 s, 55 components; at hs 2 m model 1's tendons go slack 42 times
-    in 100 s), RK4 and Dormand-Prince with its error control on the sensitivities too: within 1e-4
-    of central differences (those of dopri5 carry its adaptive steps' noise, about rtol / step)."""
+    in 100 s), summed directly, RK4 and Dormand-Prince with its error control on the sensitivities
+    too: within 1e-4 of central differences (those of dopri5 carry its adaptive steps' noise,
+    about rtol / step; the grid's are below)."""
     kw = dict(method="rk4", rk4_substeps=2) if method == "rk4" else dict(rtol=1e-10)
     res = check_against_differences(MODEL1, load_case(2), 1e-4, sea=Jonswap(hs=1.0, tp=9.5, tmax=100.0),
-                                    duration=100.0, dt=0.1, ramp=20.0, **kw)
+                                    duration=100.0, dt=0.1, ramp=20.0, kinematics="direct", **kw)
     assert len(res["result"].events) == 0
 
 
@@ -120,6 +121,91 @@ def test_through_slack_events():
             assert abs(exact[f"d_{key}"][k] - fd) <= 1e-4 * abs(fd) + 1e-12 * abs(exact[key]) / x[k], (f, key)
 
 
+MCF = ModelOptions(layer="C", hydro="mcf")
+
+
+@pytest.mark.parametrize("sea", ["regular", "jonswap"])
+def test_maccamy_fuchs_every_field(sea, monkeypatch):
+    """hydro = mcf: each component's MacCamy-Fuchs factor moves with the column's diameter; the
+    field's derivative along D carries it (d c / dD per component). Within 1e-5 of differences on
+    every field in a 2 m regular wave and a JONSWAP (Hs 1 m); with that derivative dropped the
+    gradient along the diameter is wrong by more than 1e-3, so the term is what is checked."""
+    kw = dict(RK4, options=MCF, kinematics="direct",
+              **({} if sea == "regular" else dict(sea=Jonswap(hs=1.0, tp=9.5, tmax=80.0))))
+    case = wave(2.0) if sea == "regular" else load_case(2)
+    res = check_against_differences(MODEL1, case, 1e-5, **kw)
+    assert len(res["result"].events) == 0
+    import tlpgen.compiled
+    monkeypatch.setattr(tlpgen.compiled, "maccamy_fuchs_diameter_derivatives",
+                        lambda comps, radius, cm, mcf: np.zeros((len(comps), 2)))
+    held = tg.time_domain(MODEL1, case, ("diameter",), t_start=res["t_start"], ks_rho=res["ks_rho"], **kw)
+    fd = tg.finite_differences(MODEL1, case, ("diameter",), t_start=res["t_start"], ks_rho=res["ks_rho"], **kw)
+    assert tg.relative_error(held, fd) > 1e-3
+
+
+def _random_states(rng, n):
+    return [(rng.uniform(100, 3600), np.concatenate([rng.normal(0, [4, 0.2, 0.02]), rng.normal(0, [1, 0.2, 0.01])]))
+            for _ in range(n)]
+
+
+@pytest.mark.parametrize("hydro", ["morison", "mcf"])
+def test_the_grids_spatial_derivatives(hydro):
+    """The right-hand side's tangent along each state (f_y's columns) at random times and states
+    in a JONSWAP of Hs 6.6 m: its sea part (the tangent less the still water's, where the wave
+    field's spatial derivatives enter) by the direct sum within 1e-7 of central differences, and
+    by the kinematics grid (its B-splines' derivatives in x and in depth, through the depth's
+    grading) within 1e-3 of central differences of the grid's right-hand side (seen 3e-4: its
+    float rounding at a step of 1e-3) and within 3e-3 of the direct sum's (seen 1.1e-3 with
+    Morison, 1.3e-4 with MacCamy-Fuchs: the grid's own accuracy), all relative to that part's
+    largest value per acceleration."""
+    from tlpgen import kinematics as K
+    from tlpgen.waves import model_components
+    sea = Jonswap(hs=6.6, tp=9.5, seed=1)
+    comps4 = sea.components(MODEL1.site, 3600.0)
+    model = CompiledModel(MODEL1, load_case(2), ModelOptions(layer="C", hydro=hydro))
+    grid = K.build(model, model_components(comps4, MODEL1.diameter / 2, MODEL1.hydro.cm, hydro == "mcf"),
+                   sea.record_length(3600.0), sea.dt)
+    S, dp, calm = np.eye(6), np.zeros((6, len(model.p))), np.zeros((0, 4))
+    rows = []
+    for t, y in _random_states(np.random.default_rng(4), 6):
+        still = model.rhs_tangents(t, y, S, dp, calm)[1][:, 3:]
+        direct = model.rhs_tangents(t, y, S, dp, comps4)[1][:, 3:] - still
+        gridded = model.rhs_tangents(t, y, S, dp, comps4, grid=grid)[1][:, 3:] - still
+        for k in range(6):
+            h = 1e-3 * (0.01 if k in (2, 5) else 1.0)
+            e = h * np.eye(6)[k]
+            fd = [(model.rhs(t, y + e, comps4, grid=g)[0] - model.rhs(t, y - e, comps4, grid=g)[0])[3:] / (2 * h)
+                  - still[k] for g in (None, grid)]
+            rows.append((direct[k], gridded[k], *fd))
+    direct, gridded, fd_direct, fd_grid = (np.array(r) for r in zip(*rows))
+    scale = np.abs(direct).max(0)
+    assert np.all(np.abs(direct - fd_direct).max(0) <= 1e-7 * scale)
+    assert np.all(np.abs(gridded - fd_grid).max(0) <= 1e-3 * scale)
+    assert np.all(np.abs(gridded - direct).max(0) <= 3e-3 * scale)
+    # every wet point far outside a grid of 2 m reach: the direct sum's values and derivatives
+    small = K.build(model, model_components(comps4, MODEL1.diameter / 2, MODEL1.hydro.cm, hydro == "mcf"),
+                    sea.record_length(3600.0), sea.dt, K.GridSpec(reach=2.0))
+    y = np.array([100.0, 0.1, 0.01, 0.5, 0.1, 0.01])
+    np.testing.assert_allclose(model.rhs_tangents(500.0, y, S, dp, comps4, grid=small)[1],
+                               model.rhs_tangents(500.0, y, S, dp, comps4)[1], rtol=1e-12, atol=1e-12)
+
+
+def test_a_run_on_the_grid_has_the_direct_sums_gradient():
+    """A JONSWAP run (Hs 1 m, 100 s) on the kinematics grid: every field's gradient within 1e-3 of
+    the direct sum's (seen 2.3e-4; those are checked against differences above), and the diameter
+    with MacCamy-Fuchs refused there (the grid holds no derivative of its factors)."""
+    kw = dict(RK4, duration=100.0, sea=Jonswap(hs=1.0, tp=9.5, tmax=100.0))
+    fields = fields_of(MODEL1)
+    direct = tg.time_domain(MODEL1, load_case(2), fields, kinematics="direct", **kw)
+    gridded = tg.time_domain(MODEL1, load_case(2), fields, kinematics="grid", t_start=direct["t_start"],
+                             ks_rho=direct["ks_rho"], **kw)
+    assert gridded["result"].kinematics["mode"] == "grid"
+    assert tg.relative_error(gridded, direct) < 1e-3
+    with pytest.raises(InputError, match="kinematics = 'direct' for a direction that moves the diameter"):
+        tg.time_domain(MODEL1, load_case(2), ("diameter",), kinematics="grid", options=MCF, **kw)
+    tg.time_domain(MODEL1, load_case(2), ("tether_ea",), kinematics="grid", options=MCF, **kw)
+
+
 def test_backends_agree():
     case = wave(2.0)
     a, b = (tg.time_domain(MODEL1, case, ("diameter", "tether_ea"), backend=be, **RK4) for be in ("sympy", "casadi"))
@@ -128,12 +214,11 @@ def test_backends_agree():
 
 
 @pytest.mark.parametrize("kwargs, words", [
-    (dict(options=ModelOptions(layer="C", hydro="mcf")), "hydro = morison"),
+    (dict(options=ModelOptions(layer="C", hydro="potential")), "hydro = morison or mcf"),
     (dict(options=ModelOptions(layer="B")), "layer C"),
-    (dict(kinematics="grid"), "kinematics = direct"),
     (dict(n_peaks=0), "n_peaks"),
     (dict(t_start=1e6), "t_start"),
-    (dict(hydro="mcf"), "hydro = morison, not layer C with mcf"),        # model options as keywords too
+    (dict(hydro="potential"), "hydro = morison or mcf, not layer C with potential"),  # model options as keywords too
     (dict(layer="B"), "not layer B"),
     (dict(options="C"), "must be a tlpgen.options.ModelOptions"),
     (dict(ks_rho=1e-310), "ks_rho"),

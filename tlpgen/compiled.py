@@ -20,7 +20,7 @@ from .inputs import parameter_values
 from .options import ModelOptions
 from .params import LoadCase, Platform
 from .sea import run_components
-from .waves import model_components, regular_components
+from .waves import maccamy_fuchs_diameter_derivatives, model_components, regular_components
 
 NO_WIND = (1.0, np.zeros(1))
 
@@ -66,11 +66,16 @@ class Handle:
         return self._f[:n].copy(), self._row.copy()
 
     def rhs_many(self, t, y):
-        """f at n times and states (t: n, y: n x n_state), n x n_state (the driver's tlp_rhs_many)."""
+        """f at n times and states (t: n, y: n x n_state), n x n_state (the driver's tlp_rhs_many);
+        on a handle with sensitivities (run.n_sens) the rows of y may go on with each direction's
+        s (6), and f's then with its s' = f_y s + f_p dp."""
         t = np.ascontiguousarray(t, float).ravel()
-        y = np.ascontiguousarray(y, float).reshape(len(t), self.n_state)
-        f = np.empty((len(t), self.n_state))
-        status = self.lib.driver["tlp_rhs_many"](self._ptr, len(t), self.n_state, t, y, f)
+        y = np.ascontiguousarray(y, float).reshape(len(t), -1)
+        if y.shape[1] not in (self.n_state, self.n_state + 6 * int(self.run.n_sens)):
+            raise ValueError(f"rhs_many: rows of {self.n_state} (or {self.n_state + 6 * int(self.run.n_sens)} with "
+                             f"the sensitivities) numbers, got {y.shape[1]}")
+        f = np.empty(y.shape)
+        status = self.lib.driver["tlp_rhs_many"](self._ptr, len(t), y.shape[1], t, y, f)
         if status:
             raise RuntimeError(contract().status_messages[status])
         return f
@@ -216,6 +221,29 @@ class CompiledModel:
         ``tlpgen.contract.contract().channels``); ``grid``: a KinematicsGrid of the sea. Through
         a persistent handle (:meth:`handle`)."""
         return self.handle(sea, wind, grid).rhs(t, y)
+
+    def diameter_derivatives(self, sea=None):
+        """Each component's MacCamy-Fuchs factor along the column's diameter (n x 2, 1/m; zeros
+        without mcf), as a run's sensitivities take it (tlpgen.waves.maccamy_fuchs_diameter_derivatives)."""
+        return maccamy_fuchs_diameter_derivatives(self.sea() if sea is None else sea, self.platform.diameter / 2,
+                                                  self.platform.hydro.cm, self.options.mcf)
+
+    def rhs_tangents(self, t, y, s, dp, sea=None, grid=None):
+        """(f(t, y) (6), s' = f_y s + f_p dp (n x 6)) along n directions: the states' tangents s
+        (n x 6) and the parameters' dp (n x TLP_NP), by the stages in tangent mode (MODEL.md
+        section 10.4); ``grid``: a KinematicsGrid of the sea (its B-splines' derivatives)."""
+        s, dp = np.atleast_2d(np.asarray(s, float)), np.atleast_2d(np.asarray(dp, float))
+        n = len(s)
+        if s.shape != (n, 6) or dp.shape != (n, len(self.p)) or not 1 <= n <= contract().limits["MAX_SENS"]:
+            raise InputError(f"rhs_tangents: s (n x 6) and dp (n x {len(self.p)}) of 1 to "
+                             f"{contract().limits['MAX_SENS']} directions")
+        fields = dict(n_sens=n, sens_p=np.ascontiguousarray(dp), sens_dcomp=self.diameter_derivatives(sea).ravel())
+        h = Handle(self.lib, self.run_config(sea, **(grid.run_fields() if grid is not None else {}), **fields))
+        h.grid = grid                      # its boxes outlive the handle
+        yy = np.zeros(h.n_state + 6 * n)
+        yy[:6], yy[h.n_state:] = np.asarray(y, float)[:6], s.ravel()
+        f = h.rhs_many([t], yy)[0]
+        return f[:6], f[h.n_state:].reshape(n, 6)
 
     def wave_loads(self, t, y, sea=None):
         """The wave loads (F_x N, F_z N, M_y N m) at (t, y) for a sea of components (default the case's)."""

@@ -70,7 +70,7 @@ def simulate(platform: Platform, case: LoadCase, settings: RunSettings | None = 
     wind_dt, wind_u = wind
     y0 = rest_state(platform, options, s.backend) if y0 is None else _given_state(y0, platform)
     kin_grid = _kinematics_grid(model, platform, case, components, sea_state, record, s.kinematics, spec)
-    sens_fields, out_sens = _sensitivity_fields(model, tangents, kin_grid, n, s.atol * STATE_SCALE)
+    sens_fields, out_sens = _sensitivity_fields(model, tangents, kin_grid, n, s.atol * STATE_SCALE, components)
 
     out_y = np.empty((n, 6))   # rows past n_written are dropped
     out_chan = np.empty((n, len(c.channels))) if s.channels else None
@@ -121,9 +121,10 @@ def simulate(platform: Platform, case: LoadCase, settings: RunSettings | None = 
                   hydro=hydro_info(model, kin_grid), sens=out_sens[:written] if out_sens is not None else None)
 
 
-def _sensitivity_fields(model, tangents, kin_grid, n, atol):
-    """The run's sensitivity fields (derivation/contract.py: n_sens, sens_p, sens_y0, sens_atol) of
-    ``tangents`` = (dp, dy0), and the array that receives them (n x directions x 6); none without."""
+def _sensitivity_fields(model, tangents, kin_grid, n, atol, components):
+    """The run's sensitivity fields (derivation/contract.py: n_sens, sens_p, sens_dcomp, sens_y0,
+    sens_atol) of ``tangents`` = (dp, dy0), and the array that receives them (n x directions x 6);
+    none without (sens_dcomp: CompiledModel.diameter_derivatives)."""
     if tangents is None:
         return {}, None
     dp, dy0 = (np.atleast_2d(np.asarray(a, float)) for a in tangents)
@@ -132,10 +133,14 @@ def _sensitivity_fields(model, tangents, kin_grid, n, atol):
         raise InputError(f"tangents: (dp, dy0) of 1 to {limit} directions, n x {n_p} and n x 6")
     if not (np.all(np.isfinite(dp)) and np.all(np.isfinite(dy0))):
         raise InputError("tangents: must be finite")
-    if kin_grid is not None or model.radiation is not None:
-        raise InputError("tangents: a run's sensitivities need the wave field summed directly (kinematics = "
-                         "'direct') and no potential flow (hydro = morison)")
+    if model.radiation is not None:
+        raise InputError("tangents: a run's sensitivities need no potential flow (hydro = morison or mcf)")
+    if kin_grid is not None and model.options.mcf and np.any(dp[:, model.index("D")] != 0):
+        raise InputError("tangents: MacCamy-Fuchs's factors move with the column's diameter, and the kinematics grid "
+                         "holds the field, not its derivative along them: kinematics = 'direct' for a direction that "
+                         "moves the diameter with hydro = mcf")
     return (dict(n_sens=len(dp), sens_p=np.ascontiguousarray(dp), sens_y0=np.ascontiguousarray(dy0),
+                 sens_dcomp=model.diameter_derivatives(components).ravel(),
                  sens_atol=np.ascontiguousarray(atol, float)), np.empty((n, len(dp), 6)))
 
 

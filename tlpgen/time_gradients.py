@@ -16,10 +16,15 @@ are per unit of each field.
 
 What is held: the sea (its components, the water depth and density: site fields, whose tangents
 the wave field's derivatives do not follow, :func:`directions` refuses them), the start-up ramp
-(the run's, resolved once), the turbulence. Morison's inertia only (hydro = morison):
-MacCamy-Fuchs's factors are per component and move with the diameter, potential flow's come from
-a BEM solve. The wave field is summed directly (kinematics = direct): the grid's float B-splines
-are not differentiated here.
+(the run's, resolved once), the turbulence. Morison's inertia or MacCamy-Fuchs's (hydro = morison
+or mcf: each component's factor c moves with the column's diameter, d c / dD from
+tlpgen.waves.maccamy_fuchs_radius_derivative, which the field's derivative along D carries); not
+potential flow, whose coefficients come from a BEM solve. The wave field is summed directly or
+read from the kinematics grid (the run's settings): the grid's spatial derivatives are its
+B-splines' (the x and depth weights' derivatives, the depth grading's chain rule), of its float
+coefficients, so a run on the grid has the derivative of the grid's field, within the grid's
+accuracy of the direct sum's; with MacCamy-Fuchs the grid holds no derivative along the diameter
+(tlpgen.sim refuses that direction there).
 
 Statistics over the window t >= t_start (default: after the ramp), each with its gradient:
 mean and standard deviation of surge, heave, pitch and of each leg's top tension; the mean of
@@ -66,8 +71,9 @@ def directions(model: CompiledModel, fields) -> tuple:
 
 def time_domain(platform: Platform, case: LoadCase, fields=(), settings=None, options: ModelOptions | None = None, *,
                 sea=None, wind=None, t_start=None, ks_rho=None, n_peaks: int = N_PEAKS, **overrides) -> dict:
-    """A run of layer C (Morison, the direct sum) and its statistics, with their derivatives along
-    ``fields`` (tlpgen.gradients.FIELDS) by forward sensitivities. settings/overrides: as
+    """A run of layer C (Morison or MacCamy-Fuchs; the direct sum or the kinematics grid, as the
+    settings choose) and its statistics, with their derivatives along ``fields``
+    (tlpgen.gradients.FIELDS) by forward sensitivities. settings/overrides: as
     :func:`tlpgen.sim.simulate` (its ramp resolved by the first run: pass ``ramp`` to hold it for
     another design); t_start: the statistics' window's start, s (default the ramp's end); ks_rho:
     the KS aggregate's sharpness, 1/N (default KS_SHARPNESS over the bottom tension's standard
@@ -79,14 +85,10 @@ def time_domain(platform: Platform, case: LoadCase, fields=(), settings=None, op
         raise InputError(f"options = {options!r}: must be a tlpgen.options.ModelOptions")
     n_peaks = int(check_number("n_peaks", n_peaks, "an integer from 1 to 1000", lambda v: v == int(v) and 1 <= v <= 1000))
     settings, options = settings_and_options(settings, options or MORISON_C, **overrides)
-    if options.layer != "C" or options.hydro_model != "morison":       # the options as merged with the keywords
-        raise InputError(f"time-domain gradients: layer C with hydro = morison, not layer {options.layer} with "
-                         f"{options.hydro_model} (MacCamy-Fuchs's factors are per wave component and move with the "
-                         "diameter, which the run's sensitivities do not follow; potential flow's come from a BEM solve)")
-    if settings.kinematics == "grid":
-        raise InputError("time-domain gradients: kinematics = direct (the grid's float B-splines are not "
-                         "differentiated)")
-    settings = settings.replace(kinematics="direct")
+    if options.layer != "C" or options.hydro_model not in ("morison", "mcf"):   # the options as merged with the keywords
+        raise InputError(f"time-domain gradients: layer C with hydro = morison or mcf, not layer {options.layer} with "
+                         f"{options.hydro_model} (potential flow's coefficients come from a BEM solve, which the run's "
+                         "sensitivities do not follow)")
     fields = check_fields(platform, fields) if fields else ()
     model = CompiledModel(platform, case, options, 0.0, settings.backend)   # the tensions' (and the directions')
     tangents = dp = x = None
@@ -237,10 +239,13 @@ def relative_error(exact: dict, *fds: dict) -> float:
 
 # the gradient check's run (assumption: 300 s after a 60 s ramp hold a few dozen wave periods, and RK4's
 # fixed steps make the run a smooth function of the design wherever no slack switch falls between two designs)
-CHECK_RUN = dict(duration=360.0, dt=0.1, method="rk4", rk4_substeps=2, ramp=60.0)
-CHECK_STEPS = (1e-4, 1e-5)   # the differences' relative steps: at 1e-4 a peak whose highest sample moves inside the
-                             # step kinks the peaks' mean (MODEL.md 10.4), at 1e-5 a second-order mean in a small sea
-                             # rounds (heave's at Hs 0.01 m: 1e-3 off)
+CHECK_RUN = dict(duration=360.0, dt=0.1, method="rk4", rk4_substeps=2, ramp=60.0,
+                 kinematics="direct")   # the grid's float rounding would put 1e-3 of noise into the differences
+CHECK_STEPS = (1e-4, 1e-5, 1e-6)   # the differences' relative steps: at 1e-4 a peak whose highest sample moves inside
+                             # the step kinks the peaks' mean (MODEL.md 10.4); at 1e-4 and 1e-5 two peaks may swap ranks
+                             # inside it (model 1 in Hs 1.65 m: its 10th and 11th surge peaks, 1.2e-5 m apart, swap at a
+                             # relative change of the diameter of 2.9e-6); at 1e-5 and 1e-6 a second-order mean in a
+                             # small sea rounds (heave's at Hs 0.01 m: 1e-3 off)
 HALVINGS = 12                # the check's sea height halved at most this often to find the tendons taut
 
 
@@ -272,7 +277,7 @@ def check(platform: Platform, sea, fields, options: ModelOptions | None = None) 
     fds = [finite_differences(platform, case, fields, step, **hold) for step in CHECK_STEPS]
     what = (f"{CHECK_RUN['duration'] - CHECK_RUN['ramp']:g} s of {checked.describe()} (a {CHECK_RUN['duration']:g} s "
             f"record) after a {CHECK_RUN['ramp']:g} s ramp, RK4; differences at relative steps of "
-            f"{' and '.join(f'{h:g}' for h in CHECK_STEPS)}")
+            f"{', '.join(f'{h:g}' for h in CHECK_STEPS)}, per statistic the closest")
     if checked is not sea:
         what += (f"; the design sea (Hs {sea.hs:g} m) slackens the tendons ({events} slack events), where a run is no "
                  f"smooth function of the design, so checked at Hs {checked.hs:.3g} m"

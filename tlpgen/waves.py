@@ -68,6 +68,16 @@ def model_components(components, radius=None, cm=None, mcf=False):
     return np.column_stack([comps, c.real, c.imag])
 
 
+def maccamy_fuchs_diameter_derivatives(components, radius, cm, mcf):
+    """Each component's d (c_re, c_im) / dD (n x 2, 1/m) of its MacCamy-Fuchs factor along the
+    column's diameter D = 2 radius (:func:`maccamy_fuchs_radius_derivative` / 2), zeros without
+    ``mcf``: a run's sensitivities take it (derivation/contract.py: sens_dcomp)."""
+    comps = np.asarray(components, float).reshape(-1, 4)
+    dc = maccamy_fuchs_radius_derivative(comps[:, 2], radius, cm) / 2 if (mcf and len(comps)) else \
+        np.zeros(len(comps), complex)
+    return np.ascontiguousarray(np.column_stack([dc.real, dc.imag]))
+
+
 def regular_components(case, site):
     """A load case's regular wave as the component array (:func:`component`)."""
     return component(case.amplitude, case.omega, site)

@@ -70,6 +70,7 @@ typedef struct {
     const double *rad_a, *rad_b, *rad_c;   /* z' = rad_a z + rad_b q', load -rad_c z */
     long n_sens;           /* design directions followed (forward sensitivities) */
     const double *sens_p;  /* n_sens x TLP_NP: their dp */
+    const double *sens_dcomp;   /* n_comp x 2: each component's d (c_re, c_im) / dD (MacCamy-Fuchs) */
     double *sens_body, *sens_tower;   /* their d body (n_sens x TLP_NBODY TLP_NWET), d tower (n_sens x TLP_NTFIELD TLP_NTOWER) */
     tlp_grid_box gb[TLP_MAX_BOXES + 1];   /* 0: the surface box, 1 + b: wet-point box b */
     /* The boxes' slabs: each box's coefficients at one time, interpolated from the record only
@@ -93,6 +94,7 @@ typedef struct {
     double x_at[TLP_NWET];
     int x_cell[TLP_NWET];
     float x_w[6 * TLP_NWET];
+    float x_dw[6 * TLP_NWET];   /* with sensitivities: the x weights' derivatives along u, as x_w */
     double *aux;           /* n_comp x 3 depth constants, set once per run */
     double *phase;         /* n_comp x 2 x TLP_NWET: cos, sin of each phase at the wet points, per rhs */
     double body[TLP_NBODY * TLP_NWET];      /* the wet points in the body frame, set once per run */
@@ -140,7 +142,7 @@ static int sea_open(tlp_sea *s, const tlp_run *run)
         || (run->n_rad && (!run->rad_a || !run->rad_b || !run->rad_c)) || (run->hydro && run->n_comp && !run->exc)
         || run->exc_n_t < 0 || (run->exc_n_t && (run->exc_n_t < 6 || !(run->exc_dt > 0) || !run->exc_coef))
         || run->n_sens < 0 || run->n_sens > TLP_MAX_SENS
-        || (run->n_sens && (!run->sens_p || run->kin_n_t || run->hydro || run->n_rad)))
+        || (run->n_sens && (!run->sens_p || (run->n_comp && !run->sens_dcomp) || run->hydro || run->n_rad)))
         return TLP_STATUS_BAD_RUN;
     s->p = run->p; s->n_comp = run->n_comp; s->comps = run->comps;
     s->n_wind = run->n_wind; s->wind_dt = run->wind_dt; s->wind = run->wind;
@@ -149,7 +151,7 @@ static int sea_open(tlp_sea *s, const tlp_run *run)
     s->hydro = run->hydro; s->exc = run->exc; s->exc_n_t = run->exc_n_t; s->exc_dt = run->exc_dt;
     s->exc_coef = run->exc_coef; s->n_rad = run->n_rad; s->n_state = 6 + run->n_rad;
     s->rad_a = run->rad_a; s->rad_b = run->rad_b; s->rad_c = run->rad_c;
-    s->n_sens = run->n_sens; s->sens_p = run->sens_p;
+    s->n_sens = run->n_sens; s->sens_p = run->sens_p; s->sens_dcomp = run->sens_dcomp;
     for (long b = 0; b < TLP_MAX_BOXES; b++) s->box_t[b] = NAN;
     if (s->kin_n_t) {
         if (!grid_ok(s)) return TLP_STATUS_BAD_GRID;
@@ -222,6 +224,28 @@ static inline void bspline5(float u, float *w, long stride)
     w[3 * stride] = (26.0f + 50.0f * u + 20.0f * u2 - 20.0f * u3 - 20.0f * u4 + 10.0f * u5) * k;
     w[4 * stride] = (1.0f + 5.0f * u + 10.0f * u2 + 10.0f * u3 + 5.0f * u4 - 5.0f * u5) * k;
     w[5 * stride] = u5 * k;
+}
+
+/* The derivatives along u of bspline3's and bspline5's weights (per unit of u: times the inverse
+ * node spacing for a derivative in metres). */
+static inline void bspline3_du(float u, float *w, long stride)
+{
+    const float u2 = u * u, v = 1.0f - u;
+    w[0] = -0.5f * v * v;
+    w[stride] = 1.5f * u2 - 2.0f * u;
+    w[2 * stride] = -1.5f * u2 + u + 0.5f;
+    w[3 * stride] = 0.5f * u2;
+}
+
+static inline void bspline5_du(float u, float *w, long stride)
+{
+    const float u2 = u * u, u3 = u2 * u, u4 = u3 * u, v = 1.0f - u, v2 = v * v, k = 1.0f / 120.0f;
+    w[0] = -5.0f * v2 * v2 * k;
+    w[stride] = (-50.0f + 40.0f * u + 60.0f * u2 - 80.0f * u3 + 25.0f * u4) * k;
+    w[2 * stride] = (-120.0f * u + 120.0f * u3 - 50.0f * u4) * k;
+    w[3 * stride] = (50.0f + 40.0f * u - 60.0f * u2 - 80.0f * u3 + 50.0f * u4) * k;
+    w[4 * stride] = (5.0f + 20.0f * u + 30.0f * u2 + 20.0f * u3 - 25.0f * u4) * k;
+    w[5 * stride] = 5.0f * u4 * k;
 }
 
 /* r in units of the node spacing from the first of n nodes: interval i in [0, n - 2] and its
@@ -305,28 +329,41 @@ static void x_locate(tlp_sea *s, const tlp_grid_box *g, long p0, long p1, const 
 #pragma omp simd
         for (long i = p0; i < p1; i++) bspline3(u[i], w + i, TLP_NWET);
     }
+    if (s->n_sens) {   /* a run's sensitivities: the weights' derivatives along x too (per unit of u) */
+        float *dw = s->x_dw;
+        if (g->nc == 6)
+            for (long i = p0; i < p1; i++) bspline5_du(u[i], dw + i, TLP_NWET);
+        else
+            for (long i = p0; i < p1; i++) bspline3_du(u[i], dw + i, TLP_NWET);
+    }
     *lo = mn;
     *hi = mx;
 }
 
 /* Points 0 .. n - 1 at z' in a box's depth nodes, many at once: zc[i] their intervals (-1
- * outside, or NaN) and zw[a TLP_NWET + i] their 4 weights. sigma = (z_top - z') / depth, and
- * the node coordinate s(sigma) inverts the grading (tlpgen/kinematics.py, Depth). */
-static void z_locate(const tlp_grid_box *g, long n, const double *zs, int *zc, float *zw)
+ * outside, or NaN) and zw[a TLP_NWET + i] their 4 weights; with zdw (not NULL) the weights'
+ * derivatives along z' there (1/m). sigma = (z_top - z') / depth, and the node coordinate
+ * s(sigma) inverts the grading (tlpgen/kinematics.py, Depth): r = (ns - 1) s, dr/dz' =
+ * -(ns - 1) s'(sigma) / depth, s' = c2 c4 / (2 sqrt(g^2 + c4 sigma)) (1 ungraded). */
+static void z_locate(const tlp_grid_box *g, long n, const double *zs, int *zc, float *zw, float *zdw)
 {
     const double ztop = g->z_top, idp = g->inv_depth;
     const float gg = g->g, g2 = g->g2, c4 = g->c4, c2 = g->c2, top = (float)(g->ns - 1);
     const int kmax = (int)g->ns - 2;
-    float r[TLP_NWET];
+    float r[TLP_NWET], dr[TLP_NWET];
     if (g->graded) {
 #pragma omp simd
         for (long i = 0; i < n; i++) {
-            float sig = (float)((ztop - zs[i]) * idp), a = g2 + c4 * sig;
-            r[i] = (sqrtf(a > 0.0f ? a : 0.0f) - gg) * c2 * top;   /* (fmaxf would not vectorise) */
+            float sig = (float)((ztop - zs[i]) * idp), a = g2 + c4 * sig, root = sqrtf(a > 0.0f ? a : 0.0f);
+            r[i] = (root - gg) * c2 * top;   /* (fmaxf would not vectorise) */
+            dr[i] = -(float)idp * top * c2 * c4 * 0.5f / (root > 0.0f ? root : 1.0f);
         }
     } else {
 #pragma omp simd
-        for (long i = 0; i < n; i++) r[i] = (float)((ztop - zs[i]) * idp) * top;
+        for (long i = 0; i < n; i++) {
+            r[i] = (float)((ztop - zs[i]) * idp) * top;
+            dr[i] = -(float)idp * top;
+        }
     }
 #pragma omp simd
     for (long i = 0; i < n; i++) {
@@ -338,6 +375,16 @@ static void z_locate(const tlp_grid_box *g, long n, const double *zs, int *zc, f
         zc[i] = (x >= 0.0f) & (x <= top) ? k : -1;
         bspline3(rr - (float)k, zw + i, TLP_NWET);
     }
+    if (zdw)
+        for (long i = 0; i < n; i++) {
+            const float x = r[i];
+            float rr = x >= 0.0f ? x : 0.0f;
+            rr = rr <= top ? rr : 0.0f;
+            int k = (int)rr;
+            k = k > kmax ? kmax : k;
+            bspline3_du(rr - (float)k, zdw + i, TLP_NWET);
+            for (int a = 0; a < 4; a++) zdw[a * TLP_NWET + i] *= dr[i];
+        }
 }
 
 /* A surface line at one time, at x interval i with weights w[a stride] (nc of them). */
@@ -348,39 +395,58 @@ static inline float line_eval(const float *line, long nc, long i, const float *w
     return nc == 6 ? e + (w[4 * stride] * q[4] + w[5 * stride] * q[5]) : e;
 }
 
-/* The direct sum at one point (x, z'): its elevation, or with kin its kinematics (stride n). */
-static double direct_elevation(const tlp_sea *s, const double *tr, double x)
+/* The direct sum at one point (x, z'): its elevation, or its kinematics added to out (stride n);
+ * with d (not NULL: a run's sensitivities) written there instead with their derivatives (the
+ * elevation's d/dx at d[stride]; the field's in field_d's layout, field j's derivative a at
+ * d[((a + 1) TLP_NKIN + j) stride]). */
+static double direct_elevation(const tlp_sea *s, const double *tr, double x, double *d, long stride)
 {
-    double eta = 0.0;
-    for (long c = 0; c < s->n_comp; c++) tlp_model_surface(s->comps + TLP_NWAVE * c, tr, 1, &x, &eta);
-    return eta;
+    double eta[2] = {0.0, 0.0};
+    for (long c = 0; c < s->n_comp; c++) {
+        if (d) tlp_model_surface_dx(s->comps + TLP_NWAVE * c, tr, 1, &x, eta);
+        else tlp_model_surface(s->comps + TLP_NWAVE * c, tr, 1, &x, eta);
+    }
+    if (d) { d[0] = eta[0]; d[stride] = eta[1]; return 0.0; }
+    return eta[0];
 }
 
-static void direct_field(const tlp_sea *s, const double *tr, double x, double zs, double *out, long stride)
+static void direct_field(const tlp_sea *s, const double *tr, double x, double zs, double *out, long stride, double *d)
 {
-    double ph[2], kin[TLP_NKIN] = {0.0};
+    double ph[2], kin[4 * TLP_NKIN] = {0.0};
     for (long c = 0; c < s->n_comp; c++) {
         tlp_model_phases(s->comps + TLP_NWAVE * c, tr, 1, &x, ph);
-        tlp_model_field(s->comps + TLP_NWAVE * c, s->aux + 3 * c, tr, s->p, 1, &zs, ph, ph + 1, kin);
+        if (d)
+            tlp_model_field_d(s->comps + TLP_NWAVE * c, s->aux + 3 * c, tr, s->p, s->sens_dcomp + 2 * c, 1, &zs, ph,
+                              ph + 1, kin);
+        else
+            tlp_model_field(s->comps + TLP_NWAVE * c, s->aux + 3 * c, tr, s->p, 1, &zs, ph, ph + 1, kin);
     }
-    for (int f = 0; f < TLP_NKIN; f++) out[f * stride] += kin[f];
+    if (d) for (int f = 0; f < 4 * TLP_NKIN; f++) d[f * stride] = kin[f];
+    else for (int f = 0; f < TLP_NKIN; f++) out[f * stride] += kin[f];
 }
 
 /* The free surface at the probe (and the reference point) from the surface box; a point
- * outside gets the direct sum. */
-static void grid_surface(tlp_sea *s, const double *tr, long n, const double *x, double *out)
+ * outside gets the direct sum. With d_out (not NULL: a run's sensitivities) the values go there
+ * instead, and their d/dx after them (at d_out[n + i]). */
+static void grid_surface(tlp_sea *s, const double *tr, long n, const double *x, double *out, double *d_out)
 {
     const tlp_grid_box *g = s->gb;
     slab_time(s, tr[0]);
     for (long i = 0; i < n; i++) {
         long cell;
-        float u, w[6];
+        float u, w[6], dw[6];
         if (locate((x[i] - g->x0) * g->inv_dx, g->nx, &cell, &u)) {
             if (g->nc == 6) bspline5(u, w, 1); else bspline3(u, w, 1);
             slab_rows(s, 0, cell, cell + g->nc);
-            out[i] += tr[1] * line_eval(s->slab + s->slab_at[0], g->nc, cell, w, 1);
+            const float *line = s->slab + s->slab_at[0];
+            const double e = tr[1] * line_eval(line, g->nc, cell, w, 1);
+            if (!d_out) { out[i] += e; continue; }
+            if (g->nc == 6) bspline5_du(u, dw, 1); else bspline3_du(u, dw, 1);
+            d_out[i] = e;
+            d_out[n + i] = tr[1] * g->inv_dx * line_eval(line, g->nc, cell, dw, 1);
         } else {
-            out[i] += direct_elevation(s, tr, x[i]);
+            if (d_out) direct_elevation(s, tr, x[i], d_out + i, n);
+            else out[i] += direct_elevation(s, tr, x[i], NULL, 0);
             s->n_offgrid++;
         }
     }
@@ -399,11 +465,11 @@ static void box_locate(tlp_sea *s, long b, const double *x)
 }
 
 /* The wet points' elevations from their boxes' lines: per box its points located (the field
- * that follows reuses them), then each point's sum. A point outside gets the direct sum. */
-static void grid_elevations(tlp_sea *s, const double *tr, long n, const double *x, double *out)
+ * that follows reuses them), then each point's sum. A point outside gets the direct sum. With
+ * d_out (not NULL: a run's sensitivities) the values go there instead, and their d/dx after them. */
+static void grid_elevations(tlp_sea *s, const double *tr, long n, const double *x, double *out, double *d_out)
 {
-    (void)n;   /* TLP_NWET: the stage table passes every wet point */
-    slab_time(s, tr[0]);
+    slab_time(s, tr[0]);   /* n is TLP_NWET: the stage table passes every wet point */
     for (long b = 0; b < s->n_boxes; b++) {
         const tlp_grid_box *g = s->gb + 1 + b;
         const long p0 = s->box_p0[b], p1 = s->box_p0[b + 1];
@@ -411,12 +477,16 @@ static void grid_elevations(tlp_sea *s, const double *tr, long n, const double *
         const float *line = s->slab + s->slab_at[2 + 2 * b];
         long outside = 0;
         for (long i = p0; i < p1; i++) {
-            if (s->x_cell[i] >= 0) out[i] += tr[1] * line_eval(line, g->nc, s->x_cell[i], s->x_w + i, TLP_NWET);
-            else outside++;
+            if (s->x_cell[i] < 0) { outside++; continue; }
+            const double e = tr[1] * line_eval(line, g->nc, s->x_cell[i], s->x_w + i, TLP_NWET);
+            if (!d_out) { out[i] += e; continue; }
+            d_out[i] = e;
+            d_out[n + i] = tr[1] * g->inv_dx * line_eval(line, g->nc, s->x_cell[i], s->x_dw + i, TLP_NWET);
         }
         for (long i = p0; outside && i < p1; i++)
             if (s->x_cell[i] < 0) {
-                out[i] += direct_elevation(s, tr, x[i]);
+                if (d_out) direct_elevation(s, tr, x[i], d_out + i, n);
+                else out[i] += direct_elevation(s, tr, x[i], NULL, 0);
                 s->n_offgrid++;
                 outside--;
             }
@@ -425,54 +495,80 @@ static void grid_elevations(tlp_sea *s, const double *tr, long n, const double *
 
 /* Points p0 .. p1 - 1 of a box from its slab at one time: for each, the 4 depth nodes' 4 fields
  * (16 contiguous floats) at each of its NC x nodes, weighted in x (x_w) and then in depth (zw),
- * times scale added to dst[f][i]. Points outside (x_cell or zc -1) are skipped: the count of
- * them is returned. NC is a constant at each call, so the x loop unrolls. */
+ * times scale added to dst[f][i]; with ddx (not NULL, a run's sensitivities) also the derivatives
+ * along x (the x weights' derivatives x_dw times inv_dx) into ddx[f][i] and along z' (the depth
+ * weights' zdw) into ddz[f][i]. Points outside (x_cell or zc -1) are skipped: the count of them
+ * is returned. NC is a constant at each call, so the x loop unrolls. */
 static inline long box_gather(const tlp_sea *s, const float *slab, long xs, const long NC, long p0, long p1,
-                              const int *zc, const float *zw, double *const *dst, double scale)
+                              const int *zc, const float *zw, const float *zdw, double *const *dst,
+                              double *const *ddx, double *const *ddz, double scale, double inv_dx)
 {
     long outside = 0;
     for (long i = p0; i < p1; i++) {
         const long j = i - p0;
         if (s->x_cell[i] < 0 || zc[j] < 0) { outside++; continue; }
-        const float *q = slab + s->x_cell[i] * xs + zc[j] * 4, *wx = s->x_w + i;
+        const float *q = slab + s->x_cell[i] * xs + zc[j] * 4, *wx = s->x_w + i, *dwx = s->x_dw + i;
         /* depth nodes j - 1, j (01) and j + 1, j + 2 (23), 4 fields each; even and odd x nodes apart */
         tlp_v8f e01 = {0.0f}, e23 = {0.0f}, o01 = {0.0f}, o23 = {0.0f};
+        tlp_v8f de01 = {0.0f}, de23 = {0.0f}, do01 = {0.0f}, do23 = {0.0f};
         for (long a = 0; a < NC; a += 2, q += 2 * xs) {
             tlp_v8f v01, v23, u01, u23;
             memcpy(&v01, q, 32); memcpy(&v23, q + 8, 32); memcpy(&u01, q + xs, 32); memcpy(&u23, q + xs + 8, 32);
             e01 += wx[a * TLP_NWET] * v01; e23 += wx[a * TLP_NWET] * v23;
             o01 += wx[(a + 1) * TLP_NWET] * u01; o23 += wx[(a + 1) * TLP_NWET] * u23;
+            if (ddx) {
+                de01 += dwx[a * TLP_NWET] * v01; de23 += dwx[a * TLP_NWET] * v23;
+                do01 += dwx[(a + 1) * TLP_NWET] * u01; do23 += dwx[(a + 1) * TLP_NWET] * u23;
+            }
         }
         const float w0 = zw[j], w1 = zw[TLP_NWET + j], w2 = zw[2 * TLP_NWET + j], w3 = zw[3 * TLP_NWET + j];
         tlp_v8f wa = {w0, w0, w0, w0, w1, w1, w1, w1}, wb = {w2, w2, w2, w2, w3, w3, w3, w3};
         tlp_v8f t = (e01 + o01) * wa + (e23 + o23) * wb;
         for (int f = 0; f < 4; f++) dst[f][i] += scale * (double)(t[f] + t[4 + f]);
+        if (ddx) {
+            const float z0 = zdw[j], z1 = zdw[TLP_NWET + j], z2 = zdw[2 * TLP_NWET + j], z3 = zdw[3 * TLP_NWET + j];
+            tlp_v8f za = {z0, z0, z0, z0, z1, z1, z1, z1}, zb = {z2, z2, z2, z2, z3, z3, z3, z3};
+            tlp_v8f tx = (de01 + do01) * wa + (de23 + do23) * wb, tz = (e01 + o01) * za + (e23 + o23) * zb;
+            for (int f = 0; f < 4; f++) {
+                ddx[f][i] += scale * inv_dx * (double)(tx[f] + tx[4 + f]);
+                ddz[f][i] += scale * (double)(tz[f] + tz[4 + f]);
+            }
+        }
     }
     return outside;
 }
 
 /* The wet points' kinematics from their boxes: per box its points located (as the elevations
  * left them, unless x moved), their depth intervals and weights at once, then their sums
- * (box_gather). A point outside gets the direct sum. */
-static void grid_field(tlp_sea *s, const double *tr, long n, const double *x, const double *zs, double *out)
+ * (box_gather). A point outside gets the direct sum. With d_out (not NULL: a run's
+ * sensitivities) the values go there instead, and their derivatives after them (field_d's layout). */
+static void grid_field(tlp_sea *s, const double *tr, long n, const double *x, const double *zs, double *out,
+                       double *d_out)
 {
     slab_time(s, tr[0]);
+    if (d_out) out = d_out;
     for (long b = 0; b < s->n_boxes; b++) {
         const tlp_grid_box *g = s->gb + 1 + b;
         const long p0 = s->box_p0[b], p1 = s->box_p0[b + 1], xs = (g->ns + 2) * 4;
         if (s->box_t[b] != s->slab_t || memcmp(s->x_at + p0, x + p0, sizeof(double) * (size_t)(p1 - p0)))
             box_locate(s, b, x);   /* not where the elevations left them */
         int zc[TLP_NWET];
-        float zw[4 * TLP_NWET];
-        z_locate(g, p1 - p0, zs + p0, zc, zw);
+        float zw[4 * TLP_NWET], zdw[4 * TLP_NWET];
+        z_locate(g, p1 - p0, zs + p0, zc, zw, d_out ? zdw : NULL);
         const float *slab = s->slab + s->slab_at[1 + 2 * b];
-        double unused[TLP_NWET] = {0.0}, *dst[4];    /* each field's output row (a field without a slot: unused) */
-        for (int f = 0; f < 4; f++) dst[f] = s->boxes[b].slot[f] >= 0 ? out + s->boxes[b].slot[f] * n : unused;
-        long outside = g->nc == 6 ? box_gather(s, slab, xs, 6, p0, p1, zc, zw, dst, tr[1])
-                                  : box_gather(s, slab, xs, 4, p0, p1, zc, zw, dst, tr[1]);
+        double unused[TLP_NWET] = {0.0}, *dst[4], *ddx[4], *ddz[4];    /* each field's output rows (no slot: unused) */
+        for (int f = 0; f < 4; f++) {
+            const long k = s->boxes[b].slot[f];
+            dst[f] = k >= 0 ? out + k * n : unused;
+            ddx[f] = k >= 0 && d_out ? d_out + (TLP_NKIN + k) * n : unused;
+            ddz[f] = k >= 0 && d_out ? d_out + (2 * TLP_NKIN + k) * n : unused;
+        }
+        double *const *dd = d_out ? ddx : NULL;
+        long outside = g->nc == 6 ? box_gather(s, slab, xs, 6, p0, p1, zc, zw, zdw, dst, dd, ddz, tr[1], g->inv_dx)
+                                  : box_gather(s, slab, xs, 4, p0, p1, zc, zw, zdw, dst, dd, ddz, tr[1], g->inv_dx);
         for (long i = p0; outside && i < p1; i++)
             if (s->x_cell[i] < 0 || zc[i - p0] < 0) {
-                direct_field(s, tr, x[i], zs[i], out + i, n);
+                direct_field(s, tr, x[i], zs[i], out + i, n, d_out ? d_out + i : NULL);
                 s->n_offgrid++;
                 outside--;
             }
@@ -481,9 +577,10 @@ static void grid_field(tlp_sea *s, const double *tr, long n, const double *x, co
 
 /* The sea hooks with their spatial derivatives at the points, for a run's sensitivities
  * (derivation/tangents.py): each adds its value to out as the hook does, and writes into d_out its
- * value and then its derivatives (d eta / dx; or d kin / dx, d kin / dz'), summed over the
- * components, value j of point i at d_out[j n + i], derivative a after it at d_out[((a + 1) m + j) n + i]
- * (m the hook's outputs per point). Direct sum only: a run with sensitivities has no grid (sea_open). */
+ * value and then its derivatives (d eta / dx; or d kin / dx, d kin / dz', d kin / dD), summed over the
+ * components (or from the grid's B-splines and their derivatives: d kin / dD is then 0, and
+ * tlpgen/sim.py refuses a direction that moves D with MacCamy-Fuchs on a grid), value j of point i
+ * at d_out[j n + i], derivative a after it at d_out[((a + 1) m + j) n + i] (m the hook's outputs per point). */
 static void sea_d_add(long m, long n, const double *d_out, double *out)
 {
     for (long j = 0; j < m * n; j++) out[j] += d_out[j];
@@ -492,39 +589,46 @@ static void sea_d_add(long m, long n, const double *d_out, double *out)
 static void surface_d(tlp_sea *s, const double *tr, long n, const double *x, double *out, double *d_out)
 {
     memset(d_out, 0, sizeof(double) * (size_t)(2 * n));
-    for (long c = 0; c < s->n_comp; c++) tlp_model_surface_dx(s->comps + TLP_NWAVE * c, tr, n, x, d_out);
+    if (s->kin_n_t) grid_surface(s, tr, n, x, out, d_out);
+    else for (long c = 0; c < s->n_comp; c++) tlp_model_surface_dx(s->comps + TLP_NWAVE * c, tr, n, x, d_out);
     sea_d_add(1, n, d_out, out);
 }
 
 static void elevations_d(tlp_sea *s, const double *tr, long n, const double *x, double *out, double *d_out)
 {
     memset(d_out, 0, sizeof(double) * (size_t)(2 * n));
-    for (long c = 0; c < s->n_comp; c++) {   /* the phases kept for the field */
-        double *ph = s->phase + 2 * TLP_NWET * c;
-        tlp_model_phases(s->comps + TLP_NWAVE * c, tr, n, x, ph);
-        tlp_model_elevations_dx(s->comps + TLP_NWAVE * c, tr, n, ph, ph + n, d_out);
-    }
+    if (s->kin_n_t) grid_elevations(s, tr, n, x, out, d_out);
+    else
+        for (long c = 0; c < s->n_comp; c++) {   /* the phases kept for the field */
+            double *ph = s->phase + 2 * TLP_NWET * c;
+            tlp_model_phases(s->comps + TLP_NWAVE * c, tr, n, x, ph);
+            tlp_model_elevations_dx(s->comps + TLP_NWAVE * c, tr, n, ph, ph + n, d_out);
+        }
     sea_d_add(1, n, d_out, out);
 }
 
-static void field_d(tlp_sea *s, const double *tr, long n, const double *zs, double *out, double *d_out)
+static void field_d(tlp_sea *s, const double *tr, long n, const double *x, const double *zs, double *out,
+                    double *d_out)
 {
-    memset(d_out, 0, sizeof(double) * (size_t)(3 * TLP_NKIN * n));
-    for (long c = 0; c < s->n_comp; c++) {   /* the phases the elevations left */
-        const double *ph = s->phase + 2 * TLP_NWET * c;
-        tlp_model_field_d(s->comps + TLP_NWAVE * c, s->aux + 3 * c, tr, s->p, n, zs, ph, ph + n, d_out);
-    }
+    memset(d_out, 0, sizeof(double) * (size_t)(4 * TLP_NKIN * n));
+    if (s->kin_n_t) grid_field(s, tr, n, x, zs, out, d_out);
+    else
+        for (long c = 0; c < s->n_comp; c++) {   /* the phases the elevations left */
+            const double *ph = s->phase + 2 * TLP_NWET * c;
+            tlp_model_field_d(s->comps + TLP_NWAVE * c, s->aux + 3 * c, tr, s->p, s->sens_dcomp + 2 * c, n, zs, ph,
+                              ph + n, d_out);
+        }
     sea_d_add(TLP_NKIN, n, d_out, out);
 }
 
 /* The sea hooks of the stage table: the wave field from the grid, or summed over the components;
- * with d_out (not NULL) also its spatial derivatives (the direct sum: surface_d, elevations_d,
- * field_d). The direct elevations keep each component's phases at the points (cos, sin) for the field. */
+ * with d_out (not NULL) also its spatial derivatives (surface_d, elevations_d, field_d). The
+ * direct elevations keep each component's phases at the points (cos, sin) for the field. */
 static void tlp_sea_surface(void *sea, const double *tr, long n, const double *x, double *out, double *d_out)
 {
     tlp_sea *s = sea;
     if (d_out) { surface_d(s, tr, n, x, out, d_out); return; }
-    if (s->kin_n_t) { grid_surface(s, tr, n, x, out); return; }
+    if (s->kin_n_t) { grid_surface(s, tr, n, x, out, NULL); return; }
     for (long c = 0; c < s->n_comp; c++) tlp_model_surface(s->comps + TLP_NWAVE * c, tr, n, x, out);
 }
 
@@ -532,7 +636,7 @@ static void tlp_sea_elevations(void *sea, const double *tr, long n, const double
 {
     tlp_sea *s = sea;
     if (d_out) { elevations_d(s, tr, n, x, out, d_out); return; }
-    if (s->kin_n_t) { grid_elevations(s, tr, n, x, out); return; }
+    if (s->kin_n_t) { grid_elevations(s, tr, n, x, out, NULL); return; }
     for (long c = 0; c < s->n_comp; c++) {
         double *ph = s->phase + 2 * TLP_NWET * c;
         tlp_model_phases(s->comps + TLP_NWAVE * c, tr, n, x, ph);
@@ -544,8 +648,8 @@ static void tlp_sea_field(void *sea, const double *tr, long n, const double *x, 
                           double *d_out)
 {
     tlp_sea *s = sea;
-    if (d_out) { field_d(s, tr, n, zs, out, d_out); return; }
-    if (s->kin_n_t) { grid_field(s, tr, n, x, zs, out); return; }
+    if (d_out) { field_d(s, tr, n, x, zs, out, d_out); return; }
+    if (s->kin_n_t) { grid_field(s, tr, n, x, zs, out, NULL); return; }
     for (long c = 0; c < s->n_comp; c++) {
         const double *ph = s->phase + 2 * TLP_NWET * c;
         tlp_model_field(s->comps + TLP_NWAVE * c, s->aux + 3 * c, tr, s->p, n, zs, ph, ph + n, out);
@@ -668,12 +772,16 @@ int tlp_rhs(void *handle, double t, long n_state, const double *y, double *f, do
     return TLP_STATUS_OK;
 }
 
-/* Many right-hand sides at once (finite differences, benchmarks): y, f are n x n_state. */
+/* Many right-hand sides at once (finite differences, benchmarks): y, f are n x n_state; on a
+ * handle with sensitivities n_state may be the state's and 6 per direction, each row's
+ * directions' s then receiving s' = f_y s + f_p dp (their tangents, tests/test_time_gradients.py). */
 int tlp_rhs_many(void *handle, long n, long n_state, const double *t, const double *y, double *f)
 {
-    if (!handle || n < 0 || n_state != ((tlp_sea *)handle)->n_state) return TLP_STATUS_BAD_RUN;
+    const tlp_sea *s = handle;
+    if (!s || n < 0 || (n_state != s->n_state && n_state != s->n_state + 6 * s->n_sens)) return TLP_STATUS_BAD_RUN;
+    const long n_dir = n_state == s->n_state ? 0 : s->n_sens;
     double acc[TLP_NACC];
-    for (long i = 0; i < n; i++) rhs(handle, t[i], y + n_state * i, f + n_state * i, acc, NULL, NULL, 0);
+    for (long i = 0; i < n; i++) rhs(handle, t[i], y + n_state * i, f + n_state * i, acc, NULL, NULL, n_dir);
     return TLP_STATUS_OK;
 }
 

@@ -194,10 +194,6 @@ def check_gradients(spec: dict, x=None) -> dict:
         exact = spectral(platform, spec["sea"], spec["fields"], spec["options"], omegas=spec["omegas"])
         fd = sg.finite_differences(platform, spec["sea"], spec["fields"], spec["omegas"], spec["options"])
         out["spectral"] = sg.relative_error(exact, fd)
-        if spec["options"].hydro_model == "morison":
-            out["time_domain"], out["time_domain_note"] = time_gradients.check(platform, spec["sea"], spec["fields"],
-                                                                              spec["options"])
-        else:
-            out["time_domain_note"] = (f"hydro = {spec['options'].hydro_model}: a run's sensitivities follow Morison's "
-                                       "inertia only, not MacCamy-Fuchs's factors, which move with the diameter")
+        out["time_domain"], out["time_domain_note"] = time_gradients.check(platform, spec["sea"], spec["fields"],
+                                                                          spec["options"])
     return out

@@ -460,26 +460,28 @@ def spectral_gradient_cost(rows, rounds=3):
 
 
 def time_gradient_cost(rows, rounds=3):
-    """tlpgen.time_gradients on the MIT/NREL TLP, a 300 s run (Dormand-Prince, the direct sum) in
-    load case 2's regular wave and in a JONSWAP (Hs 1.5 m, Tp 9.5 s, a 300 s record; taut: at 2 m its
-    Morison model's pitch resonance slackens the fore and aft tendons, at 6.6 m 172 times): the time of
-    the run's statistics with their exact gradient over 1, 4 and 8 fields (forward sensitivities
-    in the driver), and of Richardson-extrapolated central differences of whole runs (4 runs a
-    field), over the time of the statistics alone (one run); medians of ``rounds`` interleaved
-    rounds."""
+    """tlpgen.time_gradients on the MIT/NREL TLP (Dormand-Prince): a 300 s run in load case 2's
+    regular wave, in a JONSWAP (Hs 1.5 m, Tp 9.5 s, a 300 s record; taut: at 2 m its Morison
+    model's pitch resonance slackens the fore and aft tendons, at 6.6 m 172 times) summed directly
+    and on the kinematics grid, and a 1 h run of that JONSWAP on the grid: the time of the run's
+    statistics with their exact gradient over 1, 4 and 8 fields (forward sensitivities in the
+    driver), and of Richardson-extrapolated central differences of whole runs (4 runs a field),
+    over the time of the statistics alone (one run); medians of ``rounds`` interleaved rounds."""
     from ..sea import Jonswap
     from ..time_gradients import finite_differences, time_domain
     pl, case = Platform.preset("mit_nrel_tlp"), load_case(2)
-    run = dict(duration=300.0, dt=0.1, ramp=60.0)
     out = {}
-    for label, sea in (("regular", None), ("jonswap", Jonswap(hs=1.5, tp=9.5, tmax=300.0))):
+    for label, duration, kinematics in (("regular", 300.0, "direct"), ("jonswap", 300.0, "direct"),
+                                        ("jonswap grid", 300.0, "grid"), ("jonswap 1 h grid", 3600.0, "grid")):
+        sea = None if label == "regular" else Jonswap(hs=1.5, tp=9.5, tmax=duration)
+        run = dict(duration=duration, dt=0.1, ramp=60.0, kinematics=kinematics)
         first = time_domain(pl, case, (), sea=sea, **run)      # the libraries loaded, the window fixed
         hold = dict(sea=sea, t_start=first["t_start"], ks_rho=first["ks_rho"], **run)
         eval_s, cost = _gradient_rounds(lambda: time_domain(pl, case, (), **hold),
                                         lambda f: time_domain(pl, case, f, **hold),
                                         lambda f: finite_differences(pl, case, f, **hold), rounds)
         out[label] = dict(eval_s=eval_s, components=first["result"].kinematics["n_components"],
-                          events=len(first["result"].events), cost=cost)
+                          events=len(first["result"].events), cost=cost, duration=duration, kinematics=kinematics)
     rows["time_gradient"] = out
 
 
@@ -595,7 +597,7 @@ def main(argv=None):
     gradient_cost(rows, args.rounds, 20 if big else 2)
     spectral_gradient_cost(rows, 3 if big else 1)
     time_gradient_cost(rows, 3 if big else 1)
-    optimize_cost(rows, args.rounds)
+    optimize_cost(rows, min(args.rounds, 3))       # the differences: about a minute a round
     keep()
     print("  gradients timed", flush=True)
     rows["wave_load_quadrature_rel_err"], rows["wave_load_quadrature_worst_case"] = \
@@ -687,17 +689,18 @@ def main(argv=None):
            f"exact / Richardson central differences, over one evaluation ({r['spectral_gradient_eval_s']:.2f} s)",
            f"{g['exact']:.2f} / {g['fd']:.1f}", "cost")
           for n, g in ((int(k), v) for k, v in r["spectral_gradient_cost"].items())],
-        *[(f"design gradient of a run's statistics (means, sigmas, peaks, KS tension minimum; MIT/NREL TLP, 300 s, "
-           f"{'load case 2' if label == 'regular' else 'JONSWAP 1.5 m / 9.5 s'}, {t['components']} component"
-           f"{'s' if t['components'] > 1 else ''}, {t['events']} slack events) over {n} field{'s' if n > 1 else ''}: "
+        *[(f"design gradient of a run's statistics (means, sigmas, peaks, KS tension minimum; MIT/NREL TLP, "
+           f"{t['duration']:g} s, {'load case 2' if label == 'regular' else 'JONSWAP 1.5 m / 9.5 s'}, "
+           f"{t['components']} component{'s' if t['components'] > 1 else ''} {'summed directly' if t['kinematics'] == 'direct' else 'on the grid'}, "
+           f"{t['events']} slack events) over {n} field{'s' if n > 1 else ''}: "
            f"forward sensitivities / Richardson central differences of runs, over one run ({t['eval_s']:.2f} s; "
            f"target 1 + 0.5 n = {1 + 0.5 * n:g})", f"{g['exact']:.2f} / {g['fd']:.1f}", "cost")
           for label, t in r["time_gradient"].items() for n, g in ((int(k), v) for k, v in t["cost"].items())],
-        (f"optimize_model1 (2 variables, no time-domain check): exact gradients "
+        (f"optimize_model1 (2 variables, the sea's spectral constraint, no time-domain check): exact gradients "
          f"({r['optimize_evaluations']['exact']} evaluations, {r['optimize_iterations']['exact']} iterations) / "
          f"scipy's forward differences ({r['optimize_evaluations']['differences']} evaluations, "
          f"{r['optimize_iterations']['differences']} iterations; designs within {r['optimize_design_difference']:.0e})",
-         f"{1e3 * r['optimize_s']['exact']:.0f} / {1e3 * r['optimize_s']['differences']:.0f} ms",
+         f"{r['optimize_s']['exact']:.1f} / {r['optimize_s']['differences']:.1f} s",
          f"{r['optimize_ratio']:.1f}"),
         (f"wave-load quadrature error, grid {r['grid']['n_column']}/{r['grid']['n_spoke']}/{r['grid']['n_keel']} "
          f"vs 64/32/32, worst of 3 platforms x 3 load cases ({r['wave_load_quadrature_worst_case']})",

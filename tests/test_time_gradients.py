@@ -206,6 +206,37 @@ def test_a_run_on_the_grid_has_the_direct_sums_gradient():
     tg.time_domain(MODEL1, load_case(2), ("tether_ea",), kinematics="grid", options=MCF, **kw)
 
 
+def test_rhs_tangents_refuse_bad_input_in_one_line():
+    """Shapes, non-finite numbers, a grid without its sea, potential flow and MacCamy-Fuchs's
+    diameter on a grid: one InputError each, never NaN tangents or a numpy traceback."""
+    from tlpgen import kinematics as K
+    from tlpgen.waves import model_components
+    sea = Jonswap(hs=2.0, tp=9.5, seed=1)
+    comps4 = sea.components(MODEL1.site, 600.0)
+    model = CompiledModel(MODEL1, load_case(2), MCF)
+    grid = K.build(model, model_components(comps4, MODEL1.diameter / 2, MODEL1.hydro.cm, True),
+                   sea.record_length(600.0), sea.dt)
+    y, S, dp = np.zeros(6), np.eye(6)[:1], np.zeros((1, len(model.p)))
+    moving_d = dp.copy()
+    moving_d[0, model.index("D")] = 1.0
+    for args, kw, words in [
+            ((0.0, y[:3], S, dp), {}, r"y of shape \(3,\)"), ((0.0, np.r_[y, 0.0], S, dp), {}, r"y of shape \(7,\)"),
+            ((np.array([0.0, 1.0]), y, S, dp), {}, "t"), ((None, y, S, dp), {}, "t"),
+            ((0.0, y + np.nan, S, dp), {}, "y of shape .* non-finite"), ((0.0, y, S + np.inf, dp), {}, "s of shape"),
+            ((0.0, y, S, dp + np.inf), {}, "dp of shape .* non-finite"), ((0.0, y, np.eye(6)[:2], dp), {}, "s must be 1 x 6"),
+            ((0.0, y, S, np.zeros((1, 3))), {}, "dp of 1 to"), ((0.0, y, S, dp, sea), {}, "sea = "),
+            ((0.0, y, S, dp), dict(grid=grid), "grid is of a sea of"),
+            ((0.0, y, S, moving_d, comps4), dict(grid=grid), "kinematics = 'direct' for a direction that moves")]:
+        with pytest.raises(InputError, match=words):
+            model.rhs_tangents(*args, **kw)
+    model.rhs_tangents(0.0, y, S, moving_d, comps4)                  # summed directly: followed
+    model.radiation = object()                # as a potential-flow model has (without its BEM solve here)
+    with pytest.raises(InputError, match="no potential flow"):
+        model.rhs_tangents(0.0, y, S, dp)
+    with pytest.raises(InputError, match="the check runs a sea state"):
+        tg.check(MODEL1, None, ("diameter",))
+
+
 def test_backends_agree():
     case = wave(2.0)
     a, b = (tg.time_domain(MODEL1, case, ("diameter", "tether_ea"), backend=be, **RK4) for be in ("sympy", "casadi"))

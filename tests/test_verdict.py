@@ -171,6 +171,8 @@ def test_the_criteria_utilisations_are_their_formulas():
     one = evaluate_group(_rows(t_low=(0.0, 2e6), gamma=1.0), {}, criteria({"tendon_min_tension": {"margin": 0}}))
     one = {e["criterion"]: e for e in one}["tendon_min_tension"]
     assert one["utilisation"] < 1 and one["passed"] is False and "1 of 2 seeds went slack" in one["note"]
+    from tlpgen.verdict.report import utilisation_text       # the one-line verdict says why u < 1 fails
+    assert utilisation_text(one) == f"{one['utilisation']:.4g}, but 1 of 2 seeds went slack"
     # a duration asked of a method that falls back (Gumbel needs 5 seeds): not assessed, not 1 h taken for 3 h
     c3 = criteria({"extremes": {"method": "gumbel", "target_s": 10800}, "tendon_strength": {"mbl": 2e7}})
     strength = {e["criterion"]: e for e in evaluate_group(_rows(), {}, c3)}["tendon_strength"]

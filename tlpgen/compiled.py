@@ -25,6 +25,19 @@ from .waves import maccamy_fuchs_diameter_derivatives, model_components, regular
 NO_WIND = (1.0, np.zeros(1))
 
 
+def _finite(name, value, shape, what):
+    """value as a float array of ``shape`` (None: any), all finite; else one InputError naming it."""
+    try:
+        a = np.asarray(value, float)
+    except (TypeError, ValueError):
+        a = None
+    if a is None or a.dtype == object or (shape is not None and a.shape != shape) or not np.all(np.isfinite(a)):
+        given = f"of shape {a.shape}{'' if np.all(np.isfinite(a)) else ' with non-finite values'}" \
+            if a is not None and a.ndim else f"= {value!r:.60}"
+        raise InputError(f"{name} {given}: must be {what}, finite")
+    return a
+
+
 class Handle:
     """A persistent handle on a run (the driver's tlp_open): the sea's per-component constants,
     the wet points and the tables are set up once and every right-hand side reuses them, through
@@ -228,22 +241,53 @@ class CompiledModel:
         return maccamy_fuchs_diameter_derivatives(self.sea() if sea is None else sea, self.platform.diameter / 2,
                                                   self.platform.hydro.cm, self.options.mcf)
 
+    def sensitivity_fields(self, dp, sea=None, grid=None, what: str = "tangents") -> dict:
+        """The driver's fields for forward sensitivities along the directions dp (n x TLP_NP):
+        n_sens, sens_p and sens_dcomp (:meth:`diameter_derivatives` of the sea's components, n x 4,
+        default the case's); checked: 1 to MAX_SENS finite directions, no potential flow, and with
+        MacCamy-Fuchs on a kinematics ``grid`` no direction that moves the diameter (the grid holds
+        the field, not its derivative along the factors). ``what`` names the input in errors."""
+        limit = contract().limits["MAX_SENS"]
+        dp = np.asarray(dp, float) if np.ndim(dp) == 2 else np.full((0, 0), np.nan)
+        if dp.shape[1:] != (len(self.p),) or not 1 <= len(dp) <= limit:
+            raise InputError(f"{what}: dp of 1 to {limit} directions, n x {len(self.p)}, not shape {np.shape(dp)}")
+        if not np.all(np.isfinite(dp)):
+            raise InputError(f"{what}: dp must be finite")
+        if self.radiation is not None:
+            raise InputError(f"{what}: forward sensitivities need no potential flow (hydro = morison or mcf, not "
+                             "potential: its coefficients come from a BEM solve)")
+        if grid is not None and self.options.mcf and np.any(dp[:, self.index("D")] != 0):
+            raise InputError(f"{what}: MacCamy-Fuchs's factors move with the column's diameter, and the kinematics "
+                             "grid holds the field, not its derivative along them: kinematics = 'direct' for a "
+                             "direction that moves the diameter with hydro = mcf")
+        return dict(n_sens=len(dp), sens_p=np.ascontiguousarray(dp), sens_dcomp=self.diameter_derivatives(sea).ravel())
+
     def rhs_tangents(self, t, y, s, dp, sea=None, grid=None):
         """(f(t, y) (6), s' = f_y s + f_p dp (n x 6)) along n directions: the states' tangents s
         (n x 6) and the parameters' dp (n x TLP_NP), by the stages in tangent mode (MODEL.md
-        section 10.4); ``grid``: a KinematicsGrid of the sea (its B-splines' derivatives)."""
-        s, dp = np.atleast_2d(np.asarray(s, float)), np.atleast_2d(np.asarray(dp, float))
-        n = len(s)
-        if s.shape != (n, 6) or dp.shape != (n, len(self.p)) or not 1 <= n <= contract().limits["MAX_SENS"]:
-            raise InputError(f"rhs_tangents: s (n x 6) and dp (n x {len(self.p)}) of 1 to "
-                             f"{contract().limits['MAX_SENS']} directions")
-        fields = dict(n_sens=n, sens_p=np.ascontiguousarray(dp), sens_dcomp=self.diameter_derivatives(sea).ravel())
+        section 10.4); sea: components (n x 4, default the load case's); ``grid``: a
+        KinematicsGrid of that sea (its B-splines' derivatives)."""
+        t = check_number("t", t, "a finite time, s")
+        y = _finite("y", y, (6,), "the state's 6 numbers (surge m, heave m, pitch rad, their rates)")
+        dp = np.atleast_2d(_finite("dp", dp, None, f"n x {len(self.p)} numbers"))
+        s = np.atleast_2d(_finite("s", s, None, "n x 6 numbers"))
+        if s.shape != (len(dp), 6):
+            raise InputError(f"rhs_tangents: s must be {len(dp)} x 6 (a state tangent per direction of dp), not "
+                             f"shape {s.shape}")
+        if sea is not None:
+            sea = _finite("sea", sea, None, "components n x 4 (A m, omega rad/s, k 1/m, phase rad)")
+            if sea.ndim > 2 or sea.size % 4:
+                raise InputError(f"rhs_tangents: sea must be components n x 4, not shape {sea.shape}")
+            sea = sea.reshape(-1, 4)
+        if grid is not None and (sea is None or len(sea) != grid.n_comp):
+            raise InputError(f"rhs_tangents: grid is of a sea of {grid.n_comp} components: give them as sea")
+        fields = self.sensitivity_fields(dp, sea, grid, "rhs_tangents")
         h = Handle(self.lib, self.run_config(sea, **(grid.run_fields() if grid is not None else {}), **fields))
         h.grid = grid                      # its boxes outlive the handle
-        yy = np.zeros(h.n_state + 6 * n)
-        yy[:6], yy[h.n_state:] = np.asarray(y, float)[:6], s.ravel()
+        yy = np.zeros(h.n_state + 6 * len(dp))
+        yy[:6], yy[h.n_state:] = y, s.ravel()
         f = h.rhs_many([t], yy)[0]
-        return f[:6], f[h.n_state:].reshape(n, 6)
+        return f[:6], f[h.n_state:].reshape(len(dp), 6)
 
     def wave_loads(self, t, y, sea=None):
         """The wave loads (F_x N, F_z N, M_y N m) at (t, y) for a sea of components (default the case's)."""

@@ -123,25 +123,19 @@ def simulate(platform: Platform, case: LoadCase, settings: RunSettings | None = 
 
 def _sensitivity_fields(model, tangents, kin_grid, n, atol, components):
     """The run's sensitivity fields (derivation/contract.py: n_sens, sens_p, sens_dcomp, sens_y0,
-    sens_atol) of ``tangents`` = (dp, dy0), and the array that receives them (n x directions x 6);
-    none without (sens_dcomp: CompiledModel.diameter_derivatives)."""
+    sens_atol) of ``tangents`` = (dp, dy0), checked (CompiledModel.sensitivity_fields), and the
+    array that receives them (n x directions x 6); none without."""
     if tangents is None:
         return {}, None
-    dp, dy0 = (np.atleast_2d(np.asarray(a, float)) for a in tangents)
-    n_p, limit = len(model.p), contract().limits["MAX_SENS"]
-    if dp.shape[1] != n_p or dy0.shape != (len(dp), 6) or not 1 <= len(dp) <= limit:
-        raise InputError(f"tangents: (dp, dy0) of 1 to {limit} directions, n x {n_p} and n x 6")
-    if not (np.all(np.isfinite(dp)) and np.all(np.isfinite(dy0))):
-        raise InputError("tangents: must be finite")
-    if model.radiation is not None:
-        raise InputError("tangents: a run's sensitivities need no potential flow (hydro = morison or mcf)")
-    if kin_grid is not None and model.options.mcf and np.any(dp[:, model.index("D")] != 0):
-        raise InputError("tangents: MacCamy-Fuchs's factors move with the column's diameter, and the kinematics grid "
-                         "holds the field, not its derivative along them: kinematics = 'direct' for a direction that "
-                         "moves the diameter with hydro = mcf")
-    return (dict(n_sens=len(dp), sens_p=np.ascontiguousarray(dp), sens_y0=np.ascontiguousarray(dy0),
-                 sens_dcomp=model.diameter_derivatives(components).ravel(),
-                 sens_atol=np.ascontiguousarray(atol, float)), np.empty((n, len(dp), 6)))
+    try:
+        dp, dy0 = (np.atleast_2d(np.asarray(a, float)) for a in tangents)
+    except (TypeError, ValueError):
+        raise InputError("tangents: (dp, dy0), n x TLP_NP and n x 6 numbers") from None
+    fields = model.sensitivity_fields(dp, components, kin_grid)
+    if dy0.shape != (len(dp), 6) or not np.all(np.isfinite(dy0)):
+        raise InputError(f"tangents: dy0 must be {len(dp)} x 6 finite numbers, not shape {dy0.shape}")
+    return (dict(fields, sens_y0=np.ascontiguousarray(dy0), sens_atol=np.ascontiguousarray(atol, float)),
+            np.empty((n, len(dp), 6)))
 
 
 def hydro_info(model, kin_grid) -> dict:

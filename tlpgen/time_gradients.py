@@ -258,6 +258,9 @@ def check(platform: Platform, sea, fields, options: ModelOptions | None = None) 
     stay taut (the gradient is the same code), and says so. Returns (the largest relative error,
     what was compared)."""
     import dataclasses
+    from .sea import SeaState
+    if not isinstance(sea, SeaState):
+        raise InputError(f"sea = {sea!r:.80}: the check runs a sea state (a tlpgen.sea.SeaState: Jonswap, ...)")
     if hasattr(sea, "tmax"):
         sea = dataclasses.replace(sea, tmax=CHECK_RUN["duration"])
     case = LoadCase(wave_height=0.0, wind_speed=0.0)

@@ -350,20 +350,16 @@ static void z_locate(const tlp_grid_box *g, long n, const double *zs, int *zc, f
     const double ztop = g->z_top, idp = g->inv_depth;
     const float gg = g->g, g2 = g->g2, c4 = g->c4, c2 = g->c2, top = (float)(g->ns - 1);
     const int kmax = (int)g->ns - 2;
-    float r[TLP_NWET], dr[TLP_NWET];
+    float r[TLP_NWET], u[TLP_NWET];
     if (g->graded) {
 #pragma omp simd
         for (long i = 0; i < n; i++) {
-            float sig = (float)((ztop - zs[i]) * idp), a = g2 + c4 * sig, root = sqrtf(a > 0.0f ? a : 0.0f);
-            r[i] = (root - gg) * c2 * top;   /* (fmaxf would not vectorise) */
-            dr[i] = -(float)idp * top * c2 * c4 * 0.5f / (root > 0.0f ? root : 1.0f);
+            float sig = (float)((ztop - zs[i]) * idp), a = g2 + c4 * sig;
+            r[i] = (sqrtf(a > 0.0f ? a : 0.0f) - gg) * c2 * top;   /* (fmaxf would not vectorise) */
         }
     } else {
 #pragma omp simd
-        for (long i = 0; i < n; i++) {
-            r[i] = (float)((ztop - zs[i]) * idp) * top;
-            dr[i] = -(float)idp * top;
-        }
+        for (long i = 0; i < n; i++) r[i] = (float)((ztop - zs[i]) * idp) * top;
     }
 #pragma omp simd
     for (long i = 0; i < n; i++) {
@@ -373,17 +369,18 @@ static void z_locate(const tlp_grid_box *g, long n, const double *zs, int *zc, f
         int k = (int)rr;
         k = k > kmax ? kmax : k;
         zc[i] = (x >= 0.0f) & (x <= top) ? k : -1;
-        bspline3(rr - (float)k, zw + i, TLP_NWET);
+        u[i] = rr - (float)k;
+        bspline3(u[i], zw + i, TLP_NWET);
     }
     if (zdw)
-        for (long i = 0; i < n; i++) {
-            const float x = r[i];
-            float rr = x >= 0.0f ? x : 0.0f;
-            rr = rr <= top ? rr : 0.0f;
-            int k = (int)rr;
-            k = k > kmax ? kmax : k;
-            bspline3_du(rr - (float)k, zdw + i, TLP_NWET);
-            for (int a = 0; a < 4; a++) zdw[a * TLP_NWET + i] *= dr[i];
+        for (long i = 0; i < n; i++) {   /* dr/dz'; a graded axis's root sqrt(g^2 + c4 sigma) is r / (c2 top) + g */
+            float dr = -(float)idp * top;
+            if (g->graded) {
+                const float root = r[i] / (c2 * top) + gg;
+                dr *= c2 * c4 * 0.5f / (root > 0.0f ? root : 1.0f);
+            }
+            bspline3_du(u[i], zdw + i, TLP_NWET);
+            for (int a = 0; a < 4; a++) zdw[a * TLP_NWET + i] *= dr;
         }
 }
 
@@ -395,19 +392,19 @@ static inline float line_eval(const float *line, long nc, long i, const float *w
     return nc == 6 ? e + (w[4 * stride] * q[4] + w[5 * stride] * q[5]) : e;
 }
 
-/* The direct sum at one point (x, z'): its elevation, or its kinematics added to out (stride n);
+/* The direct sum at one point (x, z'): its elevation, or its kinematics, added to out (stride n);
  * with d (not NULL: a run's sensitivities) written there instead with their derivatives (the
  * elevation's d/dx at d[stride]; the field's in field_d's layout, field j's derivative a at
  * d[((a + 1) TLP_NKIN + j) stride]). */
-static double direct_elevation(const tlp_sea *s, const double *tr, double x, double *d, long stride)
+static void direct_elevation(const tlp_sea *s, const double *tr, double x, double *out, long stride, double *d)
 {
     double eta[2] = {0.0, 0.0};
     for (long c = 0; c < s->n_comp; c++) {
         if (d) tlp_model_surface_dx(s->comps + TLP_NWAVE * c, tr, 1, &x, eta);
         else tlp_model_surface(s->comps + TLP_NWAVE * c, tr, 1, &x, eta);
     }
-    if (d) { d[0] = eta[0]; d[stride] = eta[1]; return 0.0; }
-    return eta[0];
+    if (d) { d[0] = eta[0]; d[stride] = eta[1]; }
+    else *out += eta[0];
 }
 
 static void direct_field(const tlp_sea *s, const double *tr, double x, double zs, double *out, long stride, double *d)
@@ -445,8 +442,7 @@ static void grid_surface(tlp_sea *s, const double *tr, long n, const double *x, 
             d_out[i] = e;
             d_out[n + i] = tr[1] * g->inv_dx * line_eval(line, g->nc, cell, dw, 1);
         } else {
-            if (d_out) direct_elevation(s, tr, x[i], d_out + i, n);
-            else out[i] += direct_elevation(s, tr, x[i], NULL, 0);
+            direct_elevation(s, tr, x[i], out + i, n, d_out ? d_out + i : NULL);
             s->n_offgrid++;
         }
     }
@@ -485,8 +481,7 @@ static void grid_elevations(tlp_sea *s, const double *tr, long n, const double *
         }
         for (long i = p0; outside && i < p1; i++)
             if (s->x_cell[i] < 0) {
-                if (d_out) direct_elevation(s, tr, x[i], d_out + i, n);
-                else out[i] += direct_elevation(s, tr, x[i], NULL, 0);
+                direct_elevation(s, tr, x[i], out + i, n, d_out ? d_out + i : NULL);
                 s->n_offgrid++;
                 outside--;
             }

@@ -26,11 +26,13 @@ def _num(v, unit=""):
 
 def utilisation_text(e) -> str:
     """A criterion's utilisation as text: 4 significant digits ('inf' past any limit, 'over 0' for a
-    share above a limit of 0, which has no ratio)."""
+    share above a limit of 0, which has no ratio), and the reason of a failure that u does not show
+    (a seed whose tendon went slack, with the extreme still inside its limit)."""
     u = e["utilisation"]
     if u is None:
         return "over 0" if e["passed"] is False else "-"
-    return "inf" if not math.isfinite(u) else f"{u:.4g}"
+    text = "inf" if not math.isfinite(u) else f"{u:.4g}"
+    return f"{text}, but {e['reason']}" if e["passed"] is False and e.get("reason") else text
 
 
 def _u(e):

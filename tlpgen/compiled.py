@@ -248,8 +248,8 @@ class CompiledModel:
         MacCamy-Fuchs on a kinematics ``grid`` no direction that moves the diameter (the grid holds
         the field, not its derivative along the factors). ``what`` names the input in errors."""
         limit = contract().limits["MAX_SENS"]
-        dp = np.asarray(dp, float) if np.ndim(dp) == 2 else np.full((0, 0), np.nan)
-        if dp.shape[1:] != (len(self.p),) or not 1 <= len(dp) <= limit:
+        dp = np.asarray(dp, float)
+        if dp.ndim != 2 or dp.shape[1] != len(self.p) or not 1 <= len(dp) <= limit:
             raise InputError(f"{what}: dp of 1 to {limit} directions, n x {len(self.p)}, not shape {np.shape(dp)}")
         if not np.all(np.isfinite(dp)):
             raise InputError(f"{what}: dp must be finite")

@@ -459,11 +459,12 @@ def spectral_gradient_cost(rows, rounds=3):
     rows["spectral_gradient_frequencies"] = len(omegas)
 
 
-def time_gradient_cost(rows, rounds=3):
-    """tlpgen.time_gradients on the MIT/NREL TLP (Dormand-Prince): a 300 s run in load case 2's
-    regular wave, in a JONSWAP (Hs 1.5 m, Tp 9.5 s, a 300 s record; taut: at 2 m its Morison
-    model's pitch resonance slackens the fore and aft tendons, at 6.6 m 172 times) summed directly
-    and on the kinematics grid, and a 1 h run of that JONSWAP on the grid: the time of the run's
+def time_gradient_cost(rows, rounds=3, short=300.0, long=3600.0):
+    """tlpgen.time_gradients on the MIT/NREL TLP (Dormand-Prince): a ``short`` run (s) in load
+    case 2's regular wave, in a JONSWAP (Hs 1.5 m, Tp 9.5 s, a record as long; taut: at 2 m its
+    Morison model's pitch resonance slackens the fore and aft tendons, at 6.6 m 172 times) summed
+    directly and on the kinematics grid, and a ``long`` run of that JONSWAP on the grid (a ramp of
+    60 s, or a third of a shorter run): the time of the run's
     statistics with their exact gradient over 1, 4 and 8 fields (forward sensitivities in the
     driver), and of Richardson-extrapolated central differences of whole runs (4 runs a field),
     over the time of the statistics alone (one run); medians of ``rounds`` interleaved rounds."""
@@ -471,10 +472,10 @@ def time_gradient_cost(rows, rounds=3):
     from ..time_gradients import finite_differences, time_domain
     pl, case = Platform.preset("mit_nrel_tlp"), load_case(2)
     out = {}
-    for label, duration, kinematics in (("regular", 300.0, "direct"), ("jonswap", 300.0, "direct"),
-                                        ("jonswap grid", 300.0, "grid"), ("jonswap 1 h grid", 3600.0, "grid")):
+    for label, duration, kinematics in (("regular", short, "direct"), ("jonswap", short, "direct"),
+                                        ("jonswap grid", short, "grid"), ("jonswap long grid", long, "grid")):
         sea = None if label == "regular" else Jonswap(hs=1.5, tp=9.5, tmax=duration)
-        run = dict(duration=duration, dt=0.1, ramp=60.0, kinematics=kinematics)
+        run = dict(duration=duration, dt=0.1, ramp=min(60.0, duration / 3), kinematics=kinematics)
         first = time_domain(pl, case, (), sea=sea, **run)      # the libraries loaded, the window fixed
         hold = dict(sea=sea, t_start=first["t_start"], ks_rho=first["ks_rho"], **run)
         eval_s, cost = _gradient_rounds(lambda: time_domain(pl, case, (), **hold),
@@ -485,13 +486,21 @@ def time_gradient_cost(rows, rounds=3):
     rows["time_gradient"] = out
 
 
-def optimize_cost(rows, rounds=5):
+def optimize_cost(rows, rounds=5, in_the_sea=True):
     """tlpgen/examples/optimize_model1.yaml solved (no time-domain check) with the exact gradients
     and with scipy's forward differences of the same values, in interleaved rounds: the time
-    (median) and the model evaluations of each, and the designs' largest relative difference."""
+    (median) and the model evaluations of each, and the designs' largest relative difference.
+    Not ``in_the_sea`` (the quick bench's smoke run): its sea and sea constraint left out, its
+    tendons' pretension bounded at rest instead (7 MN), a minute's differences spared."""
     from importlib.resources import files
-    from ..optimizer import load, optimize
-    spec = load(Path(str(files("tlpgen.examples") / "optimize_model1.yaml")))
+    from ..optimizer import optimize, parse
+    from ..yamlio import load_file
+    path = Path(str(files("tlpgen.examples") / "optimize_model1.yaml"))
+    data = {k: v for k, v in load_file(path, "optimisation file").items() if k != "check"}
+    if not in_the_sea:
+        data = {**{k: v for k, v in data.items() if k != "sea"}, "constraints": {"tension_min": 7.0e6}}
+    spec = parse(data, source=str(path), base=path.parent)
+    rows["optimize_in_the_sea"] = in_the_sea
     optimize(spec, progress=None)                          # the libraries loaded
     times, runs = {"exact": [], "differences": []}, {}
     for _ in range(rounds):
@@ -596,8 +605,8 @@ def main(argv=None):
     print("  verdict timed", flush=True)
     gradient_cost(rows, args.rounds, 20 if big else 2)
     spectral_gradient_cost(rows, 3 if big else 1)
-    time_gradient_cost(rows, 3 if big else 1)
-    optimize_cost(rows, min(args.rounds, 3))       # the differences: about a minute a round
+    time_gradient_cost(rows, 3 if big else 1, 300.0 if big else 60.0, 3600.0 if big else 120.0)
+    optimize_cost(rows, min(args.rounds, 3), in_the_sea=big)       # the sea's differences: about a minute a round
     keep()
     print("  gradients timed", flush=True)
     rows["wave_load_quadrature_rel_err"], rows["wave_load_quadrature_worst_case"] = \
@@ -696,7 +705,8 @@ def main(argv=None):
            f"forward sensitivities / Richardson central differences of runs, over one run ({t['eval_s']:.2f} s; "
            f"target 1 + 0.5 n = {1 + 0.5 * n:g})", f"{g['exact']:.2f} / {g['fd']:.1f}", "cost")
           for label, t in r["time_gradient"].items() for n, g in ((int(k), v) for k, v in t["cost"].items())],
-        (f"optimize_model1 (2 variables, the sea's spectral constraint, no time-domain check): exact gradients "
+        (f"optimize_model1 (2 variables, constrained {'in the design sea' if r['optimize_in_the_sea'] else 'at rest'}, "
+         f"no time-domain check): exact gradients "
          f"({r['optimize_evaluations']['exact']} evaluations, {r['optimize_iterations']['exact']} iterations) / "
          f"scipy's forward differences ({r['optimize_evaluations']['differences']} evaluations, "
          f"{r['optimize_iterations']['differences']} iterations; designs within {r['optimize_design_difference']:.0e})",

@@ -1,4 +1,6 @@
 """Shared fixtures: the three platforms and the model evaluated in both engines."""
+import signal
+
 import numpy as np
 import pytest
 
@@ -9,6 +11,13 @@ from tlpgen.options import PRINTED_READINGS, STRETCH_MODES, ModelOptions
 from tlpgen.params import LoadCase
 
 PLATFORMS = ("model1", "model2", "model3")
+
+# A suite started in the background (nohup, a shell's &, some CI runners) inherits SIGINT ignored,
+# and so would every child it starts: the interrupt tests send Ctrl-C to those children, which must
+# take it as a user's terminal would (a caught signal is reset to the default in a child, an
+# ignored one stays ignored).
+if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
 @pytest.fixture(scope="session")

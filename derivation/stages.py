@@ -248,12 +248,12 @@ def _c_dot(name):
             "acc": "dot_acc"}.get(name, "dot_" + name)
 
 
-def c_source(flat, points, head, held=HELD):
+def c_source(flat, points, head):
     """generated/tlp_model_stages.h: the stages as one C function the driver calls, and the
     prototypes of the driver's sea hooks. With ``n_dir`` directions the same function also gives
     the right-hand side's tangents along them (derivation/tangents.py: each stage's ``_jvp``
     piece; a sea hook given d_out, not NULL, also writes there its value and then its spatial
-    derivatives, computed once); ``held``: the arguments whose tangent is zero."""
+    derivatives, computed once); the arguments in HELD have no tangent."""
     sig = Signatures(flat, points)
     lo_c = {"wet": ("0", "TLP_NWET"), "line": ("0", "TLP_NLINE"), "keel": ("TLP_NLINE", "TLP_NWET"),
             "tower": ("0", "TLP_NTOWER"), "probe": ("0", "1")}
@@ -305,7 +305,7 @@ def c_source(flat, points, head, held=HELD):
             args = [_c_buffer(ARGS[a]) for a in sig.flat[st.fn]]
             lines.append(f"    {contract.PREFIX}_{st.fn}({', '.join(args + [_c_buffer(st.out)])});")
             if st.fn != "ramp":
-                dots = [_c_dot(ARGS[a]) for a in sig.flat[st.fn] if a not in held]
+                dots = [_c_dot(ARGS[a]) for a in sig.flat[st.fn] if a not in HELD]
                 tangent.append(f"{contract.PREFIX}_{st.fn}_jvp({', '.join(args + dots + [_c_dot(st.out)])});")
             continue
         scalars = sig.points[st.fn][0]
@@ -322,7 +322,7 @@ def c_source(flat, points, head, held=HELD):
             continue
         args = [_c_buffer(ARGS[a]) for a in scalars]
         lines.append(f"    {contract.PREFIX}_{st.fn}({', '.join(args)}, {n}, {', '.join(cols)}, {_c_buffer(st.out)});")
-        dots = [_c_dot(ARGS[a]) for a in scalars if a not in held]
+        dots = [_c_dot(ARGS[a]) for a in scalars if a not in HELD]
         dcols, _ = point_columns(st, True)
         tangent.append(f"{contract.PREFIX}_{st.fn}_jvp({', '.join(args + dots)}, {n}, {', '.join(cols + dcols)}, "
                        f"{_c_dot(st.out)});")

@@ -220,10 +220,11 @@ def test_rhs_tangents_refuse_bad_input_in_one_line():
     moving_d = dp.copy()
     moving_d[0, model.index("D")] = 1.0
     for args, kw, words in [
-            ((0.0, y[:3], S, dp), {}, r"y of shape \(3,\)"), ((0.0, np.r_[y, 0.0], S, dp), {}, r"y of shape \(7,\)"),
+            ((0.0, y[:3], S, dp), {}, r"y = .*got shape \(3,\)"),
+            ((0.0, np.r_[y, 0.0], S, dp), {}, r"y = .*got shape \(7,\)"),
             ((np.array([0.0, 1.0]), y, S, dp), {}, "t"), ((None, y, S, dp), {}, "t"),
-            ((0.0, y + np.nan, S, dp), {}, "y of shape .* non-finite"), ((0.0, y, S + np.inf, dp), {}, "s of shape"),
-            ((0.0, y, S, dp + np.inf), {}, "dp of shape .* non-finite"), ((0.0, y, np.eye(6)[:2], dp), {}, "s must be 1 x 6"),
+            ((0.0, y + np.nan, S, dp), {}, "y = .*nan.*must be"), ((0.0, y, S + np.inf, dp), {}, "s = .*inf.*must be"),
+            ((0.0, y, S, dp + np.inf), {}, "dp = .*inf.*must be"), ((0.0, y, np.eye(6)[:2], dp), {}, "s must be 1 x 6"),
             ((0.0, y, S, np.zeros((1, 3))), {}, "dp of 1 to"), ((0.0, y, S, dp, sea), {}, "sea = "),
             ((0.0, y, S, dp), dict(grid=grid), "grid is of a sea of"),
             ((0.0, y, S, moving_d, comps4), dict(grid=grid), "kinematics = 'direct' for a direction that moves")]:

@@ -15,7 +15,7 @@ import numpy as np
 
 from .build import load
 from .contract import WAVE_LOADS, contract
-from .errors import InputError, check_number
+from .errors import InputError, check_number, shown
 from .inputs import parameter_values
 from .options import ModelOptions
 from .params import LoadCase, Platform
@@ -23,19 +23,19 @@ from .sea import run_components
 from .waves import maccamy_fuchs_diameter_derivatives, model_components, regular_components
 
 NO_WIND = (1.0, np.zeros(1))
+STATE_PART = "3 finite numbers (surge, heave, pitch)"   # q (m, m, rad) or its rates, as wave_loads takes them
 
 
-def _finite(name, value, shape, what):
-    """value as a float array of ``shape`` (None: any), all finite; else one InputError naming it."""
+def _numbers(name, value, shape, what):
+    """value as a float array of ``shape`` (None: any), every entry finite; else one InputError:
+    "name = value: must be what, got shape ..."."""
     try:
-        a = np.asarray(value, float)
-    except (TypeError, ValueError):
-        a = None
-    if a is None or a.dtype == object or (shape is not None and a.shape != shape) or not np.all(np.isfinite(a)):
-        given = f"of shape {a.shape}{'' if np.all(np.isfinite(a)) else ' with non-finite values'}" \
-            if a is not None and a.ndim else f"= {value!r:.60}"
-        raise InputError(f"{name} {given}: must be {what}, finite")
-    return a
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError, OverflowError):
+        raise InputError(f"{name} = {shown(value)}: must be {what}") from None
+    if (shape is not None and arr.shape != shape) or not np.all(np.isfinite(arr)):
+        raise InputError(f"{name} = {shown(value)}: must be {what}, got shape {arr.shape}")
+    return arr
 
 
 class Handle:
@@ -268,14 +268,14 @@ class CompiledModel:
         section 10.4); sea: components (n x 4, default the load case's); ``grid``: a
         KinematicsGrid of that sea (its B-splines' derivatives)."""
         t = check_number("t", t, "a finite time, s")
-        y = _finite("y", y, (6,), "the state's 6 numbers (surge m, heave m, pitch rad, their rates)")
-        dp = np.atleast_2d(_finite("dp", dp, None, f"n x {len(self.p)} numbers"))
-        s = np.atleast_2d(_finite("s", s, None, "n x 6 numbers"))
+        y = _numbers("y", y, (6,), "the state's 6 finite numbers (surge m, heave m, pitch rad, their rates)")
+        dp = np.atleast_2d(_numbers("dp", dp, None, f"n x {len(self.p)} finite numbers"))
+        s = np.atleast_2d(_numbers("s", s, None, "n x 6 finite numbers"))
         if s.shape != (len(dp), 6):
             raise InputError(f"rhs_tangents: s must be {len(dp)} x 6 (a state tangent per direction of dp), not "
                              f"shape {s.shape}")
         if sea is not None:
-            sea = _finite("sea", sea, None, "components n x 4 (A m, omega rad/s, k 1/m, phase rad)")
+            sea = _numbers("sea", sea, None, "components n x 4 (A m, omega rad/s, k 1/m, phase rad), finite")
             if sea.ndim > 2 or sea.size % 4:
                 raise InputError(f"rhs_tangents: sea must be components n x 4, not shape {sea.shape}")
             sea = sea.reshape(-1, 4)
@@ -301,7 +301,7 @@ def wave_loads(platform: Platform, sea, t: float, q, qd, backend: str = "sympy",
     if not isinstance(platform, Platform):
         raise InputError(f"platform = {platform!r}: must be a tlpgen.Platform")
     is_case = isinstance(sea, LoadCase)
-    q, qd = _state_part("q", q), _state_part("qd", qd)
+    q, qd = (_numbers(name, v, (3,), STATE_PART) for name, v in (("q", q), ("qd", qd)))
     check_number("t", t, "a finite time, s")
     if q[1] - platform.draft > 0:
         raise InputError(f"q = {list(q)}: a heave of {q[1]:g} m lifts the keel ({platform.draft:g} m draft) out of "
@@ -312,22 +312,11 @@ def wave_loads(platform: Platform, sea, t: float, q, qd, backend: str = "sympy",
     return model.wave_loads(float(t), np.concatenate([q, qd]), None if is_case else sea)
 
 
-def _state_part(name, value):
-    """Three finite numbers (surge m, heave m, pitch rad, or their rates), else one message."""
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError, OverflowError):
-        raise InputError(f"{name} = {value!r}: must be 3 numbers (surge, heave, pitch)") from None
-    if arr.shape != (3,) or not np.all(np.isfinite(arr)):
-        raise InputError(f"{name} = {value!r}: must be 3 finite numbers (surge, heave, pitch), got shape {arr.shape}")
-    return arr
-
-
 def restoring(platform: Platform, q, backend: str = "sympy"):
     """Compiled model-B restoring force R(q) (N, N, N m), Eqs. 1-14."""
     if not isinstance(platform, Platform):
         raise InputError(f"platform = {platform!r}: must be a tlpgen.Platform")
-    return CompiledModel(platform, backend=backend).restoring(_state_part("q", q))
+    return CompiledModel(platform, backend=backend).restoring(_numbers("q", q, (3,), STATE_PART))
 
 
 RESONANCE_MARGIN = 1.1    # a hull's BEM mesh resolves 1.1 x its pitch frequency

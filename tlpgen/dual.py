@@ -87,6 +87,13 @@ def sqrt(x):
     return math.sqrt(x)
 
 
+def field_scales(values) -> np.ndarray:
+    """Each design field's scale, max(|value|, 1) in its unit: a relative change of a field is one
+    of its scale (the tangents' directions, the differences' steps, the gradient checks' weights;
+    a field at 0 still has a step)."""
+    return np.maximum(np.abs(np.asarray(values, float)), 1.0)
+
+
 def value_and_tangent(x, n: int):
     """(value, tangent of n entries) of a Dual or a plain number (whose tangent is 0)."""
     return (x.value, x.tangent) if isinstance(x, Dual) else (float(x), np.zeros(n))

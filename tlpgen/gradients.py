@@ -24,7 +24,7 @@ import numpy as np
 import scipy.linalg
 
 from .compiled import CompiledModel
-from .dual import Dual, value_and_tangent
+from .dual import Dual, field_scales, value_and_tangent
 from .errors import InputError, check_number
 from .inputs import ADDED_MASS, parameter_values
 from .linear import equilibrium, undamped_modes
@@ -89,12 +89,6 @@ def parameter_tangents(model: CompiledModel, fields) -> np.ndarray:
     damping = [model.index(name) for name in ("c11", "c33", "c55")]
     P[damping] = model.lib.call("damping_p", model.p).reshape(3, -1) @ P
     return P
-
-
-def field_scales(values) -> np.ndarray:
-    """Each field's scale, max(|value|, 1) in its unit: a relative change of a field is one of its
-    scale (the differences' steps, the gradient checks' weights; a field at 0 still has a step)."""
-    return np.maximum(np.abs(np.asarray(values, float)), 1.0)
 
 
 def _split(J, n_q=3):
@@ -198,7 +192,7 @@ def relative_error(exact: dict, fd: dict) -> float:
     """The largest difference of two gradients (:func:`at_rest`'s with its values, and another's),
     each quantity's (a DOF of the equilibrium, a leg's tension, a period) relative to its largest
     change per unit relative change of a field, x df/dx, or to :data:`NEGLIGIBLE` of its value
-    (:data:`NEGLIGIBLE_POSITION` for the equilibrium); x is the field's scale (:func:`field_scales`)."""
+    (:data:`NEGLIGIBLE_POSITION` for the equilibrium); x is the field's scale (tlpgen.dual.field_scales)."""
     x = field_scales(exact["field_values"])
     rows = [(exact["d_equilibrium"][i], fd["d_equilibrium"][i], NEGLIGIBLE_POSITION / NEGLIGIBLE) for i in range(3)]
     rows += [(exact["d_tension"][i], fd["d_tension"][i], exact["tension"][i]) for i in range(len(exact["tension"]))]

@@ -25,10 +25,9 @@ from __future__ import annotations
 import numpy as np
 
 from .compiled import CompiledModel
-from .dual import value_and_tangent
+from .dual import field_scales, value_and_tangent
 from .errors import InputError, check_number
-from .gradients import MORISON_C, Seeded, at_rest, check_fields, field_scales, parameter_tangents, richardson, \
-    worst_relative
+from .gradients import MORISON_C, Seeded, at_rest, check_fields, parameter_tangents, richardson, worst_relative
 from .options import ModelOptions
 from .params import Platform
 from .rao import excitation_model

@@ -39,10 +39,9 @@ from __future__ import annotations
 import numpy as np
 
 from .compiled import CompiledModel
-from .dual import value_and_tangent
+from .dual import field_scales, value_and_tangent
 from .errors import InputError, SimulationError, check_number
-from .gradients import MORISON_C, Seeded, at_rest, check_fields, field_scales, parameter_tangents, richardson, \
-    worst_relative
+from .gradients import MORISON_C, Seeded, at_rest, check_fields, parameter_tangents, richardson, worst_relative
 from .options import ModelOptions, settings_and_options
 from .params import LoadCase, Platform
 from .sim import simulate, starts_at_equilibrium
@@ -56,7 +55,7 @@ STATES = ("surge", "heave", "pitch")
 
 def directions(model: CompiledModel, fields) -> tuple:
     """(dp, x): each field's parameter tangent times its scale x (n x TLP_NP; a relative change,
-    tlpgen.gradients.field_scales) and the scales. The sea's parameters (manifest:
+    tlpgen.dual.field_scales) and the scales. The sea's parameters (manifest:
     sea_parameters) must not move."""
     P = parameter_tangents(model, fields)
     for name in model.lib.manifest["sea_parameters"]:
@@ -223,7 +222,7 @@ def finite_differences(platform: Platform, case: LoadCase, fields, step: float =
 def relative_error(exact: dict, *fds: dict) -> float:
     """The largest difference of time-domain gradients, each statistic's relative to its largest
     change per unit relative change of a field, x df/dx (x the field's scale,
-    tlpgen.gradients.field_scales), or to NEGLIGIBLE of its value; with several references
+    tlpgen.dual.field_scales), or to NEGLIGIBLE of its value; with several references
     (differences at several steps), per statistic the closest (each step has its own failure:
     a larger one averages over a kink, a smaller one rounds)."""
     if "field_scales" not in exact or not fds or any(f.get("fields") != exact["fields"] for f in fds):

@@ -14,6 +14,7 @@ import sys
 
 import numpy as np
 
+from ..dual import field_scales
 from .coefficients import hull_key
 from .store import cache_path, coefficients, shipped_path
 
@@ -33,7 +34,7 @@ def coefficient_tangents(platform, fields, mesh: str, omegas=None, step: float =
         out.update(dA=np.zeros((w, n, 3, 3)), B=np.zeros((w, n, 3, 3)), X=np.zeros((w, n, 3), complex))
     for k, f in enumerate(fields):
         x = getattr(platform, f)
-        scale = max(abs(x), 1.0)          # the field's scale, as tlpgen.gradients.field_scales's
+        scale = float(field_scales(x))
         moved = dataclasses.replace(platform, **{f: x + step * scale})
         h = (step if hull_key(moved, mesh) != hull_key(platform, mesh) else KEPT_STEP) * scale
         pair = [dataclasses.replace(platform, **{f: x + s * h}) for s in (1, -1)]

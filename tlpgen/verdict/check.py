@@ -119,8 +119,8 @@ def evaluate_group(rows, details, criteria) -> list:
                             f"weight {weight:.4g} N): T_mean {tb_mean:.4g} N, T_min {t_min:.4g} N, at rest "
                             f"{t0b:.4g} N; u = {gamma:g} (T_mean - T_min) / (T_mean - limit)")
         if slack_seeds and entry["passed"] is not None:      # a tendon that lost its tension fails, whatever the method
-            entry.update(passed=False, reason=f"{slack_seeds} of {len(rows)} seeds went slack",
-                         note=entry["note"] + f"; {slack_seeds} of {len(rows)} seeds went slack (bottom tension 0): fails")
+            reason = f"{slack_seeds} of {len(rows)} seeds went slack"
+            entry.update(passed=False, reason=reason, note=entry["note"] + f"; {reason} (bottom tension 0): fails")
         out.append(entry)
     c, high = criteria.get("tendon_strength"), characteristic(rows, details, "tension_max", "N", ex)
     t_mean = float(np.mean([r["tension_mean_N"] for r in rows]))

@@ -23,7 +23,7 @@ from sympy.printing.c import C99CodePrinter
 from . import contract, stages, tangents
 from . import model as m
 from .linearised import TETHER_PARAMETERS, all_functions
-from .mathns import CasadiMath, Dag, SymPyMath
+from .mathns import CasadiMath, Dag, SymPyMath, Tangent
 from .pieces import point_functions
 from .stamp import GENERATED, stamp, write_if_changed
 
@@ -76,9 +76,11 @@ def _sympy_body(name, args, outs, points=(), kind="each"):
     outputs added to out[j n + i] (kind "each"), written there (kind "set") or summed over the
     points into out[j] (kind "sum")."""
     dag = outs if isinstance(outs, Dag) else None
-    temps_in, outs = (dag.temps, dag.outputs) if dag else ([], outs)
+    tangent = outs.seed if isinstance(outs, Tangent) else None
+    temps_in, outs = (dag.temps, dag.outputs) if dag else ([], outs.outputs if tangent else outs)
     arg_symbols = {s for _, syms in args for s in syms} | {s for _, s in points} | {s for s, _ in temps_in}
     used = set().union(*(sp.sympify(e).free_symbols for e in list(outs) + [e for _, e in temps_in]))
+    used |= {tangent[s] for s in used if tangent and s in tangent}
     if used - arg_symbols:
         raise GenerationError(f"{name}: free symbols that are no argument: {sorted(map(str, used - arg_symbols))}")
     rename, lines = {}, []
@@ -93,7 +95,8 @@ def _sympy_body(name, args, outs, points=(), kind="each"):
     exprs = [sp.sympify(e).xreplace(rename) for e in outs]
     if points:
         reads = [f"const double {a}_i = {a}[i];" for a, _ in points]
-        return "\n".join(lines + _unswitched_loop(exprs, invariant, reads, kind))
+        seed = {rename[s]: rename[d] for s, d in tangent.items() if s in rename} if tangent else None
+        return "\n".join(lines + _unswitched_loop(exprs, invariant, reads, kind, seed=seed))
     if dag:
         temps, reduced = [(t, sp.sympify(e).xreplace(rename)) for t, e in temps_in], exprs
     else:
@@ -121,9 +124,11 @@ def _hoist_calls(exprs, invariant):
     return [e.xreplace(found) for e in exprs], [(sym, node) for node, sym in found.items()]
 
 
-def _unswitched_loop(exprs, invariant, reads, kind, indent="    "):
+def _unswitched_loop(exprs, invariant, reads, kind, indent="    ", seed=None):
     """The point loop, once per branch of each Piecewise whose conditions are loop-invariant
-    (a parameter switch): gcc vectorises a loop without such selects, not one with them."""
+    (a parameter switch): gcc vectorises a loop without such selects, not one with them. With
+    ``seed`` ({symbol: tangent symbol}) the loop gives the derivative of exprs along it instead,
+    in forward mode over each branch's own temporaries (:meth:`SymPyMath.forward`)."""
     pr = _Printer()
     switches = [node for e in exprs for node in sp.preorder_traversal(e)
                 if isinstance(node, sp.Piecewise) and all(c.free_symbols <= invariant for _, c in node.args)]
@@ -136,11 +141,13 @@ def _unswitched_loop(exprs, invariant, reads, kind, indent="    "):
                                                        else f"}} else if ({pr.doprint(cond)}) {{")
             branch = {node: node.args[k][0] for node in same}
             lines.append(indent + head)
-            lines += _unswitched_loop([x.xreplace(branch) for x in exprs], invariant, reads, kind, indent + "    ")
+            lines += _unswitched_loop([x.xreplace(branch) for x in exprs], invariant, reads, kind, indent + "    ", seed)
         return lines + [indent + "}"]
     exprs, hoisted = _hoist_calls(exprs, invariant)
     temps, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("c_"), order="none")
     temps = hoisted + temps
+    if seed is not None:
+        temps, reduced = SymPyMath().forward(temps, reduced, seed)
     fixed, varying, known = [], [], set(invariant)
     for sym, val in temps:   # temporaries of the scalar arguments alone go before the loop
         line = f"const double {sym} = {pr.doprint(val)};"
@@ -256,14 +263,14 @@ def _header(tables, loops, head):
     for name, (args, points, outs, kind) in loops.items():
         sizes = ", ".join(f"{a}[{len(s)}]" for a, s in args)
         lines.append(f"/* {name}: ({sizes}; n points: {', '.join(a for a, _ in points)}) -> "
-                     f"{STORE[kind].format(j='j')} output j (of {len(outs)}) of point i{', summed' if kind == 'sum' else ''} */")
+                     f"{STORE[kind].format(j='j')} output j (of {_n_out(outs)}) of point i{', summed' if kind == 'sum' else ''} */")
         lines.append(_signature(name, args, points) + ";")
     lines += ["", "#endif", ""]
     return "\n".join(lines)
 
 
 def _n_out(outs):
-    return len(outs.outputs if isinstance(outs, Dag) else outs)
+    return len(outs.outputs if isinstance(outs, (Dag, Tangent)) else outs)
 
 
 def _manifest_entry(args, outs):

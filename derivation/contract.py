@@ -216,6 +216,14 @@ FUNCTIONS = (
      "n right-hand sides (finite differences, benchmarks); returns the status"),
     ("tlp_simulate", "int", (("run", "const tlp_run *", None, "the run"), ("out", "tlp_out *", None, "its outputs")),
      "a whole run (tlp_out's arrays receive it); returns the status"),
+    ("tlp_tensions", "void", (("p", "const double *", "NP", "parameters, TLP_NP"), ("n", "long", None, "rows"),
+                              ("y", "const double *", "n * 6", "states"),
+                              ("tension", "double *", "n * NLEGS", "each leg's top tension, N"),
+                              ("n_dir", "long", None, "directions (0: the tensions alone)"),
+                              ("s", "const double *", "n * n_dir * 6", "the states' sensitivities along them"),
+                              ("dp", "const double *", "n_dir * NP", "the directions' parameter tangents"),
+                              ("d_tension", "double *", "n * NLEGS * n_dir", "the tensions' tangents T_q s + T_p dp, N")),
+     "the legs' tensions at n states and their tangents along n_dir directions (statistics of runs)"),
 )
 
 

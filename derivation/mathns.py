@@ -17,6 +17,15 @@ class Dag:
     outputs: list
 
 
+@dataclass
+class Tangent:
+    """The derivative of ``outputs`` along ``seed`` ({symbol: its tangent symbol}), for a point
+    loop's printer to take by :meth:`SymPyMath.forward` once it has split the loop at its
+    parameter switches (derivation/codegen.py)."""
+    outputs: list
+    seed: dict
+
+
 def _sympy_extrema():
     """fmax, fmin and fabs as SymPy functions that stay unevaluated (SymPy's Max and Min query the
     arguments' assumptions on every construction and substitution, which dominated the
@@ -127,25 +136,56 @@ class SymPyMath:
 
     def jvp_dag(self, exprs, vars_, tangents):
         """sum_j d exprs / d vars_j tangents_j (the derivative along a direction) as a :class:`Dag`:
-        :meth:`jacobian_dag`'s forward mode with one tangent, so it grows with the graph alone."""
+        :meth:`forward` over the expressions' common subexpressions, so it grows with the graph alone."""
         sp = self.sp
         temps, reduced = sp.cse([sp.sympify(e) for e in exprs], symbols=sp.numbered_symbols("c_"), order="none")
-        seed = dict(zip(vars_, tangents))
-        deriv, out, names = {}, list(temps), sp.numbered_symbols("d_")
+        return Dag(*self.forward(temps, reduced, dict(zip(vars_, tangents))))
 
-        def grad(e):
-            terms = [self._diff(e, s) * (seed[s] if s in seed else deriv[s]) for s in e.free_symbols
-                     if s in seed or deriv.get(s) is not None]
-            return sp.Add(*terms) if terms else sp.Integer(0)
-        for s, e in temps:
-            g = grad(e)
-            if g == 0:
-                deriv[s] = None
-            else:
-                d = next(names)
-                out.append((d, g))
-                deriv[s] = d
-        return Dag(out, [grad(e) for e in reduced])
+    def forward(self, temps, exprs, seed):
+        """Forward mode over one temporary per operation: every node of ``temps`` [(symbol,
+        expression)] and ``exprs`` (shared nodes once) becomes a temporary of atoms, and its
+        tangent the sum of its partial derivatives times its arguments' tangents (``seed``: the
+        inputs' {symbol: tangent}), so the tangent is a small multiple of the graph's size where
+        differentiating whole trees repeats their subexpressions in every partial. A branch's
+        condition is kept (its derivative is none). Returns (temporaries, d exprs along seed)."""
+        sp = self.sp
+        names, dnames = sp.numbered_symbols("s_"), sp.numbered_symbols("t_")
+        out, memo, dot = [], {}, dict(seed)
+
+        logical = (sp.core.relational.Relational, sp.logic.boolalg.BooleanFunction)
+
+        def condition(c):           # a condition stays one expression (of atoms), not a temporary
+            if isinstance(c, sp.core.relational.Relational):
+                return c.func(atom(c.lhs), atom(c.rhs))
+            return c.func(*[condition(a) for a in c.args]) if c.args else memo.get(c, c)
+
+        def atom(e):
+            if e.is_Atom or not e.free_symbols:     # a constant (pi / 4) stays in its expression
+                return memo.get(e, e)
+            if isinstance(e, logical):
+                return condition(e)
+            if e not in memo:
+                if isinstance(e, sp.UnevaluatedExpr):
+                    memo[e] = atom(e.args[0])
+                    return memo[e]
+                if isinstance(e, sp.Piecewise):
+                    node = sp.Piecewise(*[(atom(v), condition(c)) for v, c in e.args])
+                    parts = [(dot.get(v, sp.Integer(0)), c) for v, c in node.args]
+                    d = sp.Integer(0) if all(v == 0 for v, _ in parts) else sp.Piecewise(*parts)
+                else:   # a product of many factors as products of two: a tangent of two terms each
+                    args = (sp.Mul(*e.args[:-1]), e.args[-1]) if isinstance(e, sp.Mul) and len(e.args) > 2 else e.args
+                    node = e.func(*[atom(a) for a in args])
+                    d = sp.Add(*[self._diff(node, a) * dot[a] for a in node.free_symbols if a in dot])
+                sym = next(names)
+                out.append((sym, node))
+                if d != 0:
+                    dot[sym] = next(dnames)
+                    out.append((dot[sym], d))
+                memo[e] = sym
+            return memo[e]
+        for t, v in temps:
+            memo[t] = atom(v)
+        return out, [dot.get(atom(e), sp.Integer(0)) for e in exprs]
 
     def derivatives(self, exprs, vars_):
         """d exprs / d vars (row-major) as plain expressions, to be differentiated again."""

@@ -5,9 +5,14 @@ computes f_y s + f_p dp with the stages of :data:`derivation.stages.RHS` in tang
 the same pieces:
 
 - every piece a stage applies has a ``<piece>_jvp``: its outputs' directional derivative along
-  tangents of its arguments (``dot_<argument>``), by SymPy's or CasADi's forward mode of the
-  piece's own expressions. The time, the start-up ramp, the turbulence and the potential-flow
-  loads have none: they do not move with the design (:data:`derivation.stages.HELD`);
+  tangents of its arguments (``dot_<argument>``), by forward mode over the piece's own
+  expressions: CasADi's, or SymPy's over one temporary per operation
+  (:meth:`derivation.mathns.SymPyMath.forward`; a point loop's after the printer has split it at
+  its parameter switches, so a :class:`derivation.mathns.Tangent` until then), whose size is a
+  small multiple of the piece's where differentiating whole trees and eliminating common
+  subexpressions after made line_loads' tangent take 8 times its piece's time (perf). The time, the start-up
+  ramp, the turbulence and the potential-flow loads have none: they do not move with the design
+  (:data:`derivation.stages.HELD`);
 - the sea hooks with their spatial derivatives at the wet points, summed over the components
   like the hooks themselves (the direct sum), each one component's value and then its
   derivatives, in one loop that shares their transcendentals: ``surface_dx`` (eta, d eta / dx
@@ -27,6 +32,7 @@ from __future__ import annotations
 
 from . import model as m
 from . import stages
+from .mathns import Tangent
 from .pieces import point_functions
 from .stages import HELD
 
@@ -46,8 +52,8 @@ def _seeds(ns, args, prefix=PREFIX):
 
 
 def _along(ns, outs, seed, dag):
-    """sum_j d outs / d v_j seed[v_j]: a :class:`derivation.mathns.Dag` (``dag``, flat pieces in
-    SymPy) or plain expressions (point loops, whose CSE is the loop's own)."""
+    """sum_j d outs / d v_j seed[v_j]: a :class:`derivation.mathns.Dag` (``dag``; CasADi's are
+    graphs) or plain expressions (the sea hooks' derivatives, whose CSE is their loop's)."""
     if ns.name == "casadi" or dag:
         return ns.jvp_dag(list(outs), list(seed), list(seed.values()))
     sp = ns.sp
@@ -88,7 +94,8 @@ def point_tangents(ns):
         dots, seed = _seeds(ns, scalars)
         dpts = [(PREFIX + a, ns.symbol(PREFIX + str(s))) for a, s in pts]
         seed.update({s: d for (_, s), (_, d) in zip(pts, dpts)})
-        out[f"{name}_jvp"] = (list(scalars) + dots, list(pts) + dpts, _along(ns, outs, seed, dag=False), kind)
+        along = Tangent(list(outs), seed) if ns.name == "sympy" else _along(ns, outs, seed, dag=True)
+        out[f"{name}_jvp"] = (list(scalars) + dots, list(pts) + dpts, along, kind)
     out.update(_sea_derivatives(ns, loops))
     return out
 

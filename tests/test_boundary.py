@@ -87,6 +87,23 @@ def test_tlp_rhs_many_refuses_each_bad_output_array():
         fn(h._ptr, -1, 6, t, y, np.empty((4, 6)))
 
 
+def test_tlp_tensions_refuses_each_bad_output_array():
+    fn, n_legs = MODEL.lib.driver["tlp_tensions"], contract().n_legs
+    y, s, dp = np.zeros((3, 6)), np.zeros((3, 2, 6)), np.zeros((2, len(MODEL.p)))
+    for what, bad in _bad_outputs((3, n_legs)):
+        with pytest.raises(ContractError, match="tlp_tensions: argument tension"):
+            fn(MODEL.p, 3, y, bad, 2, s, dp, np.empty((3, n_legs, 2)))
+        assert np.all(np.asarray(bad) == SENTINEL), what
+    for what, bad in _bad_outputs((3, n_legs, 2)):
+        with pytest.raises(ContractError, match="tlp_tensions: argument d_tension"):
+            fn(MODEL.p, 3, y, np.empty((3, n_legs)), 2, s, dp, bad)
+        assert np.all(np.asarray(bad) == SENTINEL), what
+    with pytest.raises(ContractError, match="argument s: holds 30 values, needs 36"):
+        fn(MODEL.p, 3, y, np.empty((3, n_legs)), 2, s[:, :, :5], dp, np.empty((3, n_legs, 2)))
+    with pytest.raises(ContractError, match="negative"):
+        fn(MODEL.p, 3, y, np.empty((3, n_legs)), -1, s, dp, np.empty((3, n_legs, 2)))
+
+
 def test_a_struct_of_another_contract_instance_is_refused_with_its_name():
     other = Contract(manifest()["contract"], contract().constants)     # what a race used to make
     run = other.struct("tlp_run", **_run_values())

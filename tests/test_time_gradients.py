@@ -283,3 +283,33 @@ def test_differences_refuse_a_bad_step_and_reach_a_field_at_its_bound():
         assert exact[f"d_{key}"][0] == pytest.approx(fd[f"d_{key}"][0], rel=1e-4), key
     with pytest.raises(InputError, match="the same fields"):
         tg.relative_error(exact, {**fd, "fields": ("draft",)})
+
+
+def test_driver_tensions_and_their_tangents_match_the_generated_pieces_and_differences():
+    """tlp_tensions (the statistics' tensions, in C) against the generated tensions and
+    tensions_qp called row by row and composed here (T_q s + T_p dp), and against central
+    differences of the tensions along each direction; a slack leg's tension and tangent are 0."""
+    model = CompiledModel(MODEL1, load_case(2), MORISON_C)
+    dp, _ = tg.directions(model, fields_of(MODEL1))
+    rng = np.random.default_rng(3)
+    y = np.zeros((5, 6))
+    y[:, :3] = rng.normal(0, [2.0, 0.2, 0.02], (5, 3))
+    y[4, :3] = [-3.0, 0.1, -0.03]                           # leg 3 slack (test_one_step_tangent_...)
+    s = rng.normal(0, 1, (5, len(dp), 6))
+    T, dT = tg._tensions(model, y, s, dp)
+    legs = T.shape[1]
+    for r in range(len(y)):
+        assert np.allclose(T[r], model.lib.call("tensions", y[r, :3], model.p), rtol=0, atol=0)
+        J = model.lib.call("tensions_qp", y[r, :3], model.p).reshape(legs, -1)
+        want = J[:, :3] @ s[r, :, :3].T + J[:, 3:] @ dp.T
+        want[T[r] == 0] = 0.0
+        assert np.allclose(dT[r], want, rtol=1e-12, atol=1e-9 * np.abs(T).max())
+        for k in range(len(dp)):
+            h = 1e-6
+            at = lambda e: model.lib.call("tensions", y[r, :3] + e * s[r, k, :3], model.p + e * dp[k])
+            fd = (at(h) - at(-h)) / (2 * h)
+            taut = T[r] > 0
+            assert np.allclose(dT[r, taut, k], fd[taut], rtol=1e-5, atol=1e-6 * np.abs(T).max()), (r, k)
+    assert (T[4] == 0).any() and np.all(dT[4][T[4] == 0] == 0)
+    T0, none = tg._tensions(model, y, None, None)
+    assert none is None and np.array_equal(T0, T)

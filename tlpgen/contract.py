@@ -154,7 +154,8 @@ class Contract:
         self.n_legs = entry["n_legs"]
         self.limits = {lim["name"]: lim["value"] for lim in entry["limits"]}
         self.constants = {**constants, "NCHAN": len(self.channels), "NINFO": len(self.info),
-                          "NEVENT": len(self.events), "NACC": len(self.acc), **self.limits}
+                          "NEVENT": len(self.events), "NACC": len(self.acc), "NLEGS": self.n_legs,
+                          **self.limits}
         self.struct_fields = {s["name"]: [(f["name"], f["type"], f["size"]) for f in s["fields"]]
                               for s in entry["structs"]}
         self.structs = {name: type(name, (ctypes.Structure,), {"_fields_": [(n, _ctype(t)) for n, t, _ in fields]})

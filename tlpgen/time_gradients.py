@@ -49,7 +49,6 @@ from .verdict.measures import tendon_weight
 
 N_PEAKS = 10          # peaks averaged per channel
 KS_SHARPNESS = 50.0   # rho = KS_SHARPNESS / the bottom tension's standard deviation at the first design
-ROWS = 4096           # output rows per block of the tension tangents
 STATES = ("surge", "heave", "pitch")
 
 
@@ -126,7 +125,7 @@ def statistics(res, model: CompiledModel, fields, dp, scales, t_start: float, ks
         raise InputError(f"t_start = {t_start:g} s: the window must hold 3 or more output rows")
     y, S = res.y[keep], (res.sens[keep] if res.sens is not None else None)
     n, platform = len(fields), model.platform
-    tension, d_tension = _tensions(model, y[:, :3], S, dp)
+    tension, d_tension = _tensions(model, y, S, dp)
     weight = value_and_tangent(tendon_weight(Seeded.along(platform, fields) if n else platform), n)
     bottom = tension - weight[0]
     out = {}
@@ -188,20 +187,14 @@ def _peaks(v, dv, n_peaks):
     return top[pick].mean(), d_top.mean(0)
 
 
-def _tensions(model, q, S, dp):
-    """Each leg's top tension at the rows (n x legs, N) and, with S and the directions dp, its
-    tangents (n x legs x directions): T_q s + T_p dp (the generated tensions_qp), in blocks of
-    ROWS rows."""
-    lib, p = model.lib, model.p
-    T = lib.call_rows("tensions", q, p)
-    if dp is None:
-        return T, None
-    dT = np.empty(T.shape + (len(dp),))
-    for a in range(0, len(q), ROWS):
-        J = lib.call_rows("tensions_qp", q[a:a + ROWS], p).reshape(-1, T.shape[1], 3 + len(p))
-        dT[a:a + ROWS] = np.einsum("nla,nka->nlk", J[:, :, :3], S[a:a + ROWS, :, :3]) + J[:, :, 3:] @ dp.T
-    dT[T == 0] = 0.0      # a slack tendon without weight: |force| = 0 nearby, whose sqrt's derivative is 0/0
-    return T, dT
+def _tensions(model, y, S, dp):
+    """Each leg's top tension at the rows of y (n x legs, N) and, with S and the directions dp, its
+    tangents (n x legs x directions): T_q s + T_p dp (the driver's tlp_tensions)."""
+    n, n_dir, legs = len(y), (0 if dp is None else len(dp)), model.lib.manifest["contract"]["n_legs"]
+    T, dT = np.empty((n, legs)), np.empty((n, legs, n_dir))
+    model.lib.driver["tlp_tensions"](model.p, n, y[:, :6], T, n_dir, S if n_dir else np.empty(0),
+                                     dp if n_dir else np.empty(0), dT)
+    return T, (dT if n_dir else None)
 
 
 KEYS = tuple(f"{s}_{m}" for s in STATES for m in ("mean", "std", "peaks")) + \

@@ -780,6 +780,33 @@ int tlp_rhs_many(void *handle, long n, long n_state, const double *t, const doub
     return TLP_STATUS_OK;
 }
 
+/* Each leg's top tension at n states y (n x 6), tension (n x TLP_NLEGS), and with n_dir > 0 its
+ * tangents T_q s + T_p dp (the generated tensions_qp) along each row's sensitivities s (n x n_dir
+ * x 6) and the directions' dp (n_dir x TLP_NP): d_tension (n x TLP_NLEGS x n_dir); 0 where the
+ * tendon is slack (its |force| 0 nearby, whose sqrt's derivative is 0/0). */
+void tlp_tensions(const double *p, long n, const double *y, double *tension, long n_dir, const double *s,
+                  const double *dp, double *d_tension)
+{
+    double J[TLP_NLEGS * (3 + TLP_NP)];
+    for (long r = 0; r < n; r++) {
+        const double *q = y + 6 * r;
+        double *T = tension + TLP_NLEGS * r, *dT = d_tension + TLP_NLEGS * n_dir * r;
+        tlp_model_tensions(q, p, T);
+        if (n_dir <= 0) continue;
+        tlp_model_tensions_qp(q, p, J);
+        for (long l = 0; l < TLP_NLEGS; l++)
+            for (long k = 0; k < n_dir; k++) {
+                const double *J_l = J + (3 + TLP_NP) * l, *s_k = s + 6 * (n_dir * r + k), *dp_k = dp + TLP_NP * k;
+                double v = 0.0;
+                if (T[l] != 0.0) {
+                    for (int a = 0; a < 3; a++) v += J_l[a] * s_k[a];
+                    for (int a = 0; a < TLP_NP; a++) v += J_l[3 + a] * dp_k[a];
+                }
+                dT[l * n_dir + k] = v;
+            }
+    }
+}
+
 static int finite_n(const double *y, long n)
 {
     for (long i = 0; i < n; i++) if (!isfinite(y[i])) return 0;

@@ -170,11 +170,13 @@ class SymPyMath:
                     return memo[e]
                 if isinstance(e, sp.Piecewise):
                     node = sp.Piecewise(*[(atom(v), condition(c)) for v, c in e.args])
-                    parts = [(dot.get(v, sp.Integer(0)), c) for v, c in node.args]
-                    d = sp.Integer(0) if all(v == 0 for v, _ in parts) else sp.Piecewise(*parts)
                 else:   # a product of many factors as products of two: a tangent of two terms each
                     args = (sp.Mul(*e.args[:-1]), e.args[-1]) if isinstance(e, sp.Mul) and len(e.args) > 2 else e.args
                     node = e.func(*[atom(a) for a in args])
+                if isinstance(node, sp.Piecewise):     # (one whose branches became one temporary is none)
+                    parts = [(dot.get(v, sp.Integer(0)), c) for v, c in node.args]
+                    d = sp.Integer(0) if all(v == 0 for v, _ in parts) else sp.Piecewise(*parts)
+                else:
                     d = sp.Add(*[self._diff(node, a) * dot[a] for a in node.free_symbols if a in dot])
                 sym = next(names)
                 out.append((sym, node))

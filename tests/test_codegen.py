@@ -71,3 +71,32 @@ def test_generation_refuses_a_free_symbol_that_is_no_argument():
         _casadi_source({"f": ([("a", [cx])], [cx + cstray])}, {}, "/* test */")
     with pytest.raises(GenerationError, match="stray"):
         _casadi_source({}, {"f": ([("a", [cx])], [("y", cy)], [cx * cy + cstray], "each")}, "/* test */")
+
+
+def test_forward_mode_over_temporaries_is_sympys_derivative():
+    """SymPyMath.forward (the tangent pieces' forward mode) against SymPy's derivative of the
+    whole expressions at random points: products of many factors, a kept reciprocal, fmax, a
+    branch on a per-point value, one on a parameter, and a branch whose two sides become one
+    temporary (which must keep its tangent)."""
+    import numpy as np
+    import sympy as sp
+    ns = SymPyMath()
+    x, y, z, a = sp.symbols("x y z a")
+    dx, dy, dz, da = sp.symbols("dx dy dz da")
+    seed = {x: dx, y: dy, z: dz, a: da}
+    exprs = [sp.Rational(1, 4) * sp.pi * x * y * z ** 2 * a,
+             ns.reciprocal(sp.exp(x * y)) + sp.sqrt(x ** 2 + z ** 2 + 1),
+             ns.fmax(x * y, z) * sp.cos(a * x),
+             sp.Piecewise((x * sp.sin(y), x > z), (y * z, True)),
+             sp.Piecewise((x ** 3, a > 0.5), (x ** 2 * y, True)) + x * y,
+             sp.Piecewise((sp.UnevaluatedExpr(x * y), y > 0), (x * y, True))]
+    temps, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("c_"), order="none")
+    out, tangents = ns.forward(temps, reduced, seed)
+    rng = np.random.default_rng(5)
+    for _ in range(20):
+        values = dict(zip([x, y, z, a, dx, dy, dz, da], rng.normal(0, 1, 8)))
+        for t, v in out:
+            values[t] = float(sp.sympify(v).subs(values))
+        for e, d in zip(exprs, tangents):
+            want = sum(ns._diff(e.doit(), s) * seed[s] for s in (x, y, z, a))
+            assert float(sp.sympify(d).subs(values)) == pytest.approx(float(want.subs(values)), rel=1e-10, abs=1e-12)

@@ -147,7 +147,8 @@ def _unswitched_loop(exprs, invariant, reads, kind, indent="    ", seed=None):
     temps, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("c_"), order="none")
     temps = hoisted + temps
     if seed is not None:
-        temps, reduced = SymPyMath().forward(temps, reduced, seed)
+        temps, rows = SymPyMath().forward(temps, reduced, {v: [d] for v, d in seed.items()})
+        reduced = [row[0] for row in rows]
     fixed, varying, known = [], [], set(invariant)
     for sym, val in temps:   # temporaries of the scalar arguments alone go before the loop
         line = f"const double {sym} = {pr.doprint(val)};"

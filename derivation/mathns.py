@@ -103,61 +103,50 @@ class SymPyMath:
         return SymPyMath._fmax(a, b)
 
     def jacobian_dag(self, exprs, vars_):
-        """d exprs / d vars (row-major) as a :class:`Dag`: SymPy's derivatives of each common
-        subexpression of exprs, chained in forward mode (a temporary's derivative is the sum of
-        its partial derivatives times its arguments' derivatives). Its size grows with the graph,
+        """d exprs / d vars (row-major) as a :class:`Dag`: :meth:`forward` with a unit tangent per
+        variable, over the expressions' common subexpressions. Its size grows with the graph,
         where differentiating the whole trees and then eliminating common subexpressions took
         minutes for the still-water right-hand side."""
-        sp = self.sp
-        temps, reduced = sp.cse([sp.sympify(e) for e in exprs], symbols=sp.numbered_symbols("c_"), order="none")
-        index = {v: j for j, v in enumerate(vars_)}
-        deriv, out, names = {}, list(temps), sp.numbered_symbols("d_")
-
-        def grad(e):
-            used = [s for s in e.free_symbols if s in index or s in deriv]
-            partial = {s: self._diff(e, s) for s in used}
-            rows = []
-            for j in range(len(vars_)):
-                terms = [partial[s] for s in used if index.get(s) == j]
-                terms += [partial[s] * deriv[s][j] for s in used if s in deriv and deriv[s][j] is not None]
-                rows.append(sp.Add(*terms) if terms else None)
-            return rows
-        for s, e in temps:
-            syms = []
-            for g in grad(e):
-                if g is None or g == 0:
-                    syms.append(None)
-                else:
-                    d = next(names)
-                    out.append((d, g))
-                    syms.append(d)
-            deriv[s] = syms
-        return Dag(out, [g if g is not None else sp.Integer(0) for e in reduced for g in grad(e)])
+        one = [[self.sp.Integer(int(j == k)) for k in range(len(vars_))] for j in range(len(vars_))]
+        temps, rows = self.forward(*self._cse(exprs), dict(zip(vars_, one)))
+        return Dag(temps, [d for row in rows for d in row])
 
     def jvp_dag(self, exprs, vars_, tangents):
         """sum_j d exprs / d vars_j tangents_j (the derivative along a direction) as a :class:`Dag`:
         :meth:`forward` over the expressions' common subexpressions, so it grows with the graph alone."""
+        temps, rows = self.forward(*self._cse(exprs), {v: [t] for v, t in zip(vars_, tangents)})
+        return Dag(temps, [row[0] for row in rows])
+
+    def _cse(self, exprs):
         sp = self.sp
-        temps, reduced = sp.cse([sp.sympify(e) for e in exprs], symbols=sp.numbered_symbols("c_"), order="none")
-        return Dag(*self.forward(temps, reduced, dict(zip(vars_, tangents))))
+        return sp.cse([sp.sympify(e) for e in exprs], symbols=sp.numbered_symbols("c_"), order="none")
 
     def forward(self, temps, exprs, seed):
         """Forward mode over one temporary per operation: every node of ``temps`` [(symbol,
         expression)] and ``exprs`` (shared nodes once) becomes a temporary of atoms, and its
-        tangent the sum of its partial derivatives times its arguments' tangents (``seed``: the
-        inputs' {symbol: tangent}), so the tangent is a small multiple of the graph's size where
-        differentiating whole trees repeats their subexpressions in every partial. A branch's
-        condition is kept (its derivative is none). Returns (temporaries, d exprs along seed)."""
+        tangent along each direction the sum of its partial derivatives times its arguments'
+        tangents (``seed``: the inputs' {symbol: [tangent along each direction]}), so the tangent
+        is a small multiple of the graph's size where differentiating whole trees repeats their
+        subexpressions in every partial. A branch's condition is kept (its derivative is none).
+        Returns (temporaries, [d expr along each direction] for each of exprs)."""
         sp = self.sp
         names, dnames = sp.numbered_symbols("s_"), sp.numbered_symbols("t_")
         out, memo, dot = [], {}, dict(seed)
-
+        zero = [sp.Integer(0)] * (len(next(iter(seed.values()))) if seed else 0)
         logical = (sp.core.relational.Relational, sp.logic.boolalg.BooleanFunction)
 
         def condition(c):           # a condition stays one expression (of atoms), not a temporary
             if isinstance(c, sp.core.relational.Relational):
                 return c.func(atom(c.lhs), atom(c.rhs))
             return c.func(*[condition(a) for a in c.args]) if c.args else memo.get(c, c)
+
+        def tangents(node):
+            if isinstance(node, sp.Piecewise):     # (one whose branches became one temporary is none)
+                parts = [(dot.get(v, zero), c) for v, c in node.args]
+                return [sp.Integer(0) if all(d[k] == 0 for d, _ in parts) else sp.Piecewise(*[(d[k], c) for d, c in parts])
+                        for k in range(len(zero))]
+            partial = {a: self._diff(node, a) for a in node.free_symbols if a in dot}
+            return [sp.Add(*[partial[a] * dot[a][k] for a in partial if dot[a][k] != 0]) for k in range(len(zero))]
 
         def atom(e):
             if e.is_Atom or not e.free_symbols:     # a constant (pi / 4) stays in its expression
@@ -173,21 +162,20 @@ class SymPyMath:
                 else:   # a product of many factors as products of two: a tangent of two terms each
                     args = (sp.Mul(*e.args[:-1]), e.args[-1]) if isinstance(e, sp.Mul) and len(e.args) > 2 else e.args
                     node = e.func(*[atom(a) for a in args])
-                if isinstance(node, sp.Piecewise):     # (one whose branches became one temporary is none)
-                    parts = [(dot.get(v, sp.Integer(0)), c) for v, c in node.args]
-                    d = sp.Integer(0) if all(v == 0 for v, _ in parts) else sp.Piecewise(*parts)
-                else:
-                    d = sp.Add(*[self._diff(node, a) * dot[a] for a in node.free_symbols if a in dot])
                 sym = next(names)
                 out.append((sym, node))
-                if d != 0:
-                    dot[sym] = next(dnames)
-                    out.append((dot[sym], d))
+                d = tangents(node)
+                if any(v != 0 for v in d):
+                    dot[sym] = []
+                    for v in d:
+                        dot[sym].append(v if v == 0 else next(dnames))
+                        if v != 0:
+                            out.append((dot[sym][-1], v))
                 memo[e] = sym
             return memo[e]
         for t, v in temps:
             memo[t] = atom(v)
-        return out, [dot.get(atom(e), sp.Integer(0)) for e in exprs]
+        return out, [dot.get(atom(e), zero) for e in exprs]
 
     def derivatives(self, exprs, vars_):
         """d exprs / d vars (row-major) as plain expressions, to be differentiated again."""

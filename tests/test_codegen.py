@@ -91,7 +91,8 @@ def test_forward_mode_over_temporaries_is_sympys_derivative():
              sp.Piecewise((x ** 3, a > 0.5), (x ** 2 * y, True)) + x * y,
              sp.Piecewise((sp.UnevaluatedExpr(x * y), y > 0), (x * y, True))]
     temps, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("c_"), order="none")
-    out, tangents = ns.forward(temps, reduced, seed)
+    out, rows = ns.forward(temps, reduced, {s: [d] for s, d in seed.items()})
+    tangents = [row[0] for row in rows]
     rng = np.random.default_rng(5)
     for _ in range(20):
         values = dict(zip([x, y, z, a, dx, dy, dz, da], rng.normal(0, 1, 8)))

@@ -39,6 +39,7 @@ from __future__ import annotations
 import numpy as np
 
 from .compiled import CompiledModel
+from .contract import contract
 from .dual import field_scales, value_and_tangent
 from .errors import InputError, SimulationError, check_number
 from .gradients import MORISON_C, Seeded, at_rest, check_fields, parameter_tangents, richardson, worst_relative
@@ -190,7 +191,7 @@ def _peaks(v, dv, n_peaks):
 def _tensions(model, y, S, dp):
     """Each leg's top tension at the rows of y (n x legs, N) and, with S and the directions dp, its
     tangents (n x legs x directions): T_q s + T_p dp (the driver's tlp_tensions)."""
-    n, n_dir, legs = len(y), (0 if dp is None else len(dp)), model.lib.manifest["contract"]["n_legs"]
+    n, n_dir, legs = len(y), (0 if dp is None else len(dp)), contract().n_legs
     T, dT = np.empty((n, legs)), np.empty((n, legs, n_dir))
     model.lib.driver["tlp_tensions"](model.p, n, y[:, :6], T, n_dir, S if n_dir else np.empty(0),
                                      dp if n_dir else np.empty(0), dT)

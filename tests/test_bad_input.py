@@ -204,7 +204,7 @@ API_CASES = [
     (lambda: MODEL1.replace(draft=-3.0), 'platform.draft = -3 m: must be > 0 and <= 11000 m'),
     (lambda: MODEL1.replace(draft=500.0), 'platform.draft = 500 m: must be > 0 and < site.water_depth (150 m)'),
     (lambda: MODEL1.replace(tether_ea=math.inf), 'platform.tether_ea = inf: must be finite (> 0 and <= 1e+16 N)'),
-    (lambda: tlpgen.sea.Jonswap(hs="big"), "JONSWAP.hs (WaveHs) = 'big' m: must be > 0 m"),
+    (lambda: tlpgen.sea.Jonswap(hs="big"), "JONSWAP.hs (WaveHs) = 'big' m: must be a finite number > 0 m"),
     (lambda: tlpgen.sea.Jonswap(hs=2.0, tp=8.0, nd_amp="yes"), "JONSWAP.nd_amp (WaveNDAmp) = 'yes': must be true or false"),
     (lambda: tlpgen.sea.Regular(height=2.0, period=0.0), 'Regular.period (WaveTp) = 0.0 s: must be >= 0.1 s and <= 1e4 s'),
     (lambda: tlpgen.sea.from_hydrodyn({"WaveMod": 7}), 'sea.WaveMod = 7: must be 0, 1, 2, 4 or 5'),
@@ -738,3 +738,17 @@ def test_cli_messages_use_flags_and_sweep_messages_use_the_files_keys(tmp_path, 
         assert not api_words.search(err), (argv, err)
         if argv[0] == "sweep":
             assert not flag_words.search(err.replace("--out", "")), (argv, err)
+
+
+def test_a_message_is_one_line_however_long_the_value_it_quotes():
+    """InputError's message is one line of at most MESSAGE_MAX characters: a frequency grid of 100
+    values quoted in the refusal is cut in its middle, the rule it breaks kept."""
+    from tlpgen.errors import MESSAGE_MAX
+    from tlpgen.sea import Jonswap
+    from tlpgen.spectral_gradients import spectral
+    with pytest.raises(InputError) as err:
+        spectral(MODEL1, Jonswap(hs=6.6, tp=9.5), ["diameter"], omegas=np.linspace(0.01, 1e6, 100))
+    text = str(err.value)
+    assert "\n" not in text and len(text) <= MESSAGE_MAX and text.endswith("must be one or more finite numbers > 0 and <= 100 rad/s")
+    long = str(InputError("field = " + "x" * 5000 + ": must be short"))
+    assert len(long) == MESSAGE_MAX and long.endswith(": must be short") and str(InputError("a\n b")) == "a b"

@@ -61,6 +61,35 @@ def test_the_optimisers_gradients_match_central_differences():
         assert np.all(np.abs(e["d_margins"][:, j] - fd) <= 1e-5 * np.abs(fd) + 1e-9 * e["scales"] / abs(x[j]))
 
 
+def test_resume_refuses_log_lines_and_files_tlpgen_did_not_write(tmp_path):
+    """--resume's log (tlpgen.optimizer.log.read): a line whose numbers are strings, booleans or
+    infinite, with a key of its own, or nested too deep for the JSON reader is refused naming it;
+    a folder in the log's place is not a log; a link in its place is replaced, not written through."""
+    from tlpgen.optimizer.log import LOG, Log, read
+    spec = load(EXAMPLE)
+    good = dict(iteration=0, objective=1.0, worst_margin=0.5, x=[float(v) for v in spec["start"]])
+    Log(tmp_path, spec, [good])
+    assert read(tmp_path, spec) == [good]
+    head = (tmp_path / LOG).read_text().splitlines()[0]
+    later = json.dumps({**good, "iteration": 1})
+    for line in [json.dumps({**good, "worst_margin": float("inf")}), json.dumps({**good, "objective": True}),
+                 json.dumps({**good, "x": [str(v) for v in good["x"]]}), json.dumps({**good, "iteration": False}),
+                 json.dumps({**good, "note": 1}), "[" * 100000 + "]" * 100000, json.dumps([good])]:
+        (tmp_path / LOG).write_text("\n".join([head, line, later]) + "\n")
+        with pytest.raises(InputError, match="line 2 is not an iteration tlpgen wrote"):
+            read(tmp_path, spec)
+    (tmp_path / "folder" / LOG).mkdir(parents=True)
+    with pytest.raises(InputError, match="is not a file tlpgen wrote"):
+        read(tmp_path / "folder", spec)
+    (tmp_path / "precious.txt").write_text("kept")
+    (tmp_path / "linked").mkdir()
+    (tmp_path / "linked" / LOG).symlink_to(tmp_path / "precious.txt")
+    with pytest.raises(InputError, match="is not a file tlpgen wrote"):
+        read(tmp_path / "linked", spec)
+    Log(tmp_path / "linked", spec, [good])
+    assert (tmp_path / "precious.txt").read_text() == "kept" and read(tmp_path / "linked", spec) == [good]
+
+
 def test_an_interrupted_optimisation_resumes_from_its_log(tmp_path, capsys):
     """Each iteration is logged as it ends; --resume goes on from the last one logged (the history
     kept, numbered on) to the design a run from the start reaches; a log cut short in its last

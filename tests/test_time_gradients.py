@@ -17,6 +17,8 @@ from tlpgen.sim import simulate
 from tlpgen import time_gradients as tg
 
 MODEL1 = Platform.preset("model1")
+# the runs here are short on purpose (60 s windows: 6 or 7 wave peaks where the statistic averages 10)
+pytestmark = pytest.mark.filterwarnings("ignore:n_peaks = 10")
 RK4 = dict(duration=80.0, dt=0.1, method="rk4", rk4_substeps=2, ramp=20.0)
 
 
@@ -283,6 +285,60 @@ def test_differences_refuse_a_bad_step_and_reach_a_field_at_its_bound():
         assert exact[f"d_{key}"][0] == pytest.approx(fd[f"d_{key}"][0], rel=1e-4), key
     with pytest.raises(InputError, match="the same fields"):
         tg.relative_error(exact, {**fd, "fields": ("draft",)})
+
+
+def test_gradient_check_calls_a_motion_below_a_micrometre_and_a_tension_below_a_newton_zero():
+    """The check's floors (tlpgen.gradients: NEGLIGIBLE_POSITION, NEGLIGIBLE_TENSION, per unit
+    relative change of a field): a mean heave of 1e-12 m or a leg's tension sigma of 0.007 N (a sea
+    of 1e-6 m) whose differences only round is no error; a gradient 1 % off above them is 1e-2."""
+    exact = tg.time_domain(MODEL1, wave(2.0), ("draft",), **RK4)
+    x = exact["field_scales"]
+    fd = {k: np.array(v, float) for k, v in exact.items() if k.startswith("d_")} | {"fields": exact["fields"]}
+    assert tg.relative_error(exact, fd) == 0
+    legs = len(exact["tension_std"])
+    tiny = dict(exact, heave_mean=1.4e-12, d_heave_mean=np.array([1.2e-13]) / x,
+                tension_std=np.full(legs, 0.0074), d_tension_std=np.full((legs, 1), 1.3e-2) / x)
+    rounded = dict(fd, d_heave_mean=np.array([-2.4e-11]) / x, d_tension_std=np.full((legs, 1), 1.1e-2) / x)
+    assert tg.relative_error(tiny, rounded) == 0
+    wrong = dict(fd, d_tension_mean=fd["d_tension_mean"] * 1.01)
+    assert tg.relative_error(exact, wrong) == pytest.approx(0.01 / 1.01, rel=1e-6)
+    wrong = dict(fd, d_heave_std=fd["d_heave_std"] * 1.01)
+    assert tg.relative_error(exact, wrong) == pytest.approx(0.01 / 1.01, rel=1e-6)
+
+
+def test_statistics_warn_of_fewer_peaks_than_averaged_and_of_a_loose_ks_bound():
+    """n_peaks past the window's peaks, and a ks_rho whose bound ln(n)/rho is looser than the
+    tension's own standard deviation, each say so (one warning naming what it is of)."""
+    with pytest.warns(UserWarning, match=r"n_peaks = 1000: .* surge \(7\), heave \(11\)"):
+        tg.time_domain(MODEL1, wave(2.0), (), n_peaks=1000, **RK4)
+    with pytest.warns(UserWarning, match="ks_rho = 1e-15 1/N: the KS tension minimum may lie"):
+        out = tg.time_domain(MODEL1, wave(2.0), (), n_peaks=5, ks_rho=1e-15, **RK4)
+    assert out["tension_ks_min"] < -1e15
+
+
+@pytest.mark.parametrize("fields, message", [(5, "a field's name or a list"), ([1], "1 is not a field's name"),
+                                             (["diameter", "diameter"], "each field once")])
+def test_gradients_refuse_fields_and_platforms_that_are_not_names_and_platforms(fields, message):
+    """Every gradient (at rest, spectral, a run's) refuses what is not a platform and fields that
+    are not names, in one message; a numpy array of names is names; relative_error refuses
+    results of other fields or none."""
+    from tlpgen import gradients as G, spectral_gradients as SG
+    sea = Jonswap(hs=2.0, tp=9.5)
+    for call in (lambda f: G.at_rest(MODEL1, f), lambda f: SG.spectral(MODEL1, sea, f),
+                 lambda f: tg.time_domain(MODEL1, wave(2.0), f, **RK4)):
+        with pytest.raises(InputError, match=message):
+            call(fields)
+    for call in (lambda: G.at_rest("model1", ["draft"]), lambda: SG.spectral(None, sea, ["draft"]),
+                 lambda: tg.time_domain({}, wave(2.0), ["draft"], **RK4)):
+        with pytest.raises(InputError, match="must be a tlpgen.Platform"):
+            call()
+    exact = G.at_rest(MODEL1, np.array(["draft", "diameter"]))
+    assert exact["fields"] == ("draft", "diameter") and exact["d_equilibrium"].shape == (3, 2)
+    for fd in ({}, G.finite_differences(MODEL1, ["diameter", "draft"]), G.finite_differences(MODEL1, ["draft"])):
+        with pytest.raises(InputError, match="the same fields in the same order"):
+            G.relative_error(exact, fd)
+    with pytest.raises(InputError, match="the same fields in the same order"):
+        G.relative_error(G.at_rest(MODEL1), G.finite_differences(MODEL1, ["draft"]))
 
 
 def test_driver_tensions_and_their_tangents_match_the_generated_pieces_and_differences():

@@ -187,6 +187,10 @@ def cmd_optimize(args):
     from .optimizer.spec import describe
     from .optimizer.verify import check_optimum
     _require("--workers", args.workers, "an integer from 1 to 1024", lambda v: 1 <= v <= 1024)
+    if args.check_gradients and (args.resume or args.no_check or args.out is not None):
+        given = [f for f, v in (("--resume", args.resume), ("--no-check", args.no_check), ("--out", args.out)) if v]
+        raise InputError(f"--check-gradients: only compares the gradients at the start (it optimises nothing, writes "
+                         f"nothing): leave {', '.join(given)} out")
     spec = load(args.file)
     if args.check_gradients:
         g = check_gradients(spec)
@@ -580,7 +584,7 @@ def main(argv=None):
 def _run(args):
     """The command of ``args``, its errors each one line on stderr and an exit code."""
     import warnings
-    sweep = args.command == "sweep"
+    sweep = args.command in ("sweep", "optimize")     # messages in a file's words: its keys, SeaState's names
     warnings.formatwarning = lambda message, category, *rest: f"tlpgen: warning: {in_words(str(message), sweep)}\n"
     if sys.stdout is None:           # `tlpgen ... >&-`
         sys.stdout = open(os.devnull, "w")

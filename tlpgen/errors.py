@@ -3,8 +3,19 @@ import math
 import numbers
 
 
+MESSAGE_MAX = 600     # characters of a message: a value quoted whole (a long array's repr) is cut in its middle
+
+
 class InputError(ValueError):
-    """Bad user input: the message names the field, the value and the allowed range."""
+    """Bad user input: the message names the field, the value and the allowed range, on one line
+    of at most MESSAGE_MAX characters whatever value it quotes."""
+
+    def __init__(self, message="", *args):
+        if isinstance(message, str):
+            message = " ".join(message.split()) if "\n" in message else message
+            if len(message) > MESSAGE_MAX:
+                message = message[:MESSAGE_MAX - 200] + " ... " + message[-195:]
+        super().__init__(message, *args)
 
 
 def finite(value):
@@ -25,13 +36,16 @@ def check_number(name: str, value, allowed: str = "a number", ok=lambda v: True,
     holds, else one InputError naming the field: "name = value unit: must be allowed"."""
     v = finite(value)
     if v is None or not ok(v):
+        if v is None and not allowed.startswith(("a ", "an ")) and not any(w in allowed for w in ("number", "integer")):
+            # the kind first ('18', true, null given for "from 16 to 24")
+            allowed = f"a finite number {allowed}"
         raise InputError(f"{name} = {shown(value)}{' ' + unit if unit else ''}: must be {allowed}")
     return v
 
 
 def shown(value) -> str:
     """A value as a message shows it: its repr, cut short (a 10**400 or a long list is not printed whole)."""
-    text = repr(value)
+    text = " ".join(repr(value).split())          # an array's repr on one line
     return text if len(text) <= 60 else text[:40] + " ... " + text[-10:]
 
 

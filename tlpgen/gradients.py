@@ -55,12 +55,25 @@ class Seeded:
         return seeds[name] if name in seeds else getattr(self.__dict__["_platform"], name)
 
 
-def check_fields(platform: Platform, fields) -> tuple:
-    """The fields as a tuple, each one of :data:`FIELDS` that the platform gives as a number."""
-    fields = tuple(fields) if not isinstance(fields, str) else (fields,)
+def check_fields(platform: Platform, fields, optional: bool = False) -> tuple:
+    """The fields as a tuple (a name, or names in any sequence, a numpy array of them included),
+    each one of :data:`FIELDS` that the platform (a tlpgen.Platform) gives as a number; with
+    ``optional`` none (None or empty) is ()."""
+    if not isinstance(platform, Platform):
+        raise InputError(f"platform = {platform!r}: must be a tlpgen.Platform")
+    if optional and fields is None:
+        return ()
+    try:
+        fields = (fields,) if isinstance(fields, str) else tuple(fields)
+    except TypeError:
+        raise InputError(f"fields = {fields!r}: a field's name or a list of them (one of {', '.join(FIELDS)})") from None
     if not fields:
+        if optional:
+            return ()
         raise InputError("fields: give at least one platform field to differentiate along")
     for f in fields:
+        if not isinstance(f, str):
+            raise InputError(f"fields: {f!r} is not a field's name: one of {', '.join(FIELDS)}")
         if f not in FIELDS:
             raise InputError(f"fields: {f!r} is not a field a gradient is taken along: one of {', '.join(FIELDS)}")
         if getattr(platform, f) is None:
@@ -103,7 +116,7 @@ def at_rest(platform: Platform, fields=(), options: ModelOptions | None = None, 
     options = options or MORISON_C
     if not isinstance(options, ModelOptions) or options.layer != "C":
         raise InputError("gradients: layer C (the engineering model), with hydro = morison, mcf or potential")
-    fields = check_fields(platform, fields) if fields else ()
+    fields = check_fields(platform, fields, optional=True)
     model = CompiledModel(platform, None, options, 0.0, backend)
     lib, p = model.lib, model.p
     q = equilibrium(platform, None, options=options, backend=backend)
@@ -184,8 +197,10 @@ def richardson(platform: Platform, fields, values, step: float) -> dict:
 # what a gradient check calls zero: a quantity's change per unit relative change of a field
 # below 1e-9 of its value, or, for the equilibrium (whose surge and pitch at rest are 0 by
 # symmetry, their derivatives on both sides rounding noise), below 1e-4 m or rad (1 um for a 1 %
-# change of the field)
-NEGLIGIBLE, NEGLIGIBLE_POSITION = 1e-9, 1e-4
+# change of the field); a run's tension statistic below 1 N (0.01 N for a 1 % change: 2.6e-9 of
+# model 1's pretension; whole runs' differences of a leg's tension sigma of 0.007 N in a sea of
+# 1e-6 m, 2e-9 of its mean, agree with each other only to 3e-3)
+NEGLIGIBLE, NEGLIGIBLE_POSITION, NEGLIGIBLE_TENSION = 1e-9, 1e-4, 1.0
 
 
 def relative_error(exact: dict, fd: dict) -> float:
@@ -193,11 +208,23 @@ def relative_error(exact: dict, fd: dict) -> float:
     each quantity's (a DOF of the equilibrium, a leg's tension, a period) relative to its largest
     change per unit relative change of a field, x df/dx, or to :data:`NEGLIGIBLE` of its value
     (:data:`NEGLIGIBLE_POSITION` for the equilibrium); x is the field's scale (tlpgen.dual.field_scales)."""
+    check_pair("gradients", exact, (fd,), ("d_equilibrium", "d_tension", "d_periods"))
     x = field_scales(exact["field_values"])
     rows = [(exact["d_equilibrium"][i], fd["d_equilibrium"][i], NEGLIGIBLE_POSITION / NEGLIGIBLE) for i in range(3)]
     rows += [(exact["d_tension"][i], fd["d_tension"][i], exact["tension"][i]) for i in range(len(exact["tension"]))]
     rows += [(exact["d_periods"][k], fd["d_periods"][k], exact["periods"][k]) for k in exact["d_periods"]]
     return worst_relative(rows, x)
+
+
+def check_pair(module: str, exact, refs, keys) -> None:
+    """Refuse (InputError) a comparison of gradients that is not ``module``'s result with fields
+    against references (its finite_differences) of the same fields, each holding ``keys``."""
+    ok = isinstance(exact, dict) and "field_values" in exact and all(k in exact for k in keys) and refs and all(
+        isinstance(f, dict) and tuple(f.get("fields", ())) == tuple(exact["fields"]) and all(k in f for k in keys)
+        for f in refs)
+    if not ok:
+        raise InputError(f"relative_error: give a gradient of tlpgen.{module} (with its fields), then its finite_differences of "
+                         "the same fields in the same order")
 
 
 def worst_relative(rows, x) -> float:

@@ -15,7 +15,7 @@ import numpy as np
 
 from .compiled import CompiledModel
 from .contract import contract
-from .errors import InputError, check_number
+from .errors import InputError, check_number, shown
 from .options import ModelOptions
 from .linear import Linearization, damped_modes, linearize
 from .params import LoadCase, Platform
@@ -45,7 +45,7 @@ def _positive(name, values, unit, most=1e6):
         arr = None
     if arr is None or arr.ndim != 1 or not arr.size or not np.all(np.isfinite(arr)) or np.any(arr <= 0) or \
             np.any(arr > most):
-        raise InputError(f"{name} = {values!r}: must be one or more finite numbers > 0 and <= {most:g} {unit}")
+        raise InputError(f"{name} = {shown(values)}: must be one or more finite numbers > 0 and <= {most:g} {unit}")
     return arr
 
 

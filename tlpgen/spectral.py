@@ -118,7 +118,9 @@ def drag_system(platform: Platform, sea: SeaState, omegas=None, n: int = 400, op
     omegas = frequencies(sea, lin, n) if omegas is None else np.asarray(omegas, float)
     S = np.asarray(sea.spectrum(omegas), float)
     if not np.any(S > 0):
-        raise InputError(f"spectral: {sea.describe()}: its spectrum is zero between its cut-offs")
+        raise InputError(f"spectral: {sea.describe()}: its spectrum is zero at every frequency of the grid "
+                         f"({len(omegas)} from {omegas[0]:.4g} to {omegas[-1]:.4g} rad/s; a spectrum narrower than "
+                         "their spacing falls between them)")
     model = CompiledModel(platform, None, options)
     dA, B_hull = hull_terms(model, omegas)
     st = drag_strips(platform)

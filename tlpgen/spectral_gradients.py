@@ -27,7 +27,7 @@ import numpy as np
 from .compiled import CompiledModel
 from .dual import field_scales, value_and_tangent
 from .errors import InputError, check_number
-from .gradients import MORISON_C, Seeded, at_rest, check_fields, parameter_tangents, richardson, worst_relative
+from .gradients import MORISON_C, Seeded, at_rest, check_fields, check_pair, parameter_tangents, richardson, worst_relative
 from .options import ModelOptions
 from .params import Platform
 from .rao import excitation_model
@@ -55,12 +55,10 @@ def spectral(platform: Platform, sea, fields=(), options: ModelOptions | None = 
     ``omegas`` (rad/s; default the design's own, :func:`tlpgen.spectral.frequencies` of n points).
     ``backend``: the generated derivatives' and the state at rest's ("sympy" or "casadi")."""
     options = options or MORISON_C
-    if not isinstance(platform, Platform):
-        raise InputError(f"platform = {platform!r}: must be a tlpgen.Platform")
+    fields = check_fields(platform, fields, optional=True)
     if not isinstance(options, ModelOptions) or options.layer != "C":
         raise InputError("spectral gradients: layer C (the engineering model), with hydro = morison, mcf or potential")
     k_sigma = check_number("k_sigma", k_sigma, "from 0 to 10 (sigmas below the mean)", lambda v: 0 <= v <= 10)
-    fields = check_fields(platform, fields) if fields else ()
     if omegas is not None:
         omegas = _grid(omegas, sea)
     first = spectral_response(platform, sea, n=n, tol=FIXED_POINT_TOL, max_iter=1000, options=options, omegas=omegas)
@@ -296,12 +294,15 @@ def finite_differences(platform: Platform, sea, fields, omegas, options: ModelOp
     def values(p):
         v = spectral(p, sea, (), options, k_sigma, omegas)
         return {k: v[k] for k in keys}
-    return {f"d_{k}": v for k, v in richardson(platform, fields, values, step).items()}
+    return {f"d_{k}": v for k, v in richardson(platform, fields, values, step).items()} | {
+        "fields": check_fields(platform, fields)}
 
 
 def relative_error(exact: dict, fd: dict) -> float:
     """The largest difference of two spectral gradients, each quantity's relative to its largest
     change per unit relative change of a field, x df/dx, or to NEGLIGIBLE of its value."""
-    return worst_relative([row for k in ("sigma", "tension_sigma", "tension_mean", "tension_low")
+    keys = ("sigma", "tension_sigma", "tension_mean", "tension_low")
+    check_pair("spectral_gradients", exact, (fd,), [f"d_{k}" for k in keys])
+    return worst_relative([row for k in keys
                            for row in zip(exact[f"d_{k}"], fd[f"d_{k}"], exact[k])],
                           field_scales(exact["field_values"]))

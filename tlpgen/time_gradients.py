@@ -36,13 +36,16 @@ those of the run, and the statistics' derivatives hold while no sample's slack s
 between the compared designs; the KS aggregate stays smooth."""
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
 from .compiled import CompiledModel
 from .contract import contract
 from .dual import field_scales, value_and_tangent
 from .errors import InputError, SimulationError, check_number
-from .gradients import MORISON_C, Seeded, at_rest, check_fields, parameter_tangents, richardson, worst_relative
+from .gradients import (MORISON_C, NEGLIGIBLE, NEGLIGIBLE_POSITION, NEGLIGIBLE_TENSION, Seeded, at_rest, check_fields,
+                        check_pair, parameter_tangents, richardson, worst_relative)
 from .options import ModelOptions, settings_and_options
 from .params import LoadCase, Platform
 from .sim import simulate, starts_at_equilibrium
@@ -78,17 +81,16 @@ def time_domain(platform: Platform, case: LoadCase, fields=(), settings=None, op
     the KS aggregate's sharpness, 1/N (default KS_SHARPNESS over the bottom tension's standard
     deviation). Returns the statistics (:func:`statistics`), each with d_<name> (its shape x the
     fields, per unit of each field), and the run's ``result``, ``ramp``, ``t_start``, ``ks_rho``."""
-    if not isinstance(platform, Platform):
-        raise InputError(f"platform = {platform!r}: must be a tlpgen.Platform")
+    fields = check_fields(platform, fields, optional=True)
     if options is not None and not isinstance(options, ModelOptions):
         raise InputError(f"options = {options!r}: must be a tlpgen.options.ModelOptions")
     n_peaks = int(check_number("n_peaks", n_peaks, "an integer from 1 to 1000", lambda v: v == int(v) and 1 <= v <= 1000))
     settings, options = settings_and_options(settings, options or MORISON_C, **overrides)
     if options.layer != "C" or options.hydro_model not in ("morison", "mcf"):   # the options as merged with the keywords
         raise InputError(f"time-domain gradients: layer C with hydro = morison or mcf, not layer {options.layer} with "
-                         f"{options.hydro_model} (potential flow's coefficients come from a BEM solve, which the run's "
-                         "sensitivities do not follow)")
-    fields = check_fields(platform, fields) if fields else ()
+                         f"{options.hydro_model}" + (" (potential flow's coefficients come from a BEM solve, which the "
+                                                     "run's sensitivities do not follow)" if options.layer == "C" else
+                                                     " (the engineering model is the one differentiated)"))
     model = CompiledModel(platform, case, options, 0.0, settings.backend)   # the tensions' (and the directions')
     tangents = dp = x = None
     if fields:
@@ -129,12 +131,18 @@ def statistics(res, model: CompiledModel, fields, dp, scales, t_start: float, ks
     tension, d_tension = _tensions(model, y, S, dp)
     weight = value_and_tangent(tendon_weight(Seeded.along(platform, fields) if n else platform), n)
     bottom = tension - weight[0]
-    out = {}
+    out, found = {}, {}
     for i, name in enumerate(STATES):
-        _moments(out, name, y[:, i], S[:, :, i] if n else None, n_peaks)
+        found[name] = _moments(out, name, y[:, i], S[:, :, i] if n else None, n_peaks)
     per_leg = [{} for _ in range(tension.shape[1])]
     for leg, o in enumerate(per_leg):
-        _moments(o, "tension", tension[:, leg], d_tension[:, leg] if n else None, n_peaks)
+        found[f"leg {leg + 1}'s tension"] = _moments(o, "tension", tension[:, leg], d_tension[:, leg] if n else None,
+                                                      n_peaks)
+    few = {k: v for k, v in found.items() if v < n_peaks}
+    if few:
+        warnings.warn(f"n_peaks = {n_peaks}: the window holds fewer peaks of "
+                      + ", ".join(f"{k} ({v})" for k, v in few.items()) + ": their peaks' mean is of all it has "
+                      "(a longer run, or fewer peaks)", stacklevel=3)
     for key in per_leg[0]:
         out[key] = np.array([o[key] for o in per_leg])
     rho = (KS_SHARPNESS / max(np.std(bottom), 1e-6 * np.max(np.abs(bottom)), 1e-3)) if ks_rho is None else \
@@ -144,6 +152,10 @@ def statistics(res, model: CompiledModel, fields, dp, scales, t_start: float, ks
     m = b.min()
     w = np.exp(-rho * (b - m))
     out["tension_ks_min"] = m - np.log(w.sum()) / rho
+    if np.log(len(b)) / rho > np.std(bottom):           # the bound's gap past the tension's own variation
+        warnings.warn(f"ks_rho = {rho:.3g} 1/N: the KS tension minimum may lie ln(n)/rho = {np.log(len(b)) / rho:.3g} N "
+                      f"below the least bottom tension, more than its standard deviation ({np.std(bottom):.3g} N): "
+                      f"a larger ks_rho (the default: {KS_SHARPNESS:g} over that deviation)", stacklevel=3)
     if n:
         db = (d_tension - (np.asarray(weight[1]) * scales)[None, None, :]).reshape(-1, n)
         out["d_tension_ks_min"] = (w / w.sum()) @ db
@@ -153,39 +165,40 @@ def statistics(res, model: CompiledModel, fields, dp, scales, t_start: float, ks
 
 def _moments(out, name, v, dv, n_peaks):
     """mean, std and the mean of the n_peaks largest peaks of v (:func:`_peaks`), with their
-    derivatives from dv (rows x directions)."""
+    derivatives from dv (rows x directions), into out; returns how many peaks v has."""
     mean, dev = v.mean(), v - v.mean()
     std = np.sqrt(np.mean(dev ** 2))
-    peaks, d_peaks = _peaks(v, dv, n_peaks)
+    peaks, d_peaks, found = _peaks(v, dv, n_peaks)
     out.update({f"{name}_mean": mean, f"{name}_std": std, f"{name}_peaks": peaks})
     if dv is not None:
         dmean = dv.mean(0)
         out.update({f"d_{name}_mean": dmean,
                     f"d_{name}_std": (dev @ (dv - dmean)) / len(v) / std if std > 0 else np.zeros(dv.shape[1]),
                     f"d_{name}_peaks": d_peaks})
+    return found
 
 
 def _peaks(v, dv, n_peaks):
     """The mean of the n_peaks largest local maxima of v, each the vertex of the parabola through
-    its sample and their neighbours (v1 - a^2 / 8c, a = v2 - v0, c = v2 - 2 v1 + v0), and its
-    derivative from dv (None: not asked). It is piecewise smooth: it kinks where a peak's highest
+    its sample and their neighbours (v1 - a^2 / 8c, a = v2 - v0, c = v2 - 2 v1 + v0), its
+    derivative from dv (None: not asked), and how many maxima there are. It is piecewise smooth: it kinks where a peak's highest
     sample moves to the next (by the parabola's O(dt^3) error: a sample's value would by O(dt^2))
     and where two peaks swap ranks."""
     i = np.flatnonzero((v[1:-1] > v[:-2]) & (v[1:-1] >= v[2:])) + 1
     if not len(i):                                    # monotonic: its largest sample
         k = int(np.argmax(v))
-        return v[k], (dv[k] if dv is not None else None)
+        return v[k], (dv[k] if dv is not None else None), 1
     v0, v1, v2 = v[i - 1], v[i], v[i + 1]
     a, c = v2 - v0, v2 - 2 * v1 + v0
     c = np.where(c < 0, c, -np.inf)                   # a flat top (c = 0): its sample
     top = v1 - a * a / (8 * c)
     pick = np.argsort(top)[::-1][:n_peaks]
     if dv is None:
-        return top[pick].mean(), None
+        return top[pick].mean(), None, len(i)
     i, a, c = i[pick], a[pick, None], c[pick, None]
     d0, d1, d2 = dv[i - 1], dv[i], dv[i + 1]
     d_top = d1 - a * (d2 - d0) / (4 * c) + a * a * (d2 - 2 * d1 + d0) / (8 * c * c)
-    return top[pick].mean(), d_top.mean(0)
+    return top[pick].mean(), d_top.mean(0), len(i)
 
 
 def _tensions(model, y, S, dp):
@@ -216,15 +229,17 @@ def finite_differences(platform: Platform, case: LoadCase, fields, step: float =
 def relative_error(exact: dict, *fds: dict) -> float:
     """The largest difference of time-domain gradients, each statistic's relative to its largest
     change per unit relative change of a field, x df/dx (x the field's scale,
-    tlpgen.dual.field_scales), or to NEGLIGIBLE of its value; with several references
-    (differences at several steps), per statistic the closest (each step has its own failure:
-    a larger one averages over a kink, a smaller one rounds)."""
-    if "field_scales" not in exact or not fds or any(f.get("fields") != exact["fields"] for f in fds):
-        raise InputError("relative_error: give time_domain's result with fields, then finite_differences' of the "
-                         "same fields")
+    tlpgen.dual.field_scales), or to NEGLIGIBLE of its value, a motion's statistic at least to
+    NEGLIGIBLE_POSITION (m or rad per unit relative change, as the equilibrium's at rest) and a
+    tension's to NEGLIGIBLE_TENSION (N; in a sea of 1e-6 m the mean heave is 1e-12 m and a leg's
+    tension sigma 0.007 N, which whole runs' differences only round); with
+    several references (differences at several steps), per statistic the closest (each step has
+    its own failure: a larger one averages over a kink, a smaller one rounds)."""
+    check_pair("time_gradients", exact, fds, [f"d_{k}" for k in KEYS])
     worst = 0.0
     for k in KEYS:
-        a, v = np.atleast_2d(exact[f"d_{k}"]), np.atleast_1d(exact[k])
+        a, v = np.atleast_2d(exact[f"d_{k}"]), np.abs(np.atleast_1d(exact[k]))
+        v = np.maximum(v, (NEGLIGIBLE_POSITION if k.startswith(STATES) else NEGLIGIBLE_TENSION) / NEGLIGIBLE)
         worst = max(worst, min(worst_relative(list(zip(a, np.atleast_2d(f[f"d_{k}"]), v)), exact["field_scales"])
                                for f in fds))
     return worst

@@ -84,7 +84,10 @@ def load_text(text: str, source: str):
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        raise InputError(f"{source}: malformed YAML{where}") from None
+        problem = getattr(exc, "problem", None)
+        if problem and "another document" in problem:      # valid YAML, but a file holds one mapping
+            raise InputError(f"{source}: a second YAML document (---){where}: one document a file") from None
+        raise InputError(f"{source}: malformed YAML{where}" + (f" ({problem})" if problem else "")) from None
     except RecursionError:
         raise InputError(f"{source}: nested too deeply to read") from None
 

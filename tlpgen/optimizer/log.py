@@ -36,6 +36,8 @@ class Log:
 
     def __init__(self, folder, spec: dict, rows=()):
         self.path = Path(folder) / LOG
+        if self.path.is_symlink():       # a new file, not what a link there points to
+            self.path.unlink()
         with open(self.path, "w") as fh:
             fh.write(json.dumps({"optimisation": identity(spec), "name": spec["name"], "fields": spec["fields"]}) + "\n")
             for row in rows:
@@ -46,18 +48,31 @@ class Log:
             fh.write(json.dumps(row) + "\n")
 
 
-def _row(line: str, index: int, spec: dict):
-    """A logged iteration checked (its number, the design within the bounds, finite numbers), or
-    None."""
-    import math
+def _json(line: str):
+    """A line's JSON value, or ValueError (a number past Python's digits or nesting too deep included)."""
     try:
-        row = json.loads(line)
-        x = [float(v) for v in row["x"]]
-        ok = (row["iteration"] == index and isinstance(row["iteration"], int) and len(x) == len(spec["fields"])
-              and all(math.isfinite(v) and lo - 1e-9 * (hi - lo) <= v <= hi + 1e-9 * (hi - lo)   # SLSQP's rounding
+        return json.loads(line)
+    except (RecursionError, OverflowError) as exc:
+        raise ValueError(str(exc)) from None
+
+
+def _finite(v) -> bool:
+    import math
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def _row(line: str, index: int, spec: dict):
+    """A logged iteration checked (its number, the design within the bounds, finite numbers: no
+    strings, booleans or infinities), or None."""
+    try:
+        row = _json(line)
+        x = row["x"]
+        ok = (isinstance(row, dict) and set(row) == {"iteration", "objective", "worst_margin", "x"}
+              and type(row["iteration"]) is int and row["iteration"] == index
+              and isinstance(x, list) and len(x) == len(spec["fields"])
+              and all(_finite(v) and lo - 1e-9 * (hi - lo) <= v <= hi + 1e-9 * (hi - lo)   # SLSQP's rounding
                       for v, (lo, hi) in zip(x, spec["bounds"]))
-              and isinstance(row["objective"], (int, float)) and math.isfinite(row["objective"])
-              and isinstance(row["worst_margin"], (int, float)) and not math.isnan(row["worst_margin"]))
+              and _finite(row["objective"]) and _finite(row["worst_margin"]))
     except (ValueError, KeyError, TypeError):
         return None
     return row if ok else None
@@ -69,11 +84,14 @@ def read(folder, spec: dict) -> list:
     when there is no log, or it is another optimisation's."""
     from ..files import read_text
     path = Path(folder) / LOG
-    if not path.is_file():
+    if not path.exists() and not path.is_symlink():
         raise InputError(f"--resume: {path} does not exist: no optimisation ran into {folder} (run without --resume)")
+    if path.is_symlink() or not path.is_file():
+        raise InputError(f"--resume: {path} is not a file tlpgen wrote (a folder, a link or a device): run without "
+                         "--resume")
     lines = [line for line in read_text(path, "optimisation log", LOG_LIMIT).splitlines() if line.strip()]
     try:
-        head = json.loads(lines[0]) if lines else None
+        head = _json(lines[0]) if lines else None
     except ValueError:
         head = None
     if not isinstance(head, dict) or "optimisation" not in head:
@@ -87,7 +105,7 @@ def read(folder, spec: dict) -> list:
         row = _row(line, i, spec)
         if row is None:
             try:
-                json.loads(line)
+                _json(line)
             except ValueError:
                 if i == len(lines) - 2:              # the last line, cut short as the run stopped
                     break

@@ -467,7 +467,9 @@ def time_gradient_cost(rows, rounds=3, short=300.0, long=3600.0):
     60 s, or a third of a shorter run): the time of the run's
     statistics with their exact gradient over 1, 4 and 8 fields (forward sensitivities in the
     driver), and of Richardson-extrapolated central differences of whole runs (4 runs a field),
-    over the time of the statistics alone (one run); medians of ``rounds`` interleaved rounds."""
+    over the time of the statistics alone (one run); medians of ``rounds`` interleaved rounds; and
+    the right-hand sides of the run with sensitivities over those of the run alone (the steps
+    the error control on the sensitivities adds)."""
     from ..sea import Jonswap
     from ..time_gradients import finite_differences, time_domain
     pl, case = Platform.preset("mit_nrel_tlp"), load_case(2)
@@ -481,6 +483,9 @@ def time_gradient_cost(rows, rounds=3, short=300.0, long=3600.0):
         eval_s, cost = _gradient_rounds(lambda: time_domain(pl, case, (), **hold),
                                         lambda f: time_domain(pl, case, f, **hold),
                                         lambda f: finite_differences(pl, case, f, **hold), rounds)
+        n_rhs = first["result"].stats["n_rhs"]
+        for n, c in cost.items():      # how much of the cost is the sensitivities' error control
+            c["rhs"] = time_domain(pl, case, GRADIENT_FIELDS[:int(n)], **hold)["result"].stats["n_rhs"] / n_rhs
         out[label] = dict(eval_s=eval_s, components=first["result"].kinematics["n_components"],
                           events=len(first["result"].events), cost=cost, duration=duration, kinematics=kinematics)
     rows["time_gradient"] = out
@@ -703,7 +708,7 @@ def main(argv=None):
            f"{t['components']} component{'s' if t['components'] > 1 else ''} {'summed directly' if t['kinematics'] == 'direct' else 'on the grid'}, "
            f"{t['events']} slack events) over {n} field{'s' if n > 1 else ''}: "
            f"forward sensitivities / Richardson central differences of runs, over one run ({t['eval_s']:.2f} s; "
-           f"target 1 + 0.5 n = {1 + 0.5 * n:g})", f"{g['exact']:.2f} / {g['fd']:.1f}", "cost")
+           f"target 1 + 0.5 n = {1 + 0.5 * n:g}; right-hand sides x{g['rhs']:.2f})", f"{g['exact']:.2f} / {g['fd']:.1f}", "cost")
           for label, t in r["time_gradient"].items() for n, g in ((int(k), v) for k, v in t["cost"].items())],
         (f"optimize_model1 (2 variables, constrained {'in the design sea' if r['optimize_in_the_sea'] else 'at rest'}, "
          f"no time-domain check): exact gradients "

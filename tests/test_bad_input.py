@@ -32,6 +32,8 @@ def files(tmp_path_factory):
     (d / "wind.csv").write_text("time,speed\n0,x\n")
     (d / "broken.yaml").write_text("grid:\n  seed: [1, 2\n")
     (d / "unknown.yaml").write_text("grid: {seed: [1]}\ncolour: red\n")
+    (d / "dots.yaml").write_text("name: '..'\nplatform: model1\nvariables: {diameter: [16, 24]}\nobjective: displacement\n")
+    (d / "two.yaml").write_text("name: a\n---\nname: b\n")
     base = MODEL1.to_yaml(d / "model1.yaml").read_text()
     variants = {
         "draft": ("draft:", "draft: -5.0  #"),
@@ -135,6 +137,11 @@ CLI_CASES = [
     (["optimize", "{d}/missing.yaml"], "optimisation file {d}/missing.yaml: cannot be read (No such file or directory)"),
     (["optimize", "{d}/broken.yaml"], "optimisation file {d}/broken.yaml: malformed YAML at line 3, column 1"),
     (["optimize", "{d}/unknown.yaml"], "{d}/unknown.yaml: unknown key 'grid'; allowed: check, constraints"),
+    (["optimize", "{d}/dots.yaml"], "{d}/dots.yaml.name = '..': must hold a letter or a digit"),
+    (["optimize", "{d}/two.yaml"], "optimisation file {d}/two.yaml: a second YAML document (---) at line 2"),
+    (["optimize", str(ROOT / "tlpgen" / "examples" / "optimize_model1.yaml"), "--check-gradients", "--resume"],
+     "--check-gradients: only compares the gradients at the start (it optimises nothing, writes nothing): leave "
+     "--resume out"),
     (["optimize", str(ROOT / "tlpgen" / "examples" / "optimize_model1.yaml"), "--workers", "0"],
      "--workers = 0: must be an integer from 1 to 1024"),
 ]

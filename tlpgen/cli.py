@@ -196,7 +196,8 @@ def cmd_optimize(args):
         g = check_gradients(spec)
 
         def line(path, err, tol=GRADIENT_TOL):
-            return (f"gradient check ({path}): max relative error {err:.2e} over {g['variables']} design variables"
+            return (f"gradient check ({path}): max relative error {err:.2e} over {g['variables']} design "
+                    f"variable{'s' if g['variables'] > 1 else ''}"
                     + ("" if err <= tol else f": FAILS (more than {tol:g})"))
         _print([line("at rest: equilibrium, tensions, natural periods", g["at_rest"]),
                 line("frequency domain: the sea's sigmas and tensions", g["spectral"]) if g["spectral"] is not None

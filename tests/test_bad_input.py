@@ -211,7 +211,7 @@ API_CASES = [
     (lambda: MODEL1.replace(draft=-3.0), 'platform.draft = -3 m: must be > 0 and <= 11000 m'),
     (lambda: MODEL1.replace(draft=500.0), 'platform.draft = 500 m: must be > 0 and < site.water_depth (150 m)'),
     (lambda: MODEL1.replace(tether_ea=math.inf), 'platform.tether_ea = inf: must be finite (> 0 and <= 1e+16 N)'),
-    (lambda: tlpgen.sea.Jonswap(hs="big"), "JONSWAP.hs (WaveHs) = 'big' m: must be a finite number > 0 m"),
+    (lambda: tlpgen.sea.Jonswap(hs="big"), "JONSWAP.hs (WaveHs) = 'big' m: must be a number, > 0 m"),
     (lambda: tlpgen.sea.Jonswap(hs=2.0, tp=8.0, nd_amp="yes"), "JONSWAP.nd_amp (WaveNDAmp) = 'yes': must be true or false"),
     (lambda: tlpgen.sea.Regular(height=2.0, period=0.0), 'Regular.period (WaveTp) = 0.0 s: must be >= 0.1 s and <= 1e4 s'),
     (lambda: tlpgen.sea.from_hydrodyn({"WaveMod": 7}), 'sea.WaveMod = 7: must be 0, 1, 2, 4 or 5'),

@@ -3,6 +3,7 @@ starts, the optimum satisfies its active constraints and the first-order conditi
 gradients it uses match central differences, its time-domain check runs, and every bad file is
 one line with exit 2."""
 import json
+import os
 from importlib.resources import files
 from pathlib import Path
 
@@ -64,7 +65,7 @@ def test_the_optimisers_gradients_match_central_differences():
 def test_resume_refuses_log_lines_and_files_tlpgen_did_not_write(tmp_path):
     """--resume's log (tlpgen.optimizer.log.read): a line whose numbers are strings, booleans or
     infinite, with a key of its own, or nested too deep for the JSON reader is refused naming it;
-    a folder in the log's place is not a log; a link in its place is replaced, not written through."""
+    a folder in the log's place is not a log; a link in its place is replaced, not written through; a new log refuses a folder or a FIFO there."""
     from tlpgen.optimizer.log import LOG, Log, read
     spec = load(EXAMPLE)
     good = dict(iteration=0, objective=1.0, worst_margin=0.5, x=[float(v) for v in spec["start"]])
@@ -88,6 +89,11 @@ def test_resume_refuses_log_lines_and_files_tlpgen_did_not_write(tmp_path):
         read(tmp_path / "linked", spec)
     Log(tmp_path / "linked", spec, [good])
     assert (tmp_path / "precious.txt").read_text() == "kept" and read(tmp_path / "linked", spec) == [good]
+    (tmp_path / "piped").mkdir()
+    os.mkfifo(tmp_path / "piped" / LOG)
+    for folder in (tmp_path / "folder", tmp_path / "piped"):          # refused, not written (a FIFO would block)
+        with pytest.raises(InputError, match="where this file goes; tlpgen does not write over it"):
+            Log(folder, spec)
 
 
 def test_an_interrupted_optimisation_resumes_from_its_log(tmp_path, capsys):

@@ -300,6 +300,7 @@ def test_gradient_check_calls_a_motion_below_a_micrometre_and_a_tension_below_a_
                 tension_std=np.full(legs, 0.0074), d_tension_std=np.full((legs, 1), 1.3e-2) / x)
     rounded = dict(fd, d_heave_mean=np.array([-2.4e-11]) / x, d_tension_std=np.full((legs, 1), 1.1e-2) / x)
     assert tg.relative_error(tiny, rounded) == 0
+    assert {"heave_mean", "tension_std"} <= set(tg.below_resolution(tiny)) and "surge_mean" not in tg.below_resolution(exact)
     wrong = dict(fd, d_tension_mean=fd["d_tension_mean"] * 1.01)
     assert tg.relative_error(exact, wrong) == pytest.approx(0.01 / 1.01, rel=1e-6)
     wrong = dict(fd, d_heave_std=fd["d_heave_std"] * 1.01)
@@ -317,7 +318,9 @@ def test_statistics_warn_of_fewer_peaks_than_averaged_and_of_a_loose_ks_bound():
 
 
 @pytest.mark.parametrize("fields, message", [(5, "a field's name or a list"), ([1], "1 is not a field's name"),
-                                             (["diameter", "diameter"], "each field once")])
+                                             (["diameter", "diameter"], "each field once"),
+                                             ({"draft": 99.0}, "a mapping, a set or bytes is none"),
+                                             ({"draft", "diameter"}, "a mapping, a set or bytes is none")])
 def test_gradients_refuse_fields_and_platforms_that_are_not_names_and_platforms(fields, message):
     """Every gradient (at rest, spectral, a run's) refuses what is not a platform and fields that
     are not names, in one message; a numpy array of names is names; relative_error refuses
@@ -334,6 +337,8 @@ def test_gradients_refuse_fields_and_platforms_that_are_not_names_and_platforms(
             call()
     exact = G.at_rest(MODEL1, np.array(["draft", "diameter"]))
     assert exact["fields"] == ("draft", "diameter") and exact["d_equilibrium"].shape == (3, 2)
+    once = G.finite_differences(MODEL1, (f for f in ("draft", "diameter")))        # a generator, read once
+    assert once["fields"] == ("draft", "diameter") and G.relative_error(exact, once) < 1e-6
     for fd in ({}, G.finite_differences(MODEL1, ["diameter", "draft"]), G.finite_differences(MODEL1, ["draft"])):
         with pytest.raises(InputError, match="the same fields in the same order"):
             G.relative_error(exact, fd)

@@ -187,10 +187,11 @@ def cmd_optimize(args):
     from .optimizer.spec import describe
     from .optimizer.verify import check_optimum
     _require("--workers", args.workers, "an integer from 1 to 1024", lambda v: 1 <= v <= 1024)
-    if args.check_gradients and (args.resume or args.no_check or args.out is not None):
-        given = [f for f, v in (("--resume", args.resume), ("--no-check", args.no_check), ("--out", args.out)) if v]
+    given = [f for f, v in (("--resume", args.resume), ("--no-check", args.no_check), ("--out", args.out is not None))
+             if v]
+    if args.check_gradients and given:
         raise InputError(f"--check-gradients: only compares the gradients at the start (it optimises nothing, writes "
-                         f"nothing): leave {', '.join(given)} out")
+                         f"nothing): leave {' and '.join(given)} out")
     spec = load(args.file)
     if args.check_gradients:
         g = check_gradients(spec)

@@ -38,7 +38,7 @@ def check_number(name: str, value, allowed: str = "a number", ok=lambda v: True,
     if v is None or not ok(v):
         if v is None and not allowed.startswith(("a ", "an ")) and not any(w in allowed for w in ("number", "integer")):
             # the kind first ('18', true, null given for "from 16 to 24")
-            allowed = f"a finite number {allowed}"
+            allowed = f"a number, {allowed}"
         raise InputError(f"{name} = {shown(value)}{' ' + unit if unit else ''}: must be {allowed}")
     return v
 

@@ -25,7 +25,7 @@ import scipy.linalg
 
 from .compiled import CompiledModel
 from .dual import Dual, field_scales, value_and_tangent
-from .errors import InputError, check_number
+from .errors import InputError, check_number, shown
 from .inputs import ADDED_MASS, parameter_values
 from .linear import equilibrium, undamped_modes
 from .options import ModelOptions
@@ -63,6 +63,9 @@ def check_fields(platform: Platform, fields, optional: bool = False) -> tuple:
         raise InputError(f"platform = {platform!r}: must be a tlpgen.Platform")
     if optional and fields is None:
         return ()
+    if isinstance(fields, (dict, set, frozenset, bytes)):
+        raise InputError(f"fields = {shown(fields)}: a field's name or a list of them, in the order of the gradient's "
+                         "columns (a mapping, a set or bytes is none)")
     try:
         fields = (fields,) if isinstance(fields, str) else tuple(fields)
     except TypeError:
@@ -157,8 +160,9 @@ def finite_differences(platform: Platform, fields, options: ModelOptions | None 
     def values(p):
         v = at_rest(p, (), options, backend)
         return dict(equilibrium=v["equilibrium"], tension=v["tension"], **{f"period_{k}": t for k, t in v["periods"].items()})
+    fields = check_fields(platform, fields)          # once: a generator is read once
     d = richardson(platform, fields, values, step)
-    return dict(fields=check_fields(platform, fields), d_equilibrium=d["equilibrium"], d_tension=d["tension"],
+    return dict(fields=fields, d_equilibrium=d["equilibrium"], d_tension=d["tension"],
                 d_periods={k[7:]: v for k, v in d.items() if k.startswith("period_")})
 
 
@@ -219,7 +223,7 @@ def relative_error(exact: dict, fd: dict) -> float:
 def check_pair(module: str, exact, refs, keys) -> None:
     """Refuse (InputError) a comparison of gradients that is not ``module``'s result with fields
     against references (its finite_differences) of the same fields, each holding ``keys``."""
-    ok = isinstance(exact, dict) and "field_values" in exact and all(k in exact for k in keys) and refs and all(
+    ok = isinstance(exact, dict) and all(k in exact for k in ("fields", "field_values", *keys)) and refs and all(
         isinstance(f, dict) and tuple(f.get("fields", ())) == tuple(exact["fields"]) and all(k in f for k in keys)
         for f in refs)
     if not ok:

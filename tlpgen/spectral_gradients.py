@@ -294,8 +294,8 @@ def finite_differences(platform: Platform, sea, fields, omegas, options: ModelOp
     def values(p):
         v = spectral(p, sea, (), options, k_sigma, omegas)
         return {k: v[k] for k in keys}
-    return {f"d_{k}": v for k, v in richardson(platform, fields, values, step).items()} | {
-        "fields": check_fields(platform, fields)}
+    fields = check_fields(platform, fields)          # once: a generator is read once
+    return {f"d_{k}": v for k, v in richardson(platform, fields, values, step).items()} | {"fields": fields}
 
 
 def relative_error(exact: dict, fd: dict) -> float:

@@ -145,16 +145,17 @@ def statistics(res, model: CompiledModel, fields, dp, scales, t_start: float, ks
                       "(a longer run, or fewer peaks)", stacklevel=3)
     for key in per_leg[0]:
         out[key] = np.array([o[key] for o in per_leg])
-    rho = (KS_SHARPNESS / max(np.std(bottom), 1e-6 * np.max(np.abs(bottom)), 1e-3)) if ks_rho is None else \
+    spread = max(np.std(bottom), 1e-6 * np.max(np.abs(bottom)), 1e-3)     # N: the tension's deviation, floored
+    rho = KS_SHARPNESS / spread if ks_rho is None else \
         check_number("ks_rho", ks_rho, "from 1e-15 to 1000 (1/N: about 50 over the tension's standard deviation)",
                      lambda v: 1e-15 <= v <= 1e3, "1/N")
     b = bottom.ravel()
     m = b.min()
     w = np.exp(-rho * (b - m))
     out["tension_ks_min"] = m - np.log(w.sum()) / rho
-    if np.log(len(b)) / rho > np.std(bottom):           # the bound's gap past the tension's own variation
+    if np.log(len(b)) / rho > spread:         # the bound's gap past the tension's variation (the default's: ln(n) / 50 of it)
         warnings.warn(f"ks_rho = {rho:.3g} 1/N: the KS tension minimum may lie ln(n)/rho = {np.log(len(b)) / rho:.3g} N "
-                      f"below the least bottom tension, more than its standard deviation ({np.std(bottom):.3g} N): "
+                      f"below the least bottom tension, more than its standard deviation ({spread:.3g} N): "
                       f"a larger ks_rho (the default: {KS_SHARPNESS:g} over that deviation)", stacklevel=3)
     if n:
         db = (d_tension - (np.asarray(weight[1]) * scales)[None, None, :]).reshape(-1, n)
@@ -222,8 +223,8 @@ def finite_differences(platform: Platform, case: LoadCase, fields, step: float =
     def values(pl):
         v = time_domain(pl, case, (), **kwargs)
         return {k: v[k] for k in KEYS}
-    return {f"d_{k}": v for k, v in richardson(platform, fields, values, step).items()} | {
-        "fields": check_fields(platform, fields)}
+    fields = check_fields(platform, fields)          # once: a generator is read once
+    return {f"d_{k}": v for k, v in richardson(platform, fields, values, step).items()} | {"fields": fields}
 
 
 def relative_error(exact: dict, *fds: dict) -> float:
@@ -238,11 +239,25 @@ def relative_error(exact: dict, *fds: dict) -> float:
     check_pair("time_gradients", exact, fds, [f"d_{k}" for k in KEYS])
     worst = 0.0
     for k in KEYS:
-        a, v = np.atleast_2d(exact[f"d_{k}"]), np.abs(np.atleast_1d(exact[k]))
-        v = np.maximum(v, (NEGLIGIBLE_POSITION if k.startswith(STATES) else NEGLIGIBLE_TENSION) / NEGLIGIBLE)
+        a, v = np.atleast_2d(exact[f"d_{k}"]), _scale(exact, k)
         worst = max(worst, min(worst_relative(list(zip(a, np.atleast_2d(f[f"d_{k}"]), v)), exact["field_scales"])
                                for f in fds))
     return worst
+
+
+def _scale(exact, k):
+    """A statistic's rows' values as relative_error weighs them: |value|, a motion's at least
+    NEGLIGIBLE_POSITION / NEGLIGIBLE, a tension's NEGLIGIBLE_TENSION / NEGLIGIBLE."""
+    return np.maximum(np.abs(np.atleast_1d(exact[k])),
+                      (NEGLIGIBLE_POSITION if k.startswith(STATES) else NEGLIGIBLE_TENSION) / NEGLIGIBLE)
+
+
+def below_resolution(exact) -> list:
+    """The statistics whose gradient is below relative_error's floor in every row (x df/dx under
+    NEGLIGIBLE of its weighed value): what whole runs' differences cannot check."""
+    x = exact["field_scales"]
+    return [k for k in KEYS if np.all(np.max(np.abs(np.atleast_2d(exact[f"d_{k}"])) * x, axis=1)
+                                      < NEGLIGIBLE * _scale(exact, k))]
 
 
 # the gradient check's run (assumption: 300 s after a 60 s ramp hold a few dozen wave periods, and RK4's
@@ -295,4 +310,8 @@ def check(platform: Platform, sea, fields, options: ModelOptions | None = None) 
                  + ("" if taut else ", still slack: its differences average over kinks"))
     elif events:
         what += f"; {events} slack events: the differences average over kinks (MODEL.md 10.4)"
+    below = below_resolution(exact)
+    if below:
+        what += (f"; {len(below)} of {len(KEYS)} statistics move less than whole runs' differences resolve (1e-4 m or "
+                 f"rad, 1 N per unit relative change), not compared: {', '.join(below)}")
     return relative_error(exact, *fds), what

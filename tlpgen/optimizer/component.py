@@ -25,7 +25,7 @@ class AtRest(om.ExplicitComponent):
 
     def initialize(self):
         self.options.declare("platform")
-        self.options.declare("fields", types=(list, tuple, str))
+        self.options.declare("fields", types=(list, tuple, str, np.ndarray))
         self.options.declare("model_options", default=MORISON_C)
 
     def setup(self):

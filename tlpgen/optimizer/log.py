@@ -35,7 +35,8 @@ class Log:
     run's, kept); :meth:`write` adds one."""
 
     def __init__(self, folder, spec: dict, rows=()):
-        self.path = Path(folder) / LOG
+        from ..files import check_target
+        self.path = check_target(Path(folder) / LOG)     # a folder, a FIFO or a device there refused
         if self.path.is_symlink():       # a new file, not what a link there points to
             self.path.unlink()
         with open(self.path, "w") as fh:

@@ -174,12 +174,9 @@ def parse(data, source: str = "optimize", base: Path = Path(".")) -> dict:
         at_start = dataclasses.replace(platform, **dict(zip(fields, start)))      # a platform: the box's corners are
         spec["omegas"] = frequencies(sea, linearize(at_start, options=spec["options"]))
     if check is not None:
-        import warnings
-        from ..sweeps.runner import check_cases
         from .verify import check_sweep
-        with warnings.catch_warnings():           # its warnings are the optimum's, when it runs
-            warnings.simplefilter("ignore")
-            check_cases(check_sweep(spec, start))     # its errors now (its cases' settings at the start), before it runs
+        check_sweep(spec, start)            # its errors now, before the optimisation runs (not its cases' dt
+        # against the natural periods: those are the optimum's, which may differ from the start's)
     return spec
 
 

@@ -69,7 +69,7 @@ def check_fields(platform: Platform, fields, optional: bool = False) -> tuple:
     try:
         fields = (fields,) if isinstance(fields, str) else tuple(fields)
     except TypeError:
-        raise InputError(f"fields = {fields!r}: a field's name or a list of them (one of {', '.join(FIELDS)})") from None
+        raise InputError(f"fields = {shown(fields)}: a field's name or a list of them (one of {', '.join(FIELDS)})") from None
     if not fields:
         if optional:
             return ()

@@ -42,6 +42,7 @@ NEWTON_STEPS = 4        # at most, after it; each squares the relaxation's error
 NEWTON_TOL = 1e-13      # the fixed point's residual |B - G(B)|, relative to max |B|
 EXCITATION_AMPLITUDE = 1e-4  # m: tlpgen.rao.excitations's
 COMPLEX_STEP = 1e-20    # the strips' complex step: f(x + i h dx) = f + i h df + O(h^2), no subtraction
+KEYS = ("sigma", "tension_sigma", "tension_mean", "tension_low")   # the answer's values with a gradient d_<key>
 
 
 def spectral(platform: Platform, sea, fields=(), options: ModelOptions | None = None, k_sigma: float = K_SIGMA,
@@ -289,11 +290,9 @@ def finite_differences(platform: Platform, sea, fields, omegas, options: ModelOp
     one's 1e-3: a tendon length's 1e-3 (0.15 m for the MIT/NREL TLP) is a third of the tendons'
     stretch, and the differences of the tension sigma were then 2e-4 off; at 1e-4, 2e-8 (the fixed
     point's 1e-13 residual leaves the differences 1e-9 of noise)."""
-    keys = ("sigma", "tension_sigma", "tension_mean", "tension_low")
-
     def values(p):
         v = spectral(p, sea, (), options, k_sigma, omegas)
-        return {k: v[k] for k in keys}
+        return {k: v[k] for k in KEYS}
     fields = check_fields(platform, fields)          # once: a generator is read once
     return {f"d_{k}": v for k, v in richardson(platform, fields, values, step).items()} | {"fields": fields}
 
@@ -301,8 +300,7 @@ def finite_differences(platform: Platform, sea, fields, omegas, options: ModelOp
 def relative_error(exact: dict, fd: dict) -> float:
     """The largest difference of two spectral gradients, each quantity's relative to its largest
     change per unit relative change of a field, x df/dx, or to NEGLIGIBLE of its value."""
-    keys = ("sigma", "tension_sigma", "tension_mean", "tension_low")
-    check_pair("spectral_gradients", exact, (fd,), [f"d_{k}" for k in keys])
-    return worst_relative([row for k in keys
+    check_pair("spectral_gradients", exact, (fd,), [f"d_{k}" for k in KEYS])
+    return worst_relative([row for k in KEYS
                            for row in zip(exact[f"d_{k}"], fd[f"d_{k}"], exact[k])],
                           field_scales(exact["field_values"]))

@@ -312,6 +312,7 @@ def check(platform: Platform, sea, fields, options: ModelOptions | None = None) 
         what += f"; {events} slack events: the differences average over kinks (MODEL.md 10.4)"
     below = below_resolution(exact)
     if below:
-        what += (f"; {len(below)} of {len(KEYS)} statistics move less than whole runs' differences resolve (1e-4 m or "
-                 f"rad, 1 N per unit relative change), not compared: {', '.join(below)}")
+        what += (f"; {len(below)} of {len(KEYS)} statistics move less than whole runs' differences resolve "
+                 f"({NEGLIGIBLE_POSITION:g} m or rad, {NEGLIGIBLE_TENSION:g} N per unit relative change), not compared: "
+                 f"{', '.join(below)}")
     return relative_error(exact, *fds), what

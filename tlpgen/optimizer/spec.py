@@ -68,10 +68,10 @@ def parse(data, source: str = "optimize", base: Path = Path(".")) -> dict:
     for key in ("platform", "variables", "objective"):
         if key not in data:
             raise InputError(f"{source}: {key} is missing")
-    if data.get("name") is not None and not safe_name(data["name"], ""):
+    name = safe_name(data["name"], "") if data.get("name") is not None else safe_name(Path(source).stem, "optimize")
+    if not name:
         raise InputError(f"{source}.name = {data['name']!r}: must hold a letter or a digit (it names the output folder, "
                          "out/optimize/<name>)")
-    name = safe_name(str(data["name"]) if data.get("name") is not None else Path(source).stem, "optimize")
     platform_spec = str(data["platform"])
     if resolve.is_platform_file(platform_spec):         # absolute: the check sweep reads it from its own folder
         platform_spec = str((Path(platform_spec) if Path(platform_spec).is_absolute() else base / platform_spec).resolve())

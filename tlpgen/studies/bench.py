@@ -480,12 +480,14 @@ def time_gradient_cost(rows, rounds=3, short=300.0, long=3600.0):
         run = dict(duration=duration, dt=0.1, ramp=min(60.0, duration / 3), kinematics=kinematics)
         first = time_domain(pl, case, (), sea=sea, **run)      # the libraries loaded, the window fixed
         hold = dict(sea=sea, t_start=first["t_start"], ks_rho=first["ks_rho"], **run)
-        eval_s, cost = _gradient_rounds(lambda: time_domain(pl, case, (), **hold),
-                                        lambda f: time_domain(pl, case, f, **hold),
+        n_rhs = {}                     # of the timed runs with sensitivities, by their number of fields
+
+        def exact(f):
+            n_rhs[len(f)] = time_domain(pl, case, f, **hold)["result"].stats["n_rhs"]
+        eval_s, cost = _gradient_rounds(lambda: time_domain(pl, case, (), **hold), exact,
                                         lambda f: finite_differences(pl, case, f, **hold), rounds)
-        n_rhs = first["result"].stats["n_rhs"]
         for n, c in cost.items():      # how much of the cost is the sensitivities' error control
-            c["rhs"] = time_domain(pl, case, GRADIENT_FIELDS[:int(n)], **hold)["result"].stats["n_rhs"] / n_rhs
+            c["rhs"] = n_rhs[int(n)] / first["result"].stats["n_rhs"]
         out[label] = dict(eval_s=eval_s, components=first["result"].kinematics["n_components"],
                           events=len(first["result"].events), cost=cost, duration=duration, kinematics=kinematics)
     rows["time_gradient"] = out

@@ -260,3 +260,29 @@ def test_time_domain_sigma_follows_the_linear_one_in_a_small_sea():
     sp = res.spectra()
     assert abs(4 * res.summary()["wave_elevation"]["std"] / 1.0 - 1) < 0.05
     assert set(sp) == {"omega", "wave_elevation", "surge", "heave", "pitch"}
+
+
+@pytest.mark.parametrize("name", ["mit_nrel_tlp", "model2"])
+def test_the_spectral_grid_error_estimate_bounds_the_error_and_warns_on_a_coarse_grid(name):
+    """The quadrature's estimate (the sigmas over every other point) is at least the error of
+    the sigmas and tension sigmas against a grid of 20000 points on coarse grids (over the same
+    band: it does not see a band cut short), where the
+    heave and pitch resonances fall between the points, and warns above GRID_TOL; on the default
+    grid it stays far below (no warning)."""
+    from tlpgen.spectral import GRID_TOL, spectral_response
+    platform, sea = tlpgen.Platform.preset(name), Jonswap(hs=6.0, tp=10.0)
+    ref = spectral_response(platform, sea, n=20000)
+    exact = np.concatenate([ref["sigma"], ref["tension_sigma"]])
+    for grid in (dict(n=20), dict(n=50), dict(omegas=np.linspace(ref["omega"][0], ref["omega"][-1], 25))):
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            r = spectral_response(platform, sea, **grid)
+        error = np.max(np.abs(np.concatenate([r["sigma"], r["tension_sigma"]]) / exact - 1))
+        assert r["grid_error"] >= error, grid
+        warned = [str(w.message) for w in caught if "does not resolve the response" in str(w.message)]
+        assert bool(warned) == (r["grid_error"] > GRID_TOL), grid
+        if "n" in grid and grid["n"] == 20:
+            assert warned and "n)" in warned[0]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert spectral_response(platform, sea)["grid_error"] < GRID_TOL / 10

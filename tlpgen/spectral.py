@@ -15,6 +15,7 @@ amplitude); sigma_jd depends on the response, so the two are iterated to a fixed
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 
@@ -29,6 +30,7 @@ from .sea import SeaState
 from .waves import wave_numbers
 
 GAUSSIAN_DRAG = math.sqrt(8 / math.pi)   # E[|v| v] / (sigma v) for a zero-mean Gaussian v
+GRID_TOL = 0.05   # assumption: the half grid's sigmas may differ by 5 % (the grid's own error, 2nd order, ~1/4 of it)
 
 
 def frequencies(sea: SeaState, lin, n: int = 400):
@@ -65,7 +67,8 @@ def spectral_response(platform: Platform, sea: SeaState, drag: bool = True, n: i
     """The linear response to ``sea`` (its target spectrum): omega (rad/s), S (m^2 s/rad), H
     (n x 3 per m), the response spectra (m^2 s/rad, rad^2 s/rad), sigma per DOF (m, m, rad), the
     legs' tension sigma (N; tension_rao N/m, through the tensions' tangent at the equilibrium)
-    and the drag linearisation's iterations and strip damping (Bx, Bz, N s/m); ``drag=False``:
+    the drag linearisation's iterations and strip damping (Bx, Bz, N s/m), and grid_error (the
+    quadrature's error estimate, :func:`grid_error`: above GRID_TOL a warning); ``drag=False``:
     the plain linear RAOs. ``options``: the layer and hydrodynamics (default layer B; with
     potential flow the hull's A(omega), B(omega) and X(omega), tlpgen.rao.hull_terms).
     ``omegas``: the integration grid (rad/s; default :func:`frequencies` of n points), given to
@@ -93,9 +96,17 @@ def spectral_response(platform: Platform, sea: SeaState, drag: bool = True, n: i
     else:
         raise InputError(f"spectral: the stochastic drag linearisation did not converge in {max_iter} iterations")
     S, dw = system["S"], system["dw"]
-    return dict(omega=system["omega"], S=S, H=H, response=np.abs(H) ** 2 * S[:, None], **sigmas(system, H),
-                iterations=len(history), drag=drag, Bx=Bx, Bz=Bz, sigma_eta=float(math.sqrt(np.sum(S * dw))),
-                linearisation=system["lin"], system=system)
+    out = dict(omega=system["omega"], S=S, H=H, response=np.abs(H) ** 2 * S[:, None], **sigmas(system, H),
+               iterations=len(history), drag=drag, Bx=Bx, Bz=Bz, sigma_eta=float(math.sqrt(np.sum(S * dw))),
+               linearisation=system["lin"], system=system)
+    out["grid_error"], worst = grid_error(system, H, out)
+    if out["grid_error"] > GRID_TOL:
+        w = system["omega"]
+        warnings.warn(f"spectral: the frequency grid ({len(w)} points from {w[0]:.4g} to {w[-1]:.4g} rad/s) does not "
+                      f"resolve the response: {worst} summed over every other point differs by {100 * out['grid_error']:.3g} % "
+                      f"(more than {100 * GRID_TOL:g} %); give more points (n) or a grid refined across the natural "
+                      "frequencies (tlpgen.spectral.frequencies)", stacklevel=2)
+    return out
 
 
 def sigmas(system: dict, H) -> dict:
@@ -105,6 +116,24 @@ def sigmas(system: dict, H) -> dict:
     tension_rao = H @ system["tension_q"].T
     return dict(sigma=np.sqrt(np.sum(np.abs(H) ** 2 * w, 0)), tension_rao=tension_rao,
                 tension_sigma=np.sqrt(np.sum(np.abs(tension_rao) ** 2 * w, 0)))
+
+
+def grid_error(system: dict, H, full: dict) -> tuple:
+    """The quadrature's error estimate: the largest relative change of the sigmas (per DOF and
+    per leg's tension) when the response H (n x 3 per m) is summed over every other point of
+    the grid (its ends kept), and what changes most. The grid's own error is about a quarter of
+    it where the response is resolved (second-order weights, np.gradient)."""
+    n = len(system["omega"])
+    half = np.unique(np.r_[0:n:2, n - 1])
+    sub = dict(system, omega=system["omega"][half], S=system["S"][half], dw=np.gradient(system["omega"][half]))
+    coarse = sigmas(sub, H[half])
+    names = [f"the {d} sigma" for d in ("surge", "heave", "pitch")] + \
+            [f"leg {j + 1}'s tension sigma" for j in range(len(full["tension_sigma"]))]
+    fine = np.concatenate([full["sigma"], full["tension_sigma"]])
+    rough = np.concatenate([coarse["sigma"], coarse["tension_sigma"]])
+    change = np.where(fine > 0, np.abs(rough - fine) / np.where(fine > 0, fine, 1.0), 0.0)
+    k = int(np.argmax(change))
+    return float(change[k]), names[k]
 
 
 def drag_system(platform: Platform, sea: SeaState, omegas=None, n: int = 400, options=None) -> dict:

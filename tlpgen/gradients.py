@@ -111,6 +111,27 @@ def _split(J, n_q=3):
     return J[:, :n_q], J[:, n_q:]
 
 
+def _equilibrium(model: CompiledModel, fields, backend: str) -> tuple:
+    """(q*, d q*/d field (3 x n), dp/d field) of a still-water model at rest: the equilibrium and
+    its derivative by the implicit function theorem, R(q*, p) = 0 -> R_q dq* = -R_p dp (the
+    generated restoring_c_qp)."""
+    q = equilibrium(model.platform, None, options=model.options, backend=backend)
+    if not fields:
+        return q, None, None
+    P = parameter_tangents(model, fields)
+    Rq, Rp = _split(model.lib.call("restoring_c_qp", q, model.p).reshape(3, 3 + len(model.p)))
+    return q, -np.linalg.solve(Rq, Rp @ P), P
+
+
+def equilibrium_tangents(platform: Platform, fields, options: ModelOptions | None = None,
+                         backend: str = "sympy") -> tuple:
+    """Layer C's still-water equilibrium q* (m, m, rad) and its derivatives along ``fields``
+    (3 x n, per unit of each field): :func:`at_rest`'s, without the tensions and the periods."""
+    options = options or MORISON_C
+    q, dq, _ = _equilibrium(CompiledModel(platform, None, options, 0.0, backend), check_fields(platform, fields), backend)
+    return q, dq
+
+
 def at_rest(platform: Platform, fields=(), options: ModelOptions | None = None, backend: str = "sympy") -> dict:
     """Layer C at rest and its derivatives along ``fields`` (:data:`FIELDS`): equilibrium q* (m,
     m, rad) and d q*/d field (3 x n), tension per leg (N) and its derivatives (legs x n), the
@@ -122,7 +143,7 @@ def at_rest(platform: Platform, fields=(), options: ModelOptions | None = None, 
     fields = check_fields(platform, fields, optional=True)
     model = CompiledModel(platform, None, options, 0.0, backend)
     lib, p = model.lib, model.p
-    q = equilibrium(platform, None, options=options, backend=backend)
+    q, dq, P = _equilibrium(model, fields, backend)
     K, M = lib.call("stiffness_c", q, p).reshape(3, 3), model.mass(q)
     tension = lib.call("tensions", q, p)
     out = dict(fields=fields, equilibrium=q, tension=tension, backend=backend)
@@ -131,9 +152,6 @@ def at_rest(platform: Platform, fields=(), options: ModelOptions | None = None, 
     if not fields:
         return out
     n, n_p = len(fields), len(p)
-    P = parameter_tangents(model, fields)
-    Rq, Rp = _split(lib.call("restoring_c_qp", q, p).reshape(3, 3 + n_p))
-    dq = -np.linalg.solve(Rq, Rp @ P)                                  # the implicit function theorem
     Tq, Tp = _split(lib.call("tensions_qp", q, p).reshape(-1, 3 + n_p))
     Kq, Kp = _split(lib.call("stiffness_c_qp", q, p).reshape(9, 3 + n_p))
     Mq, Mp = _split(lib.call("mass_qp", q, [0.0], p).reshape(9, 3 + n_p))

@@ -44,8 +44,8 @@ from .compiled import CompiledModel
 from .contract import contract
 from .dual import field_scales, value_and_tangent
 from .errors import InputError, SimulationError, check_number
-from .gradients import (MORISON_C, NEGLIGIBLE, NEGLIGIBLE_POSITION, NEGLIGIBLE_TENSION, Seeded, at_rest, check_fields,
-                        check_pair, parameter_tangents, richardson, worst_relative)
+from .gradients import (MORISON_C, NEGLIGIBLE, NEGLIGIBLE_POSITION, NEGLIGIBLE_TENSION, Seeded, check_fields,
+                        check_pair, equilibrium_tangents, parameter_tangents, richardson, worst_relative)
 from .options import ModelOptions, settings_and_options
 from .params import LoadCase, Platform
 from .sim import simulate, starts_at_equilibrium
@@ -92,14 +92,16 @@ def time_domain(platform: Platform, case: LoadCase, fields=(), settings=None, op
                                                      "run's sensitivities do not follow)" if options.layer == "C" else
                                                      " (the engineering model is the one differentiated)"))
     model = CompiledModel(platform, case, options, 0.0, settings.backend)   # the tensions' (and the directions')
-    tangents = dp = x = None
+    tangents = dp = x = y0 = None
     if fields:
         dp, x = directions(model, fields)
         dy0 = np.zeros((len(fields), 6))
-        if starts_at_equilibrium(platform, options):
-            dy0[:, :3] = (at_rest(platform, fields, options, settings.backend)["d_equilibrium"] * x).T
+        if starts_at_equilibrium(platform, options):     # the run's rest state (tlpgen.sim.rest_state), solved once
+            y0 = np.zeros(6)
+            y0[:3], dq = equilibrium_tangents(platform, fields, options, settings.backend)
+            dy0[:, :3] = (dq * x).T
         tangents = (dp, dy0)
-    res = simulate(platform, case, settings, options, sea=sea, wind=wind, tangents=tangents)
+    res = simulate(platform, case, settings, options, sea=sea, wind=wind, tangents=tangents, y0=y0)
     if not res.ok:
         raise SimulationError(f"time-domain gradients: the run stopped: {res.message}", result=res)
     ramp = res.settings.ramp

@@ -1,6 +1,7 @@
 """Bad input, as a new user and a hostile tester would give it: every case is refused with one
 line that names the field (or the file, or the option) and the allowed range or the remedy, with
 exit code 2 at the command line, never a traceback. The README's "Reliability" counts them."""
+import dataclasses
 import json
 import math
 import os
@@ -14,13 +15,18 @@ import pytest
 import tlpgen
 import tlpgen.options
 import tlpgen.kinematics
+import tlpgen.linear
+import tlpgen.rao
+import tlpgen.spectral
 import tlpgen.sea
 import tlpgen.sweeps
 from tlpgen.cli import main
 from tlpgen.errors import InputError
+from tlpgen.spectral import spectral_response
 
 ROOT = Path(__file__).resolve().parent.parent
 MODEL1 = tlpgen.Platform.preset("model1")
+JONSWAP = tlpgen.sea.Jonswap(hs=6.0, tp=10.0)
 
 
 @pytest.fixture(scope="module")
@@ -64,7 +70,7 @@ CLI_CASES = [
     (["sim", "--model", "7"], "platform preset '7': must be one of model1, model2, model3, mit_nrel_tlp"),
     (["sim", "--model", "{d}/missing.yaml"], "platform file {d}/missing.yaml: cannot be read (No such file or directory)"),
     (["sim", "--load-case", "9"], "load case 9: must be 1, 2 or 3 (Table 1)"),
-    (["sim", "--heading", "400"], "--heading = 400 deg: must be >= -180 and <= 180 deg"),
+    (["sim", "--heading", "400"], "--heading = 400 deg: must be > -180 and <= 180 deg"),
     (["sim", "--ramp", "-5"], "--ramp = -5 s: must be >= 0 s"),
     (["sim", "--hydro", "mcf"], "--hydro = mcf: an option of layer C (layer B is the paper's Morison model); use --layer C"),
     (["sim", "--sea", "jonswap", "--hs", "-1"], "--hs (WaveHs) = -1.0 m: must be > 0 m"),
@@ -101,7 +107,7 @@ CLI_CASES = [
     (["rao", "--n", "1"], "--n = 1: must be an integer from 2 to 2000 (frequencies)"),
     (["rao", "--n", "100000000"], "--n = 100000000: must be an integer from 2 to 2000 (frequencies)"),
     (["rao", "--amplitude", "-1"], "--amplitude = -1.0: must be >= 0.001 m"),
-    (["rao", "--drag-amplitude", "-1"], "--drag-amplitude = -1.0: must be > 0 m"),
+    (["rao", "--drag-amplitude", "-1"], "--drag-amplitude = -1.0: must be > 0 and <= 10 m"),
     (["rao", "--model", "9"], "platform preset '9': must be one of model1, model2, model3, mit_nrel_tlp"),
     (["rao", "--out", "/proc/tlpgen-x"], "--out /proc/tlpgen-x: cannot be written (No such file or directory)"),
     (["wind", "--duration", "-1"], "--duration = -1.0: must be >= 10 s"),
@@ -122,8 +128,13 @@ CLI_CASES = [
     (["hydro", "--solve", "--model", "{d}/wamit.yaml"], "--solve: model1's coefficients are its WAMIT files"),
     (["eigen", "--hydro", "potential"], "--hydro = potential: an option of layer C"),
     (["eigen", "--load-case", "7"], "load case 7: must be 1, 2 or 3 (Table 1)"),
-    (["scale", "--lambda", "0"], "--lambda = 0.0: must be > 1 and < 1e6 (prototype over model)"),
-    (["scale", "--lambda", "-3"], "--lambda = -3.0: must be > 1 and < 1e6 (prototype over model)"),
+    (["scale", "--lambda", "0"], "--lambda = 0.0: must be > 1 and <= 10000 (prototype over model)"),
+    (["scale", "--lambda", "-3"], "--lambda = -3.0: must be > 1 and <= 10000 (prototype over model)"),
+    (["scale", "--lambda", "10001"], "--lambda = 10001.0: must be > 1 and <= 10000 (prototype over model)"),
+    (["rao", "--linear-only", "--drag-amplitude", "20"], "--drag-amplitude = 20.0: must be > 0 and <= 10 m"),
+    (["sim", "--heading", "180.0000001"], "--heading = 180.0000001 deg: must be > -180 and <= 180 deg"),
+    (["sim", "--heading", "-180"], "--heading = -180 deg: must be > -180 and <= 180 deg"),
+    (["rao", "--n", "2", "--amplitude", "10"], "amplitude (--amplitude) = 10 m: the time-domain RAO's wave at 2.348 rad/s"),
     (["spectral", "--hs", "-1", "--duration", "0"], "--hs (WaveHs) = -1.0 m: must be > 0 m"),
     (["spectral", "--tp", "0", "--duration", "0"], "--tp (WaveTp) = 0.0 s: must be >= 0.1 s"),
     (["spectral", "--duration", "-5"], "--duration = -5.0: must be 0 (no time-domain run) or >= 300 s"),
@@ -182,7 +193,7 @@ def test_cli_argument_errors_are_argparse_usage_lines(argv, fragment, capsys):
 
 # the Python API: (a call, the fragment)
 API_CASES = [
-    (lambda: tlpgen.simulate(None, tlpgen.load_case(1)), "platform = None: must be a tlpgen.Platform (Platform.preset('model1'), a YAML file)"),
+    (lambda: tlpgen.simulate(None, tlpgen.load_case(1)), "platform = None: must be a tlpgen.Platform (Platform.preset('model1'), Platform.from_yaml(path))"),
     (lambda: tlpgen.simulate(MODEL1, None), 'case = None: must be a tlpgen.LoadCase (tlpgen.load_case(2), LoadCase(...))'),
     (lambda: tlpgen.simulate(MODEL1, tlpgen.load_case(1), duration=True), 'duration = True: must be a number (> 0 s)'),
     (lambda: tlpgen.simulate(MODEL1, tlpgen.load_case(1), duration=-np.float32(10)), 'duration = -10 s: must be > 0 s'),
@@ -223,6 +234,30 @@ API_CASES = [
     (lambda: tlpgen.options.ModelOptions(stretch="linear"), "stretch = 'linear': must be one of wheeler, none, extrapolation"),
     (lambda: tlpgen.options.ModelOptions(printed=("eq99",)), "printed = ('eq99',): must be a list of eq5, eq10, eq13, eq17, eq18, eq35"),
     (lambda: tlpgen.sweeps.parse({"grid": {"seed": [1]}, "run": {"layer": 3}}), 'sweep.run.layer = 3: must be one of B, C'),
+    # the linear answers' arguments, by class: the platform, a grid of frequencies, integers
+    (lambda: spectral_response("model1", JONSWAP), "spectral: platform = 'model1': must be a tlpgen.Platform"),
+    (lambda: tlpgen.rao.excitations(None, [0.5]), "excitations: platform = None: must be a tlpgen.Platform"),
+    (lambda: tlpgen.Platform.from_yaml(None), "platform file None: must be a file's path"),
+    (lambda: spectral_response(MODEL1, JONSWAP, omegas=np.linspace(3.5, 0.05, 200)), "omegas: must be 20 or more finite frequencies > 0 rad/s, increasing"),
+    (lambda: spectral_response(MODEL1, JONSWAP, omegas=[0.66]), "omegas: must be 20 or more finite frequencies"),
+    (lambda: spectral_response(MODEL1, JONSWAP, omegas=np.ones((20, 2))), "omegas: must be 20 or more finite frequencies"),
+    (lambda: spectral_response(MODEL1, JONSWAP, omegas=["a", "b"]), "omegas: must be frequencies, rad/s"),
+    (lambda: spectral_response(MODEL1, JONSWAP, omegas=np.linspace(0.6, 0.7, 50)), "omegas: 0.6 to 0.7 rad/s does not cover the sea's cut-offs"),
+    (lambda: spectral_response(MODEL1, JONSWAP, max_iter=1.5), "max_iter = 1.5: must be an integer from 1 to 100000"),
+    (lambda: spectral_response(MODEL1, JONSWAP, max_iter=None), "max_iter = None: must be an integer from 1 to 100000"),
+    (lambda: spectral_response(MODEL1, JONSWAP, n=400.0), "n = 400.0: must be an integer from 20 to 100000 (frequencies)"),
+    (lambda: tlpgen.rao.drag_linearised_rao(None, MODEL1, [0.5], 1.0, tol=0.0), "tol = 0.0: must be > 0 and < 1"),
+    (lambda: tlpgen.rao.drag_linearised_rao(None, MODEL1, [0.5], 1.0, max_iter="a"), "max_iter = 'a': must be an integer from 1 to 100000"),
+    (lambda: tlpgen.rao.time_domain_rao(MODEL1, [0.5], workers=-1), "workers = -1: must be an integer from 1 to 1024"),
+    (lambda: tlpgen.rao.frequency_grid(None, 0.1, 1.0, 2.5), "n = 2.5: must be an integer from 2 to 100000 (frequencies)"),
+    (lambda: spectral_response(MODEL1.replace(hydro=dataclasses.replace(MODEL1.hydro, cd=0.0)), JONSWAP, drag=False,
+                               options=tlpgen.options.ModelOptions(damping_zeta=(0.0, 0.0))),
+     "spectral: the surge mode (53 s) is damped"),
+    (lambda: tlpgen.spectral.compare(MODEL1, JONSWAP, duration=1.0), "duration = 1.0 s: must be 0 (no time-domain run) or >= 300 s"),
+    (lambda: tlpgen.linear.linearize(MODEL1, about=[math.nan] * 6), "about: must be 6 finite values"),
+    (lambda: tlpgen.linear.linearize(MODEL1, about=["a"] * 6), "about: must be 6 finite values"),
+    (lambda: tlpgen.sweeps.parse({"name": "x" * 81, "grid": {"seed": [1]}}), "must hold a letter or a digit, in 1 to 80 printable"),
+    (lambda: tlpgen.sweeps.parse({"name": ["a"], "grid": {"seed": [1]}}), "name = ['a']: must be text"),
 ]
 
 

@@ -173,3 +173,37 @@ def test_drag_linearised_rao_at_an_undamped_resonance_matches_the_time_domain():
     td, _ = time_domain_rao(pl, [w_res], amplitude=0.05, options=o)
     assert abs(H[0, 0]) > 1000 and abs(drag[0, 0]) < 0.05 * abs(H[0, 0])
     assert abs(drag[0, 0]) == pytest.approx(abs(td[0, 0]), rel=0.05)
+
+
+def test_layer_b_modes_take_the_model_options():
+    """Rayleigh damping aimed at 10 % at the uncoupled surge and heave natural frequencies gives
+    10 % there (Eq. 21, closed form; surge's mode is coupled to pitch by 0.1 %), and the printed
+    Eq. 17 moves heave's period, in layer B as in layer C."""
+    pl = Platform.preset("model1")
+    modes = {m["name"]: m for m in eigen_analysis(pl, options=ModelOptions(damping_zeta=(0.1, 0.1)))["modes"]}
+    assert modes["surge"]["damping_ratio"] == pytest.approx(0.1, rel=1e-2)
+    assert modes["heave"]["damping_ratio"] == pytest.approx(0.1, rel=1e-6)
+    plain = {m["name"]: m for m in eigen_analysis(pl)["modes"]}
+    printed = {m["name"]: m for m in eigen_analysis(pl, options=ModelOptions(printed=("eq17",)))["modes"]}
+    assert abs(printed["heave"]["period_s"] / plain["heave"]["period_s"] - 1) > 0.1
+
+
+def test_an_overdamped_mode_leaves_the_others_their_names():
+    """Rayleigh alpha 1/s overdamps surge (zeta = alpha / (2 omega) = 4.2 at 53 s): the two damped
+    pairs left are pitch and heave, each named after the undamped mode it is, and the band, the
+    eigen table and the time-domain RAOs go on without it."""
+    pl = Platform.preset("model1")
+    options = ModelOptions(rayleigh_alpha=1.0)
+    lin = linearize(pl, options=options)
+    damped = damped_modes(lin.state_matrix(), lin.M)
+    undamped = {m["name"]: m["omega"] for m in undamped_modes(lin.K, lin.M)}
+    assert sorted(m["name"] for m in damped) == ["heave", "pitch"]
+    for m in damped:      # |lambda| of a damped pair is its undamped frequency, to the coupling's order
+        assert m["omega_n"] == pytest.approx(undamped[m["name"]], rel=0.05)
+    surge = {m["name"]: m for m in eigen_analysis(pl, options=options)["modes"]}["surge"]
+    assert surge["damped_period_s"] is None and surge["damping_ratio"] is None
+    layer_c = {m["name"]: m for m in eigen_analysis(pl, options=ModelOptions(layer="C", hydro="morison",
+                                                                           rayleigh_alpha=1.0))["modes"]}
+    assert layer_c["surge"]["damping_ratio"] > 1 and layer_c["surge"]["damped_period_s"] is None
+    H, _ = time_domain_rao(pl, [0.9], options=ModelOptions(rayleigh_alpha=100.0, rayleigh_beta=100.0))
+    assert np.all(np.isfinite(H))

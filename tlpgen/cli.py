@@ -123,9 +123,8 @@ def cmd_sim(args):
 
 def cmd_spectral(args):
     from . import resolve, tables
-    from .spectral import compare
-    _require("--duration", args.duration, "0 (no time-domain run) or >= 300 s (the statistics start after about "
-             "100 s and the spectra need a window of many wave periods)", lambda v: v == 0 or v >= 300)
+    from .spectral import COMPARE_DURATION, MIN_COMPARE_DURATION, compare
+    _require("--duration", args.duration, COMPARE_DURATION, lambda v: v == 0 or v >= MIN_COMPARE_DURATION)
     unused = [f for f in resolve.sea_flags_given(args) if f in ("--seed", "--nd-amp", "--wave-tmax", "--wave-dt")]
     if args.duration == 0 and unused:
         raise InputError(f"{', '.join(unused)}: of the seeded time-domain run, which --duration 0 leaves out")
@@ -249,7 +248,7 @@ def cmd_eigen(args):
     from .params import load_case
     options = resolve.options_from_flags(args)
     out = eigen_analysis(resolve.platform(args.model), load_case(args.load_case) if args.load_case is not None else None,
-                         options if options.layer == "C" else None)
+                         options)
     if args.json:
         print(json.dumps(out, indent=1))
         return EXIT_OK
@@ -267,7 +266,7 @@ def cmd_rao(args):
         raise InputError("--amplitude: the wave amplitude of the time-domain runs, which --linear-only skips")
     _require("--amplitude", args.amplitude, ">= 0.001 m (below, the response is lost in the integrator's tolerance) "
              "and <= 10 m (above, the response is not an RAO's)", lambda v: 1e-3 <= v <= 10)
-    _require("--drag-amplitude", args.drag_amplitude, "> 0 m", lambda v: v > 0)
+    _require("--drag-amplitude", args.drag_amplitude, "> 0 and <= 10 m", lambda v: 0 < v <= 10)
     out = _out(args)
     platform = resolve.platform(args.model)
     opts = resolve.options_from_flags(args)
@@ -280,10 +279,12 @@ def cmd_rao(args):
     png = rao.plot(table, out / f"rao_{name}.png", f"{platform.name}: RAOs per m of wave amplitude")
     _print(tables.rao(table))
     if opts.layer == "C" and opts.hydro_model == "potential" and args.drag_amplitude is None:
-        print("note: these linear RAOs of layer C with potential flow carry the radiation damping alone (no viscous "
-              "drag; Rayleigh's is 0 with potential flow): at the surge and heave resonances they are what an "
-              "undamped mode gives; --drag-amplitude linearises the drag there (in the CSV beside them), and the "
-              "time-domain RAOs are the nonlinear model's")
+        given = opts.damping_zeta is not None or opts.rayleigh_alpha is not None or opts.rayleigh_beta is not None
+        print("note: these linear RAOs of layer C with potential flow carry the radiation damping "
+              + ("and the Rayleigh damping given (no viscous drag)" if given else
+                 "alone (no viscous drag; Rayleigh's is 0 with potential flow)") +
+              ": at the surge and heave resonances they are what a lightly damped mode gives; --drag-amplitude "
+              "linearises the drag there (in the CSV beside them), and the time-domain RAOs are the nonlinear model's")
     print(f"wrote {csv}, {dense} (the linear RAOs on {len(table['dense_omega'])} frequencies), {png}")
     return EXIT_OK
 
@@ -341,8 +342,9 @@ def cmd_wind(args):
 
 
 def cmd_scale(args):
+    from .scaling import LAMBDA_MAX
     from .studies.model_tests import print_table7
-    _require("--lambda", args.lam, "> 1 and < 1e6 (prototype over model)", lambda v: 1 < v < 1e6)
+    _require("--lambda", args.lam, f"> 1 and <= {LAMBDA_MAX:g} (prototype over model)", lambda v: 1 < v <= LAMBDA_MAX)
     print_table7(args.lam)
     return EXIT_OK
 

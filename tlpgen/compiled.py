@@ -18,7 +18,7 @@ from .contract import WAVE_LOADS, contract
 from .errors import InputError, check_number, shown
 from .inputs import parameter_values
 from .options import ModelOptions
-from .params import LoadCase, Platform
+from .params import LoadCase, Platform, check_platform
 from .sea import run_components
 from .waves import maccamy_fuchs_diameter_derivatives, model_components, regular_components
 
@@ -36,6 +36,21 @@ def _numbers(name, value, shape, what):
     if (shape is not None and arr.shape != shape) or not np.all(np.isfinite(arr)):
         raise InputError(f"{name} = {shown(value)}: must be {what}, got shape {arr.shape}")
     return arr
+
+
+def check_state(name: str, y, platform: Platform) -> np.ndarray:
+    """A 6-state given by the user (a run's y0, a linearisation's point): 6 finite numbers
+    (surge m, heave m, pitch rad, and their rates), the keel under water; else one InputError."""
+    try:
+        y = np.array(y, dtype=float)
+    except (TypeError, ValueError, OverflowError):
+        y = None
+    if y is None or y.shape != (6,) or not np.all(np.isfinite(y)):
+        raise InputError(f"{name}: must be 6 finite values (surge m, heave m, pitch rad, and their rates)")
+    if not y[1] < platform.draft:
+        raise InputError(f"{name}: a heave of {y[1]:g} m lifts the keel ({platform.draft:g} m draft) out of the water, "
+                         "where the model does not hold")
+    return y
 
 
 class Handle:
@@ -105,8 +120,7 @@ class CompiledModel:
 
     def __init__(self, platform: Platform, case: LoadCase | None = None, options: ModelOptions | None = None,
                  ramp: float = 0.0, backend: str = "sympy"):
-        if not isinstance(platform, Platform):
-            raise InputError(f"platform = {platform!r}: must be a tlpgen.Platform")
+        check_platform(platform)
         if case is not None and not isinstance(case, LoadCase):
             raise InputError(f"case = {case!r}: must be a tlpgen.LoadCase or None")
         if options is not None and not isinstance(options, ModelOptions):
@@ -298,8 +312,7 @@ def wave_loads(platform: Platform, sea, t: float, q, qd, backend: str = "sympy",
     """Compiled wave loads (F_x N, F_z N, M_y N m) at time t (s) and state (q, qd), Eqs. 37-39.
 
     sea: a LoadCase (its regular wave, no ramp) or components (n x 4: A m, omega rad/s, k 1/m, phase)."""
-    if not isinstance(platform, Platform):
-        raise InputError(f"platform = {platform!r}: must be a tlpgen.Platform")
+    check_platform(platform)
     is_case = isinstance(sea, LoadCase)
     q, qd = (_numbers(name, v, (3,), STATE_PART) for name, v in (("q", q), ("qd", qd)))
     check_number("t", t, "a finite time, s")
@@ -314,8 +327,7 @@ def wave_loads(platform: Platform, sea, t: float, q, qd, backend: str = "sympy",
 
 def restoring(platform: Platform, q, backend: str = "sympy"):
     """Compiled model-B restoring force R(q) (N, N, N m), Eqs. 1-14."""
-    if not isinstance(platform, Platform):
-        raise InputError(f"platform = {platform!r}: must be a tlpgen.Platform")
+    check_platform(platform)
     return CompiledModel(platform, backend=backend).restoring(_numbers("q", q, (3,), STATE_PART))
 
 

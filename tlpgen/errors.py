@@ -43,6 +43,13 @@ def check_number(name: str, value, allowed: str = "a number", ok=lambda v: True,
     return v
 
 
+def as_given(value: float) -> str:
+    """A number as short as %g writes it when that is the number, else all its digits (180.0000001
+    past a bound of 180 is not shown as 180)."""
+    text = f"{value:g}"
+    return text if float(text) == value else repr(float(value))
+
+
 def shown(value) -> str:
     """A value as a message shows it: its repr, cut short (a 10**400 or a long list is not printed whole)."""
     text = " ".join(repr(value).split())          # an array's repr on one line
@@ -52,11 +59,17 @@ def shown(value) -> str:
 SEED_MAX = 2 ** 32 - 1    # seeds are 32-bit unsigned integers (numpy's SeedSequence takes more: refused, not wrapped)
 
 
+def check_integer(name: str, value, lo: int, hi: int, what: str = "") -> int:
+    """``value`` as an int when it is an integer (NumPy's too; not a bool, not 2.0) from lo to hi,
+    else one InputError naming the field: "name = value: must be an integer from lo to hi (what)"."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or not lo <= value <= hi:
+        raise InputError(f"{name} = {shown(value)}: must be an integer from {lo} to {hi}" + (f" ({what})" if what else ""))
+    return int(value)
+
+
 def check_seed(name: str, value) -> int:
     """``value`` as a seed, an integer from 0 to SEED_MAX, else one InputError naming the field."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or not 0 <= value <= SEED_MAX:
-        raise InputError(f"{name} = {shown(value)}: must be an integer from 0 to {SEED_MAX}")
-    return int(value)
+    return check_integer(name, value, 0, SEED_MAX)
 
 
 class BuildError(RuntimeError):

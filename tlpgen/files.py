@@ -18,7 +18,7 @@ import secrets
 import stat
 from pathlib import Path
 
-from .errors import InputError
+from .errors import InputError, shown
 
 READ_LIMIT = 64 * 2 ** 20      # bytes of an input file (a platform, a sweep, a spectrum, a record): 64 MiB
 
@@ -28,6 +28,22 @@ def safe_name(text, default: str = "run") -> str:
     and '.' only, never a path, never hidden, at most 80 characters."""
     safe = "".join(c if c.isalnum() or c in "-_." else "_" for c in str(text)).strip("._") or default
     return safe[:80]
+
+
+NAME_MAX = 80   # characters of a sweep's or an optimisation's name (its folder's, safe_name's limit)
+
+
+def check_name(value, where: str) -> str:
+    """A sweep's or an optimisation's ``name``: text (a number as written) of 1 to NAME_MAX
+    printable characters holding a letter or a digit (it names the output folder), else one
+    InputError naming ``where``."""
+    if isinstance(value, bool) or not isinstance(value, (str, int, float)):
+        raise InputError(f"{where}.name = {shown(value)}: must be text (it names the output folder)")
+    text = str(value)
+    if not 1 <= len(text) <= NAME_MAX or not text.isprintable() or not any(c.isalnum() for c in text):
+        raise InputError(f"{where}.name = {shown(value)}: must hold a letter or a digit, in 1 to {NAME_MAX} printable "
+                         "characters (it names the output folder)")
+    return text
 
 
 def output_dir(path, option: str = "--out") -> Path:

@@ -29,7 +29,7 @@ from .errors import InputError, check_number, shown
 from .inputs import ADDED_MASS, parameter_values
 from .linear import equilibrium, undamped_modes
 from .options import ModelOptions
-from .params import Derived, Platform
+from .params import Derived, Platform, check_platform
 
 # the platform fields a gradient may be taken along (those the parameter map reads as numbers)
 FIELDS = ("diameter", "draft", "mass", "cg_z", "pitch_inertia", "spoke_length", "tether_ea", "fairlead_radius",
@@ -59,8 +59,7 @@ def check_fields(platform: Platform, fields, optional: bool = False) -> tuple:
     """The fields as a tuple (a name, or names in any sequence, a numpy array of them included),
     each one of :data:`FIELDS` that the platform (a tlpgen.Platform) gives as a number; with
     ``optional`` none (None or empty) is ()."""
-    if not isinstance(platform, Platform):
-        raise InputError(f"platform = {platform!r}: must be a tlpgen.Platform")
+    check_platform(platform)
     if optional and fields is None:
         return ()
     if isinstance(fields, (dict, set, frozenset, bytes)):

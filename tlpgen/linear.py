@@ -14,7 +14,7 @@ import numpy as np
 import scipy.linalg
 
 from .build import load
-from .compiled import CompiledModel
+from .compiled import CompiledModel, check_state
 from .errors import InputError
 from .options import ModelOptions
 from .params import DOF, LoadCase, Platform
@@ -105,9 +105,7 @@ def linearize(platform: Platform, case: LoadCase | None = None, about=None, defa
         raise InputError(f"default = {default!r}: must be one of {', '.join(JACOBIANS)}")
     model = CompiledModel(platform, case, options)
     y = np.concatenate([equilibrium(platform, case, options=options), np.zeros(3)]) if about is None \
-        else np.asarray(about, float)
-    if y.shape != (6,):
-        raise InputError("about: must be 6 values (surge m, heave m, pitch rad and their rates)")
+        else check_state("about", about, platform)
     A = {"sympy": generated_jacobian(model, y, "sympy"), "casadi": generated_jacobian(model, y, "casadi"),
          "fd": fd_jacobian(model, y)}
     diffs = {"sympy_vs_casadi": row_relative_difference(A["casadi"], A["sympy"]),
@@ -125,13 +123,15 @@ def _dominant(phi, M):
 
 
 def _names(shapes, M):
-    """One DOF name per mode (surge, heave, pitch each once): the assignment of modes to DOFs
-    with the largest sum of kinetic-energy shares, so that two modes dominated by the same DOF
-    (coupled modes of an odd platform) are not both called after it."""
+    """One DOF name per mode (surge, heave, pitch each at most once): the assignment of modes to
+    DOFs with the largest sum of kinetic-energy shares, so that two modes dominated by the same
+    DOF (coupled modes of an odd platform) are not both called after it; fewer modes than DOFs
+    (an overdamped one has no damped pair) take the DOFs they move most."""
     import itertools
     share = np.array([np.abs(np.real(np.conj(p) * (M @ p))) / max(float(np.abs(np.real(np.conj(p) @ M @ p))), 1e-300)
                       for p in shapes])
-    best = max(itertools.permutations(range(len(shapes))), key=lambda perm: sum(share[m, d] for m, d in enumerate(perm)))
+    best = max(itertools.permutations(range(len(DOF)), len(shapes)),
+               key=lambda perm: sum(share[m, d] for m, d in enumerate(perm)))
     return list(best)
 
 
@@ -150,7 +150,8 @@ def undamped_modes(K, M):
 
 
 def damped_modes(A, M):
-    """Damped natural frequencies and damping ratios from eig(A), one per conjugate pair."""
+    """Damped natural frequencies and damping ratios from eig(A), one per conjugate pair (an
+    overdamped mode, whose eigenvalues are real, has none: it is left out)."""
     lam, vec = np.linalg.eig(A)
     pairs = [i for i in np.argsort(np.abs(lam)) if lam[i].imag > 0]
     names = _names([vec[:3, i] for i in pairs], M) if len(pairs) <= 3 else [_dominant(vec[:3, i], M) for i in pairs]
@@ -201,7 +202,7 @@ def eigen_analysis(platform: Platform, case: LoadCase | None = None, options: Mo
     there: :func:`natural_modes`)."""
     if options is not None and options.layer == "C":
         return _eigen_c(platform, case, options)
-    lin = linearize(platform, case)
+    lin = linearize(platform, case, options=options)
     und = undamped_modes(lin.K, lin.M)
     damp = {m["name"]: m for m in damped_modes(lin.state_matrix(), lin.M)}
     c_periods, q_c = _morison_c_periods(platform, case)
@@ -233,8 +234,8 @@ def _eigen_c(platform, case, options) -> dict:
     lin = linearize(platform, case, options=options)
     hydro = CompiledModel(platform, case, options).hydro
     morison = _morison_c_periods(platform, case)[0]
-    modes = [dict(name=m["name"], period_s=m["period_s"], damped_period_s=m["period_s"] / math.sqrt(
-        max(1 - m["damping_ratio"] ** 2, 1e-12)), damping_ratio=m["damping_ratio"],
+    modes = [dict(name=m["name"], period_s=m["period_s"], damping_ratio=m["damping_ratio"],
+        damped_period_s=m["period_s"] / math.sqrt(1 - m["damping_ratio"] ** 2) if m["damping_ratio"] < 1 else None,
         radiation_damping_ratio=m["radiation_damping_ratio"], shape=m["shape"],
         period_s_layer_c=morison.get(m["name"])) for m in natural_modes(lin, hydro)]
     return {"platform": platform.name, "layer": "C", "hydro": options.hydro_model,

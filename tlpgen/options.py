@@ -7,7 +7,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .errors import InputError
+from .errors import InputError, as_given
 from .schema import check, fields, param, split
 
 # The "stretch" option's values, in the order derivation.model.stretched_z reads the parameter (0, 1, 2)
@@ -135,7 +135,7 @@ class RunSettings:
     def __post_init__(self):
         check(self, "")
         if self.dt > self.duration:
-            raise InputError(f"dt = {self.dt:g} s: must be <= duration ({self.duration:g} s)")
+            raise InputError(f"dt = {as_given(self.dt)} s: must be <= duration ({self.duration:g} s)")
         unused = [k for k in ("grid_dt", "grid_reach") if getattr(self, k) is not None]
         if self.kinematics == "direct" and unused:
             raise InputError(f"{' and '.join(f'{k} = {getattr(self, k):g}' for k in unused)}: the kinematics grid's, "

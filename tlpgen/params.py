@@ -18,7 +18,7 @@ from functools import cached_property
 from pathlib import Path
 
 from .dual import sqrt
-from .errors import SEED_MAX, InputError, check_number
+from .errors import SEED_MAX, InputError, as_given, check_number, shown
 from .schema import check, param
 
 # The degrees of freedom q = (x1, x3, x5): surge (m), heave (m), pitch (rad), MODEL.md section 1
@@ -57,7 +57,7 @@ class Turbine:
     def __post_init__(self):
         check(self, "turbine")
         if self.hub_height < self.tower_height:
-            raise InputError(f"turbine.hub_height = {self.hub_height:g} m: must be >= turbine.tower_height "
+            raise InputError(f"turbine.hub_height = {as_given(self.hub_height)} m: must be >= turbine.tower_height "
                              f"({self.tower_height:g} m): the hub sits on the tower top")
         if not 0 < self.tower_cg < self.tower_height:
             raise InputError(f"turbine.cg_height = {self.cg_height:g} m: puts the tower's centre of mass at "
@@ -156,10 +156,10 @@ class Platform:
         if self.n_tethers % 4:
             raise InputError(f"platform.n_tethers = {self.n_tethers}: must be a multiple of 4 (four legs)")
         if not self.draft < self.site.water_depth:
-            raise InputError(f"platform.draft = {self.draft:g} m: must be > 0 and < site.water_depth "
+            raise InputError(f"platform.draft = {as_given(self.draft)} m: must be > 0 and < site.water_depth "
                              f"({self.site.water_depth:g} m)")
         if not -self.draft <= self.cg_z:
-            raise InputError(f"platform.cg_z = {self.cg_z:g} m: must be >= -draft ({-self.draft:g} m) and <= 0")
+            raise InputError(f"platform.cg_z = {as_given(self.cg_z)} m: must be >= -draft ({-self.draft:g} m) and <= 0")
         try:
             dv = self.derived
             bad = [f.name for f in dataclasses.fields(dv) if not math.isfinite(getattr(dv, f.name))]
@@ -245,6 +245,14 @@ class Platform:
         return atomic_write(Path(path), ("\n".join(lines) + "\n").encode())
 
 
+def check_platform(value, where: str = "") -> "Platform":
+    """``value`` if it is a :class:`Platform`, else one InputError (after ``where``: what asked)."""
+    if not isinstance(value, Platform):
+        raise InputError(f"{where + ': ' if where else ''}platform = {shown(value)}: must be a tlpgen.Platform "
+                         "(Platform.preset('model1'), Platform.from_yaml(path))")
+    return value
+
+
 def _known(obj, changes, where):
     """Refuse a field ``obj`` (a dataclass) does not have, naming the ones it has."""
     names = {f.name for f in dataclasses.fields(obj)}
@@ -272,7 +280,7 @@ def _check_tendons(pl, dv):
             f"platform.mass = {pl.mass:g} kg: buoyancy {dv.buoyancy:.4g} N must exceed the weight "
             f"{dv.M * pl.site.g:.4g} N (system mass {dv.M:.4g} kg), else the tethers are slack at rest; {fix}")
     if pl.tendon_length is not None and not pl.tendon_length < dv.L:
-        raise InputError(f"platform.tendon_length = {pl.tendon_length:g} m: must be < the fairlead-to-anchor "
+        raise InputError(f"platform.tendon_length = {as_given(pl.tendon_length)} m: must be < the fairlead-to-anchor "
                          f"distance h - d = {dv.L:g} m, else the tendons are slack at rest")
     if pl.pretension is not None and pl.tendon_length is not None:
         implied = pretension_of(pl.tendon_length, pl.tether_ea, dv.L, pl.tendon_weight)
@@ -456,7 +464,7 @@ class LoadCase:
     number: int = 0
     wave_height: float = param(6.6, "m", "Table 1", ge=0, le=1000)
     wave_period: float = param(9.5, "s", "Table 1", gt=0, le=1000)
-    heading: float = param(0.0, "deg", "assumption: wave along the forward leg (MODEL.md section 7)", ge=-180, le=180)
+    heading: float = param(0.0, "deg", "assumption: wave along the forward leg (MODEL.md section 7)", gt=-180, le=180)
     wind_speed: float = param(0.0, "m/s", "Table 1 (V_hub, 1-hour mean; 0 = no wind); at most 80: past IEC "
                                "61400-1 class I's 50-year gust (70 m/s)", ge=0, le=80)
     turbulence_intensity: float = param(0.12, "-", "Eq. 42, GL offshore", ge=0, lt=1)

@@ -15,11 +15,12 @@ import numpy as np
 
 from .compiled import CompiledModel
 from .contract import contract
-from .errors import InputError, check_number, shown
+from .errors import InputError, check_integer, check_number, shown
 from .options import ModelOptions
-from .linear import Linearization, damped_modes, linearize
-from .params import LoadCase, Platform
-from .waves import component
+from .linear import Linearization, damped_modes, linearize, undamped_modes
+from .params import LoadCase, Platform, check_platform
+from .sea import BREAKING_STEEPNESS
+from .waves import component, wave_number
 from .files import atomic, figure, save_figure
 
 SIGNIFICANT_OMEGA = 0.66    # rad/s, the paper's significant wave frequency (Section 3.4)
@@ -71,7 +72,7 @@ def excitations(platform: Platform, omegas, amplitude: float = 1e-4, backend: st
 def excitation_model(platform: Platform, options: ModelOptions | None = None, backend: str = "sympy") -> CompiledModel:
     """The model :func:`excitations` evaluates: the platform's with its drag off (Cd 0) and the
     free surface unstretched, in still air."""
-    lin_platform = platform.replace(hydro=dataclasses.replace(platform.hydro, cd=0.0))
+    lin_platform = check_platform(platform, "excitations").replace(hydro=dataclasses.replace(platform.hydro, cd=0.0))
     return CompiledModel(lin_platform, LoadCase(wave_height=0.0), (options or ModelOptions()).replace(stretch="none"),
                          0.0, backend)
 
@@ -161,8 +162,9 @@ def drag_linearised_rao(lin: Linearization, platform: Platform, omegas, amplitud
     Returns (n x 3 complex per m of amplitude, forward-leg tension n complex)."""
     omegas = _positive("omegas", omegas, "rad/s", 100.0)
     check_number("amplitude", amplitude, "> 0 and <= 10 m", lambda v: 0 < v <= 10, "m")
-    if isinstance(n_samples, bool) or not isinstance(n_samples, int) or not 8 <= n_samples <= 4096:
-        raise InputError(f"n_samples = {n_samples!r}: must be an integer from 8 to 4096 (samples per period)")
+    n_samples = check_integer("n_samples", n_samples, 8, 4096, "samples per period")
+    check_number("tol", tol, "> 0 and < 1 (the fixed point's relative change)", lambda v: 0 < v < 1)
+    max_iter = check_integer("max_iter", max_iter, 1, 100_000, "fixed-point iterations")
     model = CompiledModel(platform, LoadCase(wave_height=0.0), options)
     dA, B = hull_terms(model, omegas)
     X = model.hydro.at(omegas)[2] if model.hydro is not None else np.zeros((len(omegas), 3))
@@ -202,12 +204,15 @@ def time_domain_rao(platform: Platform, omegas, amplitude: float = 0.05, workers
     (tlpgen.progress). Returns (n x 3 complex, forward-leg tension n complex)."""
     from .progress import Progress
     from .sim import simulate
+    if workers is not None:
+        workers = check_integer("workers", workers, 1, 1024, "or None: the CPUs")
     omegas = _positive("omegas", omegas, "rad/s", 100.0)
     check_number("amplitude", amplitude, ">= 0.001 and <= 10 m", lambda v: 1e-3 <= v <= 10, "m")
+    _unbroken(amplitude, omegas.max(), platform.site)
     bar = Progress(len(omegas), "time-domain RAO runs", quiet=not progress)
     lin = linearize(platform, options=options)
     modes = damped_modes(lin.state_matrix(), lin.M)
-    T_long = max(m["period_s"] for m in modes)
+    T_long = max(m["period_s"] for m in modes + undamped_modes(lin.K, lin.M))   # an overdamped mode: its undamped period
 
     def one(w):
         T = 2 * math.pi / w
@@ -239,14 +244,26 @@ def time_domain_rao(platform: Platform, omegas, amplitude: float = 0.05, workers
     return out[:, :3], out[:, 3]
 
 
+def _unbroken(amplitude: float, omega: float, site):
+    """Refuse a regular wave of ``amplitude`` (m) at ``omega`` (rad/s) past the breaking steepness
+    H / wavelength = 1/7 (tlpgen.sea.BREAKING_STEEPNESS), naming the largest amplitude there."""
+    k = wave_number(omega, site.water_depth, site.g)
+    most = BREAKING_STEEPNESS * math.pi / k                  # A = (1/7) wavelength / 2
+    if amplitude > most:
+        raise InputError(f"amplitude (--amplitude) = {amplitude:g} m: the time-domain RAO's wave at {omega:.4g} rad/s "
+                         f"(wavelength {2 * math.pi / k:.3g} m) is past the breaking steepness 1/7 there: at most "
+                         f"{most:.3g} m")
+
+
 def frequency_grid(lin: Linearization, lo: float, hi: float, n: int = 400, spacing: str = "log"):
     """Frequencies (rad/s) for a curve through |H|: n points from lo to hi (log- or linearly
     spaced) and 41 more across each damped natural frequency inside (+-20 half-power widths),
     where the resonances are narrow."""
     check_number("lo", lo, "> 0 rad/s", lambda v: v > 0, "rad/s")
     check_number("hi", hi, f"> lo ({lo:g} rad/s) and <= 100 rad/s", lambda v: lo < v <= 100, "rad/s")
-    if isinstance(n, bool) or not isinstance(n, int) or not 2 <= n <= 100_000 or spacing not in ("log", "linear"):
-        raise InputError(f"n = {n!r}, spacing = {spacing!r}: n an integer from 2 to 100000, spacing 'log' or 'linear'")
+    n = check_integer("n", n, 2, 100_000, "frequencies")
+    if spacing not in ("log", "linear"):
+        raise InputError(f"spacing = {shown(spacing)}: must be 'log' or 'linear'")
     w = [np.geomspace(lo, hi, n) if spacing == "log" else np.linspace(lo, hi, n)]
     for m in damped_modes(lin.state_matrix(), lin.M):
         dense = m["omega_d"] * (1 + max(m["damping_ratio"], 1e-3) * np.linspace(-20, 20, 41))
@@ -260,8 +277,7 @@ def rao_table(platform: Platform, n: int = 30, amplitude: float = 0.05, time_dom
     natural frequencies (and, with ``drag_amplitude``, RAOs with the drag linearised about that
     wave amplitude), and the linear RAOs on a dense grid (:func:`frequency_grid`, for the
     curve), of the options' layer and hydrodynamics (default layer B). Returns a dict of arrays."""
-    if isinstance(n, bool) or not isinstance(n, int) or not 2 <= n <= 2000:
-        raise InputError(f"n = {n!r}: must be an integer from 2 to 2000 (frequencies)")
+    n = check_integer("n", n, 2, 2000, "frequencies")
     lin = linearize(platform, options=options)
     from .linear import natural_modes
     nat = [m["omega"] for m in natural_modes(lin, CompiledModel(platform, None, options).hydro)]

@@ -33,6 +33,8 @@ KINDS = {
 _BASE = {"m": (1, 0, 0), "kg": (0, 1, 0), "s": (0, 0, 1), "N": (1, 1, -2), "deg": (0, 0, 0), "rad": (0, 0, 0),
          "-": (0, 0, 0), "Pa": (-1, 1, -2)}
 
+LAMBDA_MAX = 1e4   # assumption: the largest length ratio (a 1:10000 model of a 100 m platform is 1 cm)
+
 
 def unit_dimensions(unit: str):
     """(length, mass, time) exponents of a unit string such as 'kg m^2', 'm/s^2', 'N', 'kg/m^3'."""
@@ -79,7 +81,8 @@ def _scaled_values(obj, lam, ratio, skip=()):
 def scale_platform(platform: Platform, lam: float, rho_water: float | None = None) -> Platform:
     """The platform at model scale 1/lam (lam > 1) or back (lam < 1), in water of density
     rho_water (default: the same). Densities follow the water: air scales by the same ratio."""
-    check_number("lambda", lam, ">= 1e-4 and <= 1e4 (prototype length / model length)", lambda v: 1e-4 <= v <= 1e4)
+    check_number("lambda", lam, f">= {1 / LAMBDA_MAX:g} and <= {LAMBDA_MAX:g} (prototype length / model length)",
+                 lambda v: 1 / LAMBDA_MAX <= v <= LAMBDA_MAX)
     rho_m = platform.site.rho_water if rho_water is None else check_number(
         "rho", rho_water, ">= 500 and <= 2000 kg/m^3 (a basin's water)", lambda v: 500 <= v <= 2000, "kg/m^3")
     ratio = platform.site.rho_water / rho_m

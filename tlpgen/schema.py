@@ -13,7 +13,7 @@ import dataclasses
 import math
 import numbers
 
-from .errors import InputError, finite, shown
+from .errors import InputError, as_given, finite, shown
 
 _BOOL_WORDS = {"true": True, "false": False, "yes": True, "no": False, "1": True, "0": False}
 
@@ -100,7 +100,7 @@ def _number(name, value, meta):
     bad = ((meta["gt"] is not None and not value > meta["gt"]) or (meta["ge"] is not None and not value >= meta["ge"])
            or (meta["lt"] is not None and not value < meta["lt"]) or (meta["le"] is not None and not value <= meta["le"]))
     if bad:
-        raise InputError(f"{name} = {value:g}{unit}: must be {allowed}{unit}")
+        raise InputError(f"{name} = {as_given(value)}{unit}: must be {allowed}{unit}")
     return int(value) if meta.get("integer") else float(value)
 
 

@@ -180,6 +180,13 @@ class _Spectral(SeaState):
         """Frequencies (rad/s) the spectrum is given at (a table's), which its integrals include."""
         return np.zeros(0)
 
+    def variance(self, lo: float, hi: float) -> float:
+        """The sea's variance (m^2) between lo and hi rad/s: its spectrum's integral (on 20001
+        points and the frequencies it is given at)."""
+        from numpy import trapezoid
+        om = np.union1d(np.linspace(lo, hi, 20001), [w for w in self._nodes() if lo <= w <= hi])
+        return float(trapezoid(np.asarray(self.spectrum(om), float), om))
+
     @property
     def band(self):
         """(lo, hi) rad/s where the components are: the cut-offs, the upper one at most the
@@ -453,6 +460,11 @@ class ElevationSeries(SeaState):
     def spectrum(self, omega):
         amp, om, _ = self._fourier()
         return np.interp(omega, om, amp ** 2 / (2 * (2 * math.pi / self.tmax)), left=0.0, right=0.0)
+
+    def variance(self, lo: float, hi: float) -> float:
+        """The record's variance (m^2) between lo and hi rad/s: its Fourier lines' (A^2 / 2 each)."""
+        amp, om, _ = self._fourier()
+        return float(0.5 * np.sum(amp[(om >= lo) & (om <= hi)] ** 2))
 
     def describe(self):
         return f"wave record {Path(self.path).name}"

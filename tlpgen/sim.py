@@ -9,11 +9,11 @@ import numpy as np
 
 from . import interrupt
 from . import kinematics as kin
-from .compiled import CompiledModel
+from .compiled import CompiledModel, check_state
 from .contract import contract
-from .errors import InputError
+from .errors import InputError, as_given
 from .options import STATE_SCALE, ModelOptions, RunSettings, settings_and_options
-from .params import LoadCase, Platform
+from .params import LoadCase, Platform, check_platform
 from .result import Result
 from .sea import run_components
 from .waves import model_components
@@ -46,8 +46,7 @@ def simulate(platform: Platform, case: LoadCase, settings: RunSettings | None = 
     6; the direct sum, no potential flow). A run that
     fails returns what it has, with ``status`` and ``message`` naming the time and the state;
     Ctrl-C stops the integration at its next step (tlpgen.interrupt) and raises KeyboardInterrupt."""
-    if not isinstance(platform, Platform):
-        raise InputError(f"platform = {platform!r}: must be a tlpgen.Platform (Platform.preset('model1'), a YAML file)")
+    check_platform(platform)
     if not isinstance(case, LoadCase):
         raise InputError(f"case = {case!r}: must be a tlpgen.LoadCase (tlpgen.load_case(2), LoadCase(...))")
     if grid is not None and not isinstance(grid, kin.GridSpec):
@@ -68,7 +67,7 @@ def simulate(platform: Platform, case: LoadCase, settings: RunSettings | None = 
     else:
         wind = _given_wind(wind, s.duration)
     wind_dt, wind_u = wind
-    y0 = rest_state(platform, options, s.backend) if y0 is None else _given_state(y0, platform)
+    y0 = rest_state(platform, options, s.backend) if y0 is None else check_state("y0", y0, platform)
     kin_grid = _kinematics_grid(model, platform, case, components, sea_state, record, s.kinematics, spec)
     sens_fields, out_sens = _sensitivity_fields(model, tangents, kin_grid, n, s.atol * STATE_SCALE, components)
 
@@ -169,21 +168,6 @@ def _excitation_history(model, components, sea_state, record, kin_grid):
     return dict(exc_n_t=n_t, exc_dt=step, exc_coef=coef.ravel())
 
 
-def _given_state(y0, platform):
-    """A user's initial state: 6 finite numbers (surge m, heave m, pitch rad, and their rates),
-    the keel under water."""
-    try:
-        y0 = np.array(y0, dtype=float)
-    except (TypeError, ValueError, OverflowError):
-        y0 = None
-    if y0 is None or y0.shape != (6,) or not np.all(np.isfinite(y0)):
-        raise InputError("y0: must be 6 finite values (surge m, heave m, pitch rad, and their rates)")
-    if not y0[1] < platform.draft:
-        raise InputError(f"y0: a heave of {y0[1]:g} m lifts the keel ({platform.draft:g} m draft) out of the water, "
-                         "where the model does not hold")
-    return y0
-
-
 MAX_GUST = 100.0     # m/s: the largest turbulent fluctuation a wind series may hold
 
 
@@ -255,7 +239,7 @@ def check_run(model: CompiledModel, case: LoadCase, settings: RunSettings, sea=N
                       "use a larger dt, a shorter duration" + (", or channels=False" if s.channels else "")))
     periods = model.natural_periods()      # they and the damping do not depend on the ramp
     if s.dt > periods.min() / 10:
-        raise InputError(f"dt = {s.dt:g} s: must be <= a tenth of the shortest natural period, i.e. <= "
+        raise InputError(f"dt = {as_given(s.dt)} s: must be <= a tenth of the shortest natural period, i.e. <= "
                          f"{periods.min() / 10:.4g} s; {_shortest_mode(model, periods)}")
     components, sea_state, record = run_components(model.platform.site, case, s.duration, sea, s.force)
     if not np.all(np.isfinite(components[:, 0] ** 2)) or (len(components) and not np.sum(components[:, 0] ** 2) > 0):
@@ -274,7 +258,7 @@ def check_run(model: CompiledModel, case: LoadCase, settings: RunSettings, sea=N
                           "potential-flow excitation or radiation damping", stacklevel=3)
     shortest = shortest_wave_period(components)
     if s.dt > shortest / 10:
-        raise InputError(f"dt = {s.dt:g} s: must be <= a tenth of the shortest wave period, {shortest:.4g} s, i.e. <= "
+        raise InputError(f"dt = {as_given(s.dt)} s: must be <= a tenth of the shortest wave period, {shortest:.4g} s, i.e. <= "
                          f"{shortest / 10:.4g} s, to resolve the wave" + (
                              f" (its components above {2 * math.pi / shortest:.4g} rad/s carry at most "
                              f"{100 * WAVE_SHARE:g} % of the sea's variance and are not counted)"

@@ -21,23 +21,45 @@ import numpy as np
 
 from .compiled import CompiledModel
 from .contract import manifest
-from .errors import InputError, check_number
+from .errors import InputError, check_integer, check_number, shown
 from .kinematics import airy_profiles, phasor
-from .linear import damped_modes, linearize
-from .params import LoadCase, Platform
+from .linear import linearize, undamped_modes
+from .params import LoadCase, Platform, check_platform
 from .rao import excitations, frequency_grid, hull_terms, impedance
 from .sea import SeaState
 from .waves import wave_numbers
 
 GAUSSIAN_DRAG = math.sqrt(8 / math.pi)   # E[|v| v] / (sigma v) for a zero-mean Gaussian v
 GRID_TOL = 0.05   # assumption: the half grid's sigmas may differ by 5 % (the grid's own error, 2nd order, ~1/4 of it)
+VARIANCE_TOL = 0.05   # assumption: the grid may hold the sea's variance between the cut-offs to within 5 %
+
+
+def cutoffs(sea: SeaState) -> tuple:
+    """The sea's band, rad/s: its low and high cut-offs (default 0.05 and 3.5; at least 1e-3)."""
+    return max(getattr(sea, "low_cutoff", 0.05), 1e-3), getattr(sea, "high_cutoff", 3.5)
 
 
 def frequencies(sea: SeaState, lin, n: int = 400):
     """The integration grid (rad/s): n points over the sea's cut-offs, linearly spaced, refined
     across each damped natural frequency inside them (tlpgen.rao.frequency_grid)."""
-    lo, hi = getattr(sea, "low_cutoff", 0.05), getattr(sea, "high_cutoff", 3.5)
-    return frequency_grid(lin, max(lo, 1e-3), hi, n, spacing="linear")
+    return frequency_grid(lin, *cutoffs(sea), n, spacing="linear")
+
+
+def check_grid(omegas, sea: SeaState):
+    """A given frequency grid checked: at least 20 finite frequencies (rad/s), increasing, over
+    the sea's cut-offs (the grid of a design held for another: :func:`frequencies`)."""
+    try:
+        w = np.asarray(omegas, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError("omegas: must be frequencies, rad/s (a design's own: spectral(...)['omega'])") from None
+    if w.ndim != 1 or w.size < 20 or not np.all(np.isfinite(w)) or not np.all(np.diff(w) > 0) or w[0] <= 0:
+        raise InputError("omegas: must be 20 or more finite frequencies > 0 rad/s, increasing (a design's own: "
+                         "spectral(...)['omega'])")
+    lo, hi = cutoffs(sea)
+    if w[0] > lo * (1 + 1e-9) or w[-1] < hi * (1 - 1e-9):
+        raise InputError(f"omegas: {w[0]:.4g} to {w[-1]:.4g} rad/s does not cover the sea's cut-offs {lo:.4g} to "
+                         f"{hi:.4g} rad/s: part of its energy would be left out")
+    return w
 
 
 def drag_strips(platform: Platform):
@@ -67,19 +89,24 @@ def spectral_response(platform: Platform, sea: SeaState, drag: bool = True, n: i
     """The linear response to ``sea`` (its target spectrum): omega (rad/s), S (m^2 s/rad), H
     (n x 3 per m), the response spectra (m^2 s/rad, rad^2 s/rad), sigma per DOF (m, m, rad), the
     legs' tension sigma (N; tension_rao N/m, through the tensions' tangent at the equilibrium)
-    the drag linearisation's iterations and strip damping (Bx, Bz, N s/m), and grid_error (the
-    quadrature's error estimate, :func:`grid_error`: above GRID_TOL a warning); ``drag=False``:
+    the drag linearisation's iterations and strip damping (Bx, Bz, N s/m), grid_error (the
+    quadrature's error estimate, :func:`grid_error`: above GRID_TOL a warning) and variance_share
+    (:func:`variance_share`: off 1 by more than VARIANCE_TOL a warning); ``drag=False``:
     the plain linear RAOs. ``options``: the layer and hydrodynamics (default layer B; with
     potential flow the hull's A(omega), B(omega) and X(omega), tlpgen.rao.hull_terms).
     ``omegas``: the integration grid (rad/s; default :func:`frequencies` of n points), given to
     hold it fixed while the design changes (tlpgen.gradients.spectral)."""
-    if isinstance(n, bool) or not isinstance(n, int) or not 20 <= n <= 100_000:
-        raise InputError(f"n = {n!r}: must be an integer from 20 to 100000 (frequencies)")
+    check_platform(platform, "spectral")
+    n = check_integer("n", n, 20, 100_000, "frequencies")
+    max_iter = check_integer("max_iter", max_iter, 1, 100_000, "fixed-point iterations of the drag linearisation")
     check_number("tol", tol, "> 0 and < 1", lambda v: 0 < v < 1)
-    if not isinstance(sea, SeaState) or sea.spectrum(np.ones(1)) is None:
-        raise InputError(f"spectral: sea = {sea!r}: needs a sea with a spectrum (a JONSWAP, a user spectrum or a "
+    if not isinstance(sea, SeaState):
+        raise InputError(f"spectral: sea = {shown(sea)}: needs a sea with a spectrum (a JONSWAP, a user spectrum or a "
                          "wave record)")
-    sea.check(platform.site)         # its steepness, and its energy between the cut-offs
+    sea.check(platform.site)         # its steepness, and its energy between the cut-offs (a record: a wave in it)
+    if sea.spectrum(np.ones(1)) is None:
+        raise InputError(f"spectral: sea = {sea.describe()}: needs a sea with a spectrum (a JONSWAP, a user spectrum "
+                         "or a wave record)")
     system = drag_system(platform, sea, omegas, n, options)
     zero = np.zeros_like(system["strips"]["x"])
     Bx, Bz, history = zero, zero, []
@@ -95,10 +122,18 @@ def spectral_response(platform: Platform, sea: SeaState, drag: bool = True, n: i
             break
     else:
         raise InputError(f"spectral: the stochastic drag linearisation did not converge in {max_iter} iterations")
+    check_damped(system, Bx, Bz)
     S, dw = system["S"], system["dw"]
     out = dict(omega=system["omega"], S=S, H=H, response=np.abs(H) ** 2 * S[:, None], **sigmas(system, H),
                iterations=len(history), drag=drag, Bx=Bx, Bz=Bz, sigma_eta=float(math.sqrt(np.sum(S * dw))),
                linearisation=system["lin"], system=system)
+    out["variance_share"] = variance_share(sea, system["omega"], S)
+    if abs(out["variance_share"] - 1) > VARIANCE_TOL:
+        warnings.warn(f"spectral: the frequency grid holds {out['variance_share']:.3g} of {sea.describe()}'s variance "
+                      f"between its cut-offs (sigma_eta {out['sigma_eta']:.4g} m of "
+                      f"{out['sigma_eta'] / math.sqrt(out['variance_share']):.4g} m): its spectrum varies faster than "
+                      "the grid resolves (a wave record's is its lines); more points (n), or a smooth spectrum",
+                      stacklevel=2)
     out["grid_error"], worst = grid_error(system, H, out)
     if out["grid_error"] > GRID_TOL:
         w = system["omega"]
@@ -109,6 +144,27 @@ def spectral_response(platform: Platform, sea: SeaState, drag: bool = True, n: i
     return out
 
 
+ZETA_MIN = 1e-6   # of critical: a mode damped less has none but rounding (potential flow's heave of model1 has 6e-5)
+
+
+def check_damped(system: dict, Bx, Bz):
+    """Refuse a mode whose damping ratio, phi^T (C + B_hull + C_d) phi / (2 omega phi^T M phi) at
+    its undamped natural frequency (the structural, the hull's radiation and the linearised drag
+    damping), is below ZETA_MIN: its linear response grows without bound at resonance, and the
+    sigmas would be whatever the grid's points next to it give."""
+    lin, w = system["lin"], system["omega"]
+    Jx, Jz = system["Jx"], system["Jz"]
+    Cd = (Jx.T * Bx) @ Jx + (Jz.T * Bz) @ Jz
+    for mode in undamped_modes(lin.K, lin.M):
+        phi, wn = np.array(mode["shape"]), mode["omega"]
+        B = system["B_hull"][int(np.argmin(np.abs(w - wn)))]
+        zeta = float(phi @ (lin.C + B + Cd) @ phi / (2 * wn * (phi @ lin.M @ phi)))
+        if zeta < ZETA_MIN:
+            raise InputError(f"spectral: the {mode['name']} mode ({mode['period_s']:.4g} s) is damped {zeta:.3g} of "
+                             f"critical (structural, radiation and drag; below {ZETA_MIN:g}): its linear response "
+                             "is unbounded at resonance; give it damping (damping_zeta, --damping-zeta) or keep the drag")
+
+
 def sigmas(system: dict, H) -> dict:
     """sigma per DOF (m, m, rad) of the response H (n x 3 per m), the legs' tension RAO (n x
     legs, N/m) through the tension tangent at the equilibrium, and their sigma (N)."""
@@ -116,6 +172,13 @@ def sigmas(system: dict, H) -> dict:
     tension_rao = H @ system["tension_q"].T
     return dict(sigma=np.sqrt(np.sum(np.abs(H) ** 2 * w, 0)), tension_rao=tension_rao,
                 tension_sigma=np.sqrt(np.sum(np.abs(tension_rao) ** 2 * w, 0)))
+
+
+def variance_share(sea: SeaState, omega, S) -> float:
+    """The variance the grid's quadrature holds (sum S dw) over the sea's own between its
+    cut-offs (tlpgen.sea.SeaState.variance: a wave record's Fourier lines, a spectrum's integral)."""
+    target = sea.variance(*cutoffs(sea))
+    return float(np.sum(S * np.gradient(omega))) / target if target > 0 else 1.0
 
 
 def grid_error(system: dict, H, full: dict) -> tuple:
@@ -144,7 +207,7 @@ def drag_system(platform: Platform, sea: SeaState, omegas=None, n: int = 400, op
     (strips x 3: a force along x or z -> (F_x, F_z, M_y)) and the legs' tension tangent
     tension_q (legs x 3, N/m, N/rad)."""
     lin = linearize(platform, options=options)
-    omegas = frequencies(sea, lin, n) if omegas is None else np.asarray(omegas, float)
+    omegas = frequencies(sea, lin, n) if omegas is None else check_grid(omegas, sea)
     S = np.asarray(sea.spectrum(omegas), float)
     if not np.any(S > 0):
         raise InputError(f"spectral: {sea.describe()}: its spectrum is zero at every frequency of the grid "
@@ -219,12 +282,12 @@ def strip_damping(system: dict, H):
 
 def wave_band(sea: SeaState, lin_result: dict):
     """The wave-frequency band (rad/s) the comparison uses (``lin_result``: spectral_response's):
-    the sea's cut-offs, from above 1.5 times the surge natural frequency, so that the slow drift
+    the sea's cut-offs, from above 1.5 times the surge (undamped) natural frequency, so that the slow drift
     at the surge resonance (driven by the time domain's second-order forces, which linear theory
     lacks) is left out of it."""
     lin = lin_result["linearisation"]
-    surge = [m["omega_d"] for m in damped_modes(lin.state_matrix(), lin.M) if m["name"] == "surge"]
-    lo = max(getattr(sea, "low_cutoff", 0.0), 1.5 * surge[0] if surge else 0.0)
+    surge = [m["omega"] for m in undamped_modes(lin.K, lin.M) if m["name"] == "surge"][0]   # (an overdamped one too)
+    lo = max(getattr(sea, "low_cutoff", 0.0), 1.5 * surge)
     return lo, getattr(sea, "high_cutoff", float(lin_result["omega"][-1]))
 
 
@@ -237,12 +300,17 @@ def band_sigma(omega, spectrum, band):
                           np.asarray(spectrum)[sel] * dw[sel], axis=0))
 
 
+MIN_COMPARE_DURATION = 300.0   # s: the statistics start after about 100 s, the spectra need many wave periods after
+COMPARE_DURATION = (f"0 (no time-domain run) or >= {MIN_COMPARE_DURATION:g} s (the statistics start after about 100 s "
+                    "and the spectra need a window of many wave periods)")
+
+
 def compare(platform: Platform, sea: SeaState, duration: float = 3600.0, drag: bool = True, options=None) -> dict:
     """sigma per DOF of the linear answer and of a seeded time-domain run of ``duration`` s
     (0: none), of the options' layer and hydrodynamics: over all frequencies and over the wave
     band (:func:`wave_band`)."""
     from .sim import simulate
-    check_number("duration", duration, "0 (no time-domain run) or > 0 s", lambda v: v >= 0, "s")
+    check_number("duration", duration, COMPARE_DURATION, lambda v: v == 0 or v >= MIN_COMPARE_DURATION, "s")
     lin = spectral_response(platform, sea, drag=drag, options=options)
     band = wave_band(sea, lin)
     if not band[0] < band[1]:

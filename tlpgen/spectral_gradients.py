@@ -60,8 +60,6 @@ def spectral(platform: Platform, sea, fields=(), options: ModelOptions | None = 
     if not isinstance(options, ModelOptions) or options.layer != "C":
         raise InputError("spectral gradients: layer C (the engineering model), with hydro = morison, mcf or potential")
     k_sigma = check_number("k_sigma", k_sigma, "from 0 to 10 (sigmas below the mean)", lambda v: 0 <= v <= 10)
-    if omegas is not None:
-        omegas = _grid(omegas, sea)
     first = spectral_response(platform, sea, n=n, tol=FIXED_POINT_TOL, max_iter=1000, options=options, omegas=omegas)
     system = first["system"]
     rest = at_rest(platform, fields, options, backend)
@@ -91,23 +89,6 @@ def spectral(platform: Platform, sea, fields=(), options: ModelOptions | None = 
     out.update(_derivatives(system, H, dH, d["tension_q"], rest, out, k_sigma, weight[1]),
                field_values=rest["field_values"], d_periods=rest["d_periods"])
     return out
-
-
-def _grid(omegas, sea):
-    """A given frequency grid checked: at least 20 finite frequencies (rad/s), increasing, over
-    the sea's cut-offs (the grid of a design held for another: :func:`tlpgen.spectral.frequencies`)."""
-    try:
-        w = np.asarray(omegas, dtype=float)
-    except (TypeError, ValueError):
-        raise InputError("omegas: must be frequencies, rad/s (a design's own: spectral(...)['omega'])") from None
-    if w.ndim != 1 or w.size < 20 or not np.all(np.isfinite(w)) or not np.all(np.diff(w) > 0) or w[0] <= 0:
-        raise InputError("omegas: must be 20 or more finite frequencies > 0 rad/s, increasing (a design's own: "
-                         "spectral(...)['omega'])")
-    lo, hi = max(getattr(sea, "low_cutoff", 0.05), 1e-3), getattr(sea, "high_cutoff", 3.5)
-    if w[0] > lo * (1 + 1e-9) or w[-1] < hi * (1 - 1e-9):
-        raise InputError(f"omegas: {w[0]:.4g} to {w[-1]:.4g} rad/s does not cover the sea's cut-offs {lo:.4g} to "
-                         f"{hi:.4g} rad/s: part of its energy would be left out")
-    return w
 
 
 def _values(system, H, rest, k_sigma, weight) -> dict:

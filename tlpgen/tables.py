@@ -105,7 +105,12 @@ def eigen(out: dict, equilibrium_shown) -> list:
         shape = ", ".join(f"{v:.4g}" for v in shown_shape)
         num = lambda v, w, f, scale=1.0: f"{scale * v:{w}.{f}f}" if v is not None else f"{'-':>{w}}"
         lines.append(f"{m['name']:7}{num(m['period_s'], 12, 4)}{num(m['damped_period_s'], 12, 4)}"
-                     f"{num(_no_minus_zero(m['damping_ratio']), 9, 2, 100)}%{num(m['period_s_layer_c'], 14, 4)}   ({shape})")
+                     f"{num(_no_minus_zero(m['damping_ratio']), 9, 2, 100) + '%' if m['damping_ratio'] is not None else num(None, 10, 0)}"
+                     f"{num(m['period_s_layer_c'], 14, 4)}   ({shape})")
+    over = [m["name"] for m in out["modes"] if m["damped_period_s"] is None]
+    if over:
+        lines.append(f"the {', '.join(over)} mode{'s are' if len(over) > 1 else ' is'} overdamped: no damped period "
+                     "(it returns to rest without oscillating)")
     # below -1e-4 of critical: past the noise of a BEM's damping at its band's edge (heave's, -1e-6 there)
     unstable = [m["name"] for m in out["modes"] if m["damping_ratio"] is not None and m["damping_ratio"] < -1e-4]
     if unstable:

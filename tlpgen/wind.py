@@ -9,7 +9,7 @@ import math
 
 import numpy as np
 
-from .errors import InputError
+from .errors import InputError, as_given
 from .files import figure, save_figure
 
 MIN_TURBULENT_SPEED = 0.1   # m/s: the mean a turbulent wind needs (Kaimal's length over it)
@@ -35,10 +35,10 @@ def turbulence(mean_speed, intensity, duration, hub_height=90.0, dt=0.25, seed=1
     resolved misses the spectrum's tails (about 5 % of the variance for 1 h at 23 m/s), so the
     amplitudes are scaled to give the requested sigma exactly. Returns (dt, samples)."""
     if not mean_speed >= MIN_TURBULENT_SPEED:
-        raise InputError(f"wind_speed = {mean_speed:g} m/s: must be >= {MIN_TURBULENT_SPEED:g} m/s for turbulence "
+        raise InputError(f"wind_speed = {as_given(mean_speed)} m/s: must be >= {MIN_TURBULENT_SPEED:g} m/s for turbulence "
                          "(Kaimal's spectrum is of a wind that blows)")
     if not (0 <= intensity < 1):
-        raise InputError(f"turbulence_intensity = {intensity:g}: must be >= 0 and < 1")
+        raise InputError(f"turbulence_intensity = {as_given(intensity)}: must be >= 0 and < 1")
     samples = duration / dt
     from .budget import Need, check_memory
     check_memory(Need(f"a turbulent wind record of {duration:g} s at {dt:g} s ({samples:.3g} samples)",

@@ -95,5 +95,5 @@ def load_text(text: str, source: str):
 def load_file(path, what: str):
     """The data of a YAML file; ``what`` names it in errors ("platform file", "sweep file")."""
     from .files import read_text
-    path = Path(path)
-    return load_text(read_text(path, what, YAML_LIMIT), f"{what} {path}")
+    text = read_text(path, what, YAML_LIMIT)          # checks that path is one first
+    return load_text(text, f"{what} {path}")

@@ -29,7 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError, check_keys, check_number
+from ..errors import InputError, as_given, check_keys, check_number
 from ..schema import checked
 from ..sweeps.design import field_meta
 from ..gradients import FIELDS, check_fields
@@ -61,17 +61,15 @@ def parse(data, source: str = "optimize", base: Path = Path(".")) -> dict:
     (ModelOptions, layer C), fields, bounds (n x 2), start (n), objective, constraints
     {name: limit}, check (a sweep file's Path or None))."""
     from .. import resolve
-    from ..files import safe_name
+    from ..files import check_name, safe_name
     if not isinstance(data, dict):
         raise InputError(f"{source}: must be a mapping of {', '.join(sorted(KEYS))}")
     check_keys(source, data, KEYS)
     for key in ("platform", "variables", "objective"):
         if key not in data:
             raise InputError(f"{source}: {key} is missing")
-    name = safe_name(data["name"], "") if data.get("name") is not None else safe_name(Path(source).stem, "optimize")
-    if not name:
-        raise InputError(f"{source}.name = {data['name']!r}: must hold a letter or a digit (it names the output folder, "
-                         "out/optimize/<name>)")
+    name = safe_name(check_name(data["name"], source) if data.get("name") is not None else Path(source).stem,
+                     "optimize")
     platform_spec = str(data["platform"])
     if resolve.is_platform_file(platform_spec):         # absolute: the check sweep reads it from its own folder
         platform_spec = str((Path(platform_spec) if Path(platform_spec).is_absolute() else base / platform_spec).resolve())
@@ -133,7 +131,7 @@ def parse(data, source: str = "optimize", base: Path = Path(".")) -> dict:
     for mode in ("heave", "pitch", "surge"):
         low, high = constraints.get(f"{mode}_period_min"), constraints.get(f"{mode}_period_max")
         if low is not None and high is not None and not low < high:
-            raise InputError(f"{source}.constraints: {mode}_period_min = {low:g} s must be < {mode}_period_max = "
+            raise InputError(f"{source}.constraints: {mode}_period_min = {as_given(low)} s must be < {mode}_period_max = "
                              f"{high:g} s (no period meets both)")
     sea = data.get("sea")
     wants = sorted(SPECTRAL & (set(objective) | set(constraints)))

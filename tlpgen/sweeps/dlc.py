@@ -33,7 +33,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..errors import SEED_MAX, InputError, check_keys, check_number, check_records, check_seed
+from ..errors import SEED_MAX, InputError, check_keys, check_number, check_integer, check_records, check_seed
 
 DLCS = {
     "1.2": dict(kind="fatigue", sea="normal", wind="NTM", safety_factor=1.0,
@@ -130,8 +130,7 @@ def expand(section, source: str, base: Path) -> list:
             raise InputError(f"{at}.dlc = {e.get('dlc')!r}: must be one of {', '.join(DLCS)} (as text: '1.2')")
         d = DLCS[label]
         seeds = e.get("seeds", 1)
-        if isinstance(seeds, bool) or not isinstance(seeds, int) or not 1 <= seeds <= 100:
-            raise InputError(f"{at}.seeds = {seeds!r}: must be a whole number from 1 to 100")
+        seeds = check_integer(f"{at}.seeds", seeds, 1, 100)
         first = check_seed(f"{at}.first_seed", e.get("first_seed", 1))
         if first + seeds - 1 > SEED_MAX:
             raise InputError(f"{at}.first_seed = {first}: with {seeds} seeds the last would be {first + seeds - 1}, past "

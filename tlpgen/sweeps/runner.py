@@ -11,7 +11,7 @@ from concurrent.futures import Executor, ThreadPoolExecutor, as_completed
 from pathlib import Path
 
 from .. import interrupt
-from ..errors import InputError
+from ..errors import InputError, check_integer
 from ..files import safe_name
 from . import store
 from .spec import build_case, load, parse, record_key
@@ -272,8 +272,8 @@ def sweep(definition, out=None, workers: int | None = None, dask: str | None = N
     """Run a sweep from Python: ``definition`` a sweep file's path or its mapping; ``out`` the
     folder (None: out/sweeps/<name>); ``dask``: a scheduler's address or "local". See
     :func:`run_sweep` for what it returns."""
-    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or not 1 <= workers <= 1024):
-        raise InputError(f"workers = {workers!r}: must be an integer from 1 to 1024 (or None: the CPUs)")
+    if workers is not None:
+        workers = check_integer("workers", workers, 1, 1024, "or None: the CPUs")
     spec = load(definition) if isinstance(definition, (str, Path)) else parse(definition)
     from ..files import output_dir
     out = output_dir(out) if out is not None else Path("out") / "sweeps" / safe_name(spec["name"])

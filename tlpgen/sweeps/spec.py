@@ -37,6 +37,7 @@ import math
 from pathlib import Path
 
 from ..errors import InputError, check_number, check_seed
+from ..files import check_name
 
 TOP_KEYS = {"name", "platforms", "run", "grid", "list", "dlc", "design", "criteria", "outputs"}
 CASE_KEYS = {"platform", "sea", "wind_speed", "turbulence_intensity", "roughness", "heading", "seed", "window"}
@@ -157,7 +158,7 @@ def parse(data, source="sweep", base=Path(".")) -> dict:
             _fail(f"{source}: case {i + 1} is the same case as case {first[cid] + 1} (the same platform, inputs and "
                   "run settings): remove one, or it would run twice and count twice")
         first[cid] = i
-    name = str(data.get("name", Path(source).stem))
+    name = check_name(data["name"], source) if data.get("name") is not None else Path(source).stem
     definition = json.dumps([name, resolved, run, sorted(outputs)], sort_keys=True, default=str)
     return dict(name=name, platforms=platforms, run=run, settings=settings, options=options, cases=resolved,
                 outputs=outputs, records=records, infeasible=infeasible, criteria=criteria,

@@ -256,7 +256,7 @@ API_CASES = [
     (lambda: tlpgen.spectral.compare(MODEL1, JONSWAP, duration=1.0), "duration = 1.0 s: must be 0 (no time-domain run) or >= 300 s"),
     (lambda: tlpgen.linear.linearize(MODEL1, about=[math.nan] * 6), "about: must be 6 finite values"),
     (lambda: tlpgen.linear.linearize(MODEL1, about=["a"] * 6), "about: must be 6 finite values"),
-    (lambda: tlpgen.sweeps.parse({"name": "x" * 81, "grid": {"seed": [1]}}), "must hold a letter or a digit, in 1 to 80 printable"),
+    (lambda: tlpgen.sweeps.parse({"name": "x" * 81, "grid": {"seed": [1]}}), "must be at most 80 printable characters"),
     (lambda: tlpgen.sweeps.parse({"name": ["a"], "grid": {"seed": [1]}}), "name = ['a']: must be text"),
 ]
 

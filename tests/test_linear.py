@@ -201,7 +201,8 @@ def test_an_overdamped_mode_leaves_the_others_their_names():
     for m in damped:      # |lambda| of a damped pair is its undamped frequency, to the coupling's order
         assert m["omega_n"] == pytest.approx(undamped[m["name"]], rel=0.05)
     surge = {m["name"]: m for m in eigen_analysis(pl, options=options)["modes"]}["surge"]
-    assert surge["damped_period_s"] is None and surge["damping_ratio"] is None
+    assert surge["damped_period_s"] is None and surge["damping_ratio"] == pytest.approx(1.0 / (2 * undamped["surge"]),
+                                                                                          rel=0.01)   # alpha / (2 omega)
     layer_c = {m["name"]: m for m in eigen_analysis(pl, options=ModelOptions(layer="C", hydro="morison",
                                                                            rayleigh_alpha=1.0))["modes"]}
     assert layer_c["surge"]["damping_ratio"] > 1 and layer_c["surge"]["damped_period_s"] is None

@@ -289,21 +289,27 @@ def test_the_spectral_grid_error_estimate_bounds_the_error_and_warns_on_a_coarse
 
 
 def test_the_spectral_answer_warns_when_its_grid_misses_the_seas_variance(tmp_path):
-    """A wave record's spectrum is its Fourier lines (narrower than the grid's spacing): the grid
-    holds a small share of the record's variance, and says so; a JONSWAP's it holds whole."""
+    """A wave record's spectrum is its Fourier lines: a few sinusoids of a 2400 s record are
+    triangles 2 pi / 2400 rad/s wide, narrower than the default grid's spacing, which holds a
+    share of their variance far from 1 and says so; 50000 points hold it whole (the spectrum's
+    integral is the lines' variance), and a JONSWAP's the default grid holds whole."""
     from tlpgen.spectral import VARIANCE_TOL, spectral_response
     platform = tlpgen.Platform.preset("model1")
-    dt, n = 0.25, 2400                                   # 600 s: lines every 0.0105 rad/s
+    dt, n = 0.25, 9600
     t = np.arange(n) * dt
-    eta = sum(a * np.cos(2 * np.pi * j / (n * dt) * t + j) for a, j in ((1.0, 57), (0.6, 71), (0.4, 95)))
+    lines = ((1.0, 228), (0.6, 284), (0.4, 380))           # (amplitude m, line j: omega = 2 pi j / 2400 s)
+    eta = sum(a * np.cos(2 * np.pi * j / (n * dt) * t + j) for a, j in lines)
     path = tmp_path / "record.Elev"
     path.write_text("\n".join(f"{a:.6f} {b:.9f}" for a, b in zip(t, eta)))
     record = ElevationSeries(path=str(path))
+    variance = 0.5 * sum(a ** 2 for a, _ in lines)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         r = spectral_response(platform, record)
-    held = np.sum(r["S"] * np.gradient(r["omega"])) / (0.5 * (1.0 ** 2 + 0.6 ** 2 + 0.4 ** 2))
-    assert r["variance_share"] == pytest.approx(held, rel=1e-6)      # the lines' variance, 0.76 m^2, its reference
+    assert r["variance_share"] == pytest.approx(np.sum(r["S"] * np.gradient(r["omega"])) / variance, rel=1e-6)
     assert abs(r["variance_share"] - 1) > VARIANCE_TOL
     assert any("variance between its cut-offs" in str(w.message) for w in caught)
+    fine = spectral_response(platform, record, n=50000)
+    assert fine["variance_share"] == pytest.approx(1.0, abs=1e-3)
+    assert fine["sigma_eta"] == pytest.approx(math.sqrt(variance), rel=1e-3)
     assert spectral_response(platform, Jonswap(hs=6.0, tp=10.0))["variance_share"] == pytest.approx(1.0, abs=1e-3)

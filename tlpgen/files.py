@@ -34,15 +34,18 @@ NAME_MAX = 80   # characters of a sweep's or an optimisation's name (its folder'
 
 
 def check_name(value, where: str) -> str:
-    """A sweep's or an optimisation's ``name``: text (a number as written) of 1 to NAME_MAX
-    printable characters holding a letter or a digit (it names the output folder), else one
-    InputError naming ``where``."""
-    if isinstance(value, bool) or not isinstance(value, (str, int, float)):
+    """A sweep's or an optimisation's ``name``: a scalar (text, a number or a date as Python
+    writes it) of at most NAME_MAX printable characters holding a letter or a digit (it names the
+    output folder), else one InputError naming ``where``."""
+    import datetime
+    if isinstance(value, bool) or not isinstance(value, (str, int, float, datetime.date)):
         raise InputError(f"{where}.name = {shown(value)}: must be text (it names the output folder)")
     text = str(value)
-    if not 1 <= len(text) <= NAME_MAX or not text.isprintable() or not any(c.isalnum() for c in text):
-        raise InputError(f"{where}.name = {shown(value)}: must hold a letter or a digit, in 1 to {NAME_MAX} printable "
-                         "characters (it names the output folder)")
+    if len(text) > NAME_MAX or not text.isprintable():
+        raise InputError(f"{where}.name = {shown(value)}: must be at most {NAME_MAX} printable characters (it names "
+                         "the output folder)")
+    if not any(c.isalnum() for c in text):
+        raise InputError(f"{where}.name = {shown(value)}: must hold a letter or a digit (it names the output folder)")
     return text
 
 

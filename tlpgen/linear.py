@@ -208,10 +208,11 @@ def eigen_analysis(platform: Platform, case: LoadCase | None = None, options: Mo
     c_periods, q_c = _morison_c_periods(platform, case)
     modes = []
     for m in und:
-        d = damp.get(m["name"], {})
-        modes.append(dict(name=m["name"], period_s=m["period_s"], damped_period_s=d.get("period_s"),
-                          damping_ratio=d.get("damping_ratio"), shape=m["shape"],
-                          period_s_layer_c=c_periods.get(m["name"])))
+        d = damp.get(m["name"])
+        phi = np.array(m["shape"])          # an overdamped mode (no damped pair): its modal ratio, as layer C gives it
+        zeta = d["damping_ratio"] if d else float(phi @ lin.C @ phi / (2 * m["omega"] * (phi @ lin.M @ phi)))
+        modes.append(dict(name=m["name"], period_s=m["period_s"], damped_period_s=d["period_s"] if d else None,
+                          damping_ratio=zeta, shape=m["shape"], period_s_layer_c=c_periods.get(m["name"])))
     return {"platform": platform.name, "equilibrium": [float(v) for v in lin.y[:3]],
             "equilibrium_layer_c": [float(v) for v in q_c], "modes": modes,
             "jacobian_max_rel_diff": {k: lin.differences[k] for k in ("sympy_vs_casadi", "sympy_vs_fd")},

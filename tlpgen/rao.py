@@ -204,6 +204,7 @@ def time_domain_rao(platform: Platform, omegas, amplitude: float = 0.05, workers
     (tlpgen.progress). Returns (n x 3 complex, forward-leg tension n complex)."""
     from .progress import Progress
     from .sim import simulate
+    check_platform(platform, "time_domain_rao")
     if workers is not None:
         workers = check_integer("workers", workers, 1, 1024, "or None: the CPUs")
     omegas = _positive("omegas", omegas, "rad/s", 100.0)
@@ -278,6 +279,7 @@ def rao_table(platform: Platform, n: int = 30, amplitude: float = 0.05, time_dom
     wave amplitude), and the linear RAOs on a dense grid (:func:`frequency_grid`, for the
     curve), of the options' layer and hydrodynamics (default layer B). Returns a dict of arrays."""
     n = check_integer("n", n, 2, 2000, "frequencies")
+    n_dense = check_integer("n_dense", n_dense, 2, 100_000, "frequencies of the curve")
     lin = linearize(platform, options=options)
     from .linear import natural_modes
     nat = [m["omega"] for m in natural_modes(lin, CompiledModel(platform, None, options).hydro)]

@@ -436,8 +436,9 @@ class ElevationSeries(SeaState):
     def record_length(self, duration=None):
         return self.tmax
 
-    def _fourier(self):
-        """(amplitude m, omega rad/s, phase rad) of the record's discrete Fourier components."""
+    def _fourier(self, every: bool = False):
+        """(amplitude m, omega rad/s, phase rad) of the record's discrete Fourier components (with
+        ``every``, the lines below the rounding floor too, at amplitude 0)."""
         eta = self._series[:, 1]
         n = len(eta)
         X = np.fft.rfft(eta)
@@ -448,6 +449,8 @@ class ElevationSeries(SeaState):
             amp = np.append(amp, abs(X[n // 2]) / n)
         phase = -np.angle(X[j])                         # cos(omega t + arg X) = cos(-omega t + phase)
         keep = amp > AMPLITUDE_FLOOR * max(float(amp.max(initial=0.0)), 1e-300)   # the FFT's rounding is not a wave
+        if every:
+            return np.where(keep, amp, 0.0), 2 * math.pi * j / self.tmax, phase
         return amp[keep], 2 * math.pi * j[keep] / self.tmax, phase[keep]
 
     def components(self, site, duration=None):
@@ -458,7 +461,9 @@ class ElevationSeries(SeaState):
         return np.column_stack([amp, om, wave_numbers(om, site.water_depth, site.g), phase])
 
     def spectrum(self, omega):
-        amp, om, _ = self._fourier()
+        """The record's line spectrum A^2 / (2 d omega) at its Fourier lines, linear between them (every
+        line: between two of a few sinusoids it falls to zero, its integral their variance)."""
+        amp, om, _ = self._fourier(every=True)
         return np.interp(omega, om, amp ** 2 / (2 * (2 * math.pi / self.tmax)), left=0.0, right=0.0)
 
     def variance(self, lo: float, hi: float) -> float:

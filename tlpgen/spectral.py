@@ -23,14 +23,14 @@ from .compiled import CompiledModel
 from .contract import manifest
 from .errors import InputError, check_integer, check_number, shown
 from .kinematics import airy_profiles, phasor
-from .linear import linearize, undamped_modes
+from .linear import linearize, natural_modes, undamped_modes
 from .params import LoadCase, Platform, check_platform
 from .rao import excitations, frequency_grid, hull_terms, impedance
 from .sea import SeaState
 from .waves import wave_numbers
 
 GAUSSIAN_DRAG = math.sqrt(8 / math.pi)   # E[|v| v] / (sigma v) for a zero-mean Gaussian v
-GRID_TOL = 0.05   # assumption: the half grid's sigmas may differ by 5 % (the grid's own error, 2nd order, ~1/4 of it)
+GRID_TOL = 0.05   # assumption: the half grid's sigmas may differ by 5 % (the grid's own error, 2nd order, ~1/3 of it)
 VARIANCE_TOL = 0.05   # assumption: the grid may hold the sea's variance between the cut-offs to within 5 %
 
 
@@ -109,25 +109,18 @@ def spectral_response(platform: Platform, sea: SeaState, drag: bool = True, n: i
                          "or a wave record)")
     system = drag_system(platform, sea, omegas, n, options)
     zero = np.zeros_like(system["strips"]["x"])
-    Bx, Bz, history = zero, zero, []
-    for it in range(max_iter if drag else 1):
-        H = solve(system, Bx, Bz)
-        if not drag:
-            break
-        Bx_new, Bz_new = strip_damping(system, H)
-        change = max(np.max(np.abs(Bx_new - Bx)), np.max(np.abs(Bz_new - Bz))) / max(np.max(Bx_new), np.max(Bz_new), 1e-30)
-        history.append(change)
-        Bx, Bz = 0.5 * (Bx + Bx_new), 0.5 * (Bz + Bz_new)
-        if change < tol:
-            break
-    else:
-        raise InputError(f"spectral: the stochastic drag linearisation did not converge in {max_iter} iterations")
+    H, Bx, Bz, history = fixed_point(system, zero, zero, drag, tol, max_iter)
+    extra = resonance_points(system, Bx, Bz) if omegas is None else []
+    if len(extra):                   # the default grid, refined across the resonances as damped at the fixed point
+        system = drag_system(platform, sea, np.union1d(system["omega"], extra), n, options)
+        H, Bx, Bz, more = fixed_point(system, Bx, Bz, drag, tol, max_iter)
+        history += more
     check_damped(system, Bx, Bz)
     S, dw = system["S"], system["dw"]
     out = dict(omega=system["omega"], S=S, H=H, response=np.abs(H) ** 2 * S[:, None], **sigmas(system, H),
                iterations=len(history), drag=drag, Bx=Bx, Bz=Bz, sigma_eta=float(math.sqrt(np.sum(S * dw))),
                linearisation=system["lin"], system=system)
-    out["variance_share"] = variance_share(sea, system["omega"], S)
+    out["variance_share"] = variance_share(sea, S, dw)
     if abs(out["variance_share"] - 1) > VARIANCE_TOL:
         warnings.warn(f"spectral: the frequency grid holds {out['variance_share']:.3g} of {sea.describe()}'s variance "
                       f"between its cut-offs (sigma_eta {out['sigma_eta']:.4g} m of "
@@ -139,30 +132,83 @@ def spectral_response(platform: Platform, sea: SeaState, drag: bool = True, n: i
         w = system["omega"]
         warnings.warn(f"spectral: the frequency grid ({len(w)} points from {w[0]:.4g} to {w[-1]:.4g} rad/s) does not "
                       f"resolve the response: {worst} summed over every other point differs by {100 * out['grid_error']:.3g} % "
-                      f"(more than {100 * GRID_TOL:g} %); give more points (n) or a grid refined across the natural "
-                      "frequencies (tlpgen.spectral.frequencies)", stacklevel=2)
+                      f"(more than {100 * GRID_TOL:g} %): a resonance, or the sea's spectrum, narrower than its spacing; "
+                      "more points (n)", stacklevel=2)
     return out
 
 
-ZETA_MIN = 1e-6   # of critical: a mode damped less has none but rounding (potential flow's heave of model1 has 6e-5)
+def fixed_point(system: dict, Bx, Bz, drag: bool, tol: float, max_iter: int) -> tuple:
+    """The stochastic drag linearisation from the strip damping Bx, Bz (N s/m): B = G(B) by halved
+    steps until the largest change is below tol of the largest B. Returns (H, Bx, Bz, the changes)."""
+    history = []
+    for _ in range(max_iter if drag else 1):
+        H = solve(system, Bx, Bz)
+        if not drag:
+            break
+        Bx_new, Bz_new = strip_damping(system, H)
+        change = max(np.max(np.abs(Bx_new - Bx)), np.max(np.abs(Bz_new - Bz))) / max(np.max(Bx_new), np.max(Bz_new), 1e-30)
+        history.append(change)
+        Bx, Bz = 0.5 * (Bx + Bx_new), 0.5 * (Bz + Bz_new)
+        if change < tol:
+            break
+    else:
+        raise InputError(f"spectral: the stochastic drag linearisation did not converge in {max_iter} iterations")
+    return H, Bx, Bz, history
+
+
+ZETA_MIN = 1e-6   # of critical: a mode damped less has none but rounding (model1's heave with potential flow, past
+                  # its BEM table, 6e-5 from the linearised drag alone)
+
+
+def resonances(system: dict, Bx, Bz) -> list:
+    """(mode, omega rad/s, zeta) of each natural mode inside the grid (tlpgen.linear.natural_modes:
+    with potential flow where omega^2 (M + A(omega)) meets K), zeta = phi^T (C + B(omega) + C_d)
+    phi / (2 omega phi^T M(omega) phi) with the structural, the hull's radiation and the linearised
+    drag damping."""
+    lin, w, hydro = system["lin"], system["omega"], system["hydro"]
+    Cd = drag_damping(system, Bx, Bz)
+    out = []
+    for mode in natural_modes(lin, hydro):
+        phi, wn = np.array(mode["shape"]), mode["omega"]
+        if not w[0] <= wn <= w[-1]:
+            continue                  # outside the sea's band: the sea does not drive it
+        dA, B = (hydro.at([wn])[0][0] - hydro.A_inf, hydro.at([wn])[1][0]) if hydro is not None else (0.0, 0.0)
+        zeta = float(phi @ (lin.C + B + Cd) @ phi / (2 * wn * (phi @ (lin.M + dA) @ phi)))
+        out.append((mode, wn, zeta))
+    return out
+
+
+def resonance_points(system: dict, Bx, Bz) -> np.ndarray:
+    """Frequencies (rad/s) to add to a grid whose spacing is wider than a resonance's half-power
+    width 2 zeta omega (:func:`resonances`): 41 across +-20 half-widths, as
+    tlpgen.rao.frequency_grid refines with the linearisation's own damping (which, with potential
+    flow, has neither the radiation nor the drag)."""
+    w, extra = system["omega"], []
+    for _, wn, zeta in resonances(system, Bx, Bz):
+        z = max(zeta, ZETA_MIN)
+        k = int(np.clip(np.searchsorted(w, wn), 1, len(w) - 1))
+        if w[k] - w[k - 1] > z * wn:
+            dense = wn * (1 + z * np.linspace(-20, 20, 41))
+            extra.append(dense[(dense > w[0]) & (dense < w[-1])])
+    return np.concatenate(extra) if extra else np.zeros(0)
 
 
 def check_damped(system: dict, Bx, Bz):
-    """Refuse a mode whose damping ratio, phi^T (C + B_hull + C_d) phi / (2 omega phi^T M phi) at
-    its undamped natural frequency (the structural, the hull's radiation and the linearised drag
-    damping), is below ZETA_MIN: its linear response grows without bound at resonance, and the
-    sigmas would be whatever the grid's points next to it give."""
-    lin, w = system["lin"], system["omega"]
-    Jx, Jz = system["Jx"], system["Jz"]
-    Cd = (Jx.T * Bx) @ Jx + (Jz.T * Bz) @ Jz
-    for mode in undamped_modes(lin.K, lin.M):
-        phi, wn = np.array(mode["shape"]), mode["omega"]
-        B = system["B_hull"][int(np.argmin(np.abs(w - wn)))]
-        zeta = float(phi @ (lin.C + B + Cd) @ phi / (2 * wn * (phi @ lin.M @ phi)))
+    """Refuse a mode inside the grid damped below ZETA_MIN (:func:`resonances`): its linear
+    response grows without bound at resonance, and the sigmas would be whatever the grid's points
+    next to it give."""
+    for mode, _, zeta in resonances(system, Bx, Bz):
         if zeta < ZETA_MIN:
             raise InputError(f"spectral: the {mode['name']} mode ({mode['period_s']:.4g} s) is damped {zeta:.3g} of "
                              f"critical (structural, radiation and drag; below {ZETA_MIN:g}): its linear response "
-                             "is unbounded at resonance; give it damping (damping_zeta, --damping-zeta) or keep the drag")
+                             "is unbounded at resonance; give it damping (damping_zeta, --damping-zeta), or the "
+                             "drag (without --no-drag)")
+
+
+def drag_damping(system: dict, Bx, Bz) -> np.ndarray:
+    """The strips' linearised drag damping C_d = sum B J J^T (3 x 3) for the strip damping Bx, Bz."""
+    Jx, Jz = system["Jx"], system["Jz"]
+    return (Jx.T * Bx) @ Jx + (Jz.T * Bz) @ Jz
 
 
 def sigmas(system: dict, H) -> dict:
@@ -174,18 +220,19 @@ def sigmas(system: dict, H) -> dict:
                 tension_sigma=np.sqrt(np.sum(np.abs(tension_rao) ** 2 * w, 0)))
 
 
-def variance_share(sea: SeaState, omega, S) -> float:
+def variance_share(sea: SeaState, S, dw) -> float:
     """The variance the grid's quadrature holds (sum S dw) over the sea's own between its
     cut-offs (tlpgen.sea.SeaState.variance: a wave record's Fourier lines, a spectrum's integral)."""
     target = sea.variance(*cutoffs(sea))
-    return float(np.sum(S * np.gradient(omega))) / target if target > 0 else 1.0
+    return float(np.sum(S * dw)) / target if target > 0 else 1.0
 
 
 def grid_error(system: dict, H, full: dict) -> tuple:
     """The quadrature's error estimate: the largest relative change of the sigmas (per DOF and
     per leg's tension) when the response H (n x 3 per m) is summed over every other point of
-    the grid (its ends kept), and what changes most. The grid's own error is about a quarter of
-    it where the response is resolved (second-order weights, np.gradient)."""
+    the grid (its ends kept), and what changes most. The grid's own error is about a third of it
+    where the response is resolved (second-order weights, np.gradient: the half grid's error four
+    times the grid's)."""
     n = len(system["omega"])
     half = np.unique(np.r_[0:n:2, n - 1])
     sub = dict(system, omega=system["omega"][half], S=system["S"][half], dw=np.gradient(system["omega"][half]))
@@ -233,15 +280,14 @@ def drag_system(platform: Platform, sea: SeaState, omegas=None, n: int = 400, op
     one, nil = np.ones_like(st["x"]), np.zeros_like(st["x"])
     legs = model.lib.call("tensions_jacobian", lin.y[:3], model.p).reshape(-1, 3)
     return dict(lin=lin, omega=omegas, S=S, dw=np.gradient(omegas), F=excitations(platform, omegas, options=options),
-                dA=dA, B_hull=B_hull, strips=st, u_hat=u_hat, w_hat=w_hat, u_x=u_x, u_z=u_z, w_x=w_x, w_z=w_z,
+                dA=dA, B_hull=B_hull, hydro=model.hydro, strips=st, u_hat=u_hat, w_hat=w_hat, u_x=u_x, u_z=u_z, w_x=w_x, w_z=w_z,
                 Jx=np.stack([one, nil, st["z"]], 1), Jz=np.stack([nil, one, -st["x"]], 1), tension_q=legs)
 
 
 def impedances(system: dict, Bx, Bz) -> np.ndarray:
-    """Z(omega) (n x 3 x 3) with the strips' linearised drag damping C_d = sum B J J^T."""
-    Jx, Jz = system["Jx"], system["Jz"]
-    Cd = (Jx.T * Bx) @ Jx + (Jz.T * Bz) @ Jz
-    return impedance(system["lin"], system["omega"][:, None, None], system["dA"], system["B_hull"] + Cd)
+    """Z(omega) (n x 3 x 3) with the strips' linearised drag damping (:func:`drag_damping`)."""
+    return impedance(system["lin"], system["omega"][:, None, None], system["dA"],
+                     system["B_hull"] + drag_damping(system, Bx, Bz))
 
 
 def solve(system: dict, Bx, Bz) -> np.ndarray:
@@ -287,8 +333,8 @@ def wave_band(sea: SeaState, lin_result: dict):
     lacks) is left out of it."""
     lin = lin_result["linearisation"]
     surge = [m["omega"] for m in undamped_modes(lin.K, lin.M) if m["name"] == "surge"][0]   # (an overdamped one too)
-    lo = max(getattr(sea, "low_cutoff", 0.0), 1.5 * surge)
-    return lo, getattr(sea, "high_cutoff", float(lin_result["omega"][-1]))
+    lo, hi = cutoffs(sea)
+    return max(lo, 1.5 * surge), hi
 
 
 def band_sigma(omega, spectrum, band):

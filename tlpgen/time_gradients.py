@@ -43,7 +43,7 @@ import numpy as np
 from .compiled import CompiledModel
 from .contract import contract
 from .dual import field_scales, value_and_tangent
-from .errors import InputError, SimulationError, check_number
+from .errors import InputError, SimulationError, check_integer, check_number
 from .gradients import (MORISON_C, NEGLIGIBLE, NEGLIGIBLE_POSITION, NEGLIGIBLE_TENSION, Seeded, check_fields,
                         check_pair, equilibrium_tangents, parameter_tangents, richardson, worst_relative)
 from .options import ModelOptions, settings_and_options
@@ -84,7 +84,7 @@ def time_domain(platform: Platform, case: LoadCase, fields=(), settings=None, op
     fields = check_fields(platform, fields, optional=True)
     if options is not None and not isinstance(options, ModelOptions):
         raise InputError(f"options = {options!r}: must be a tlpgen.options.ModelOptions")
-    n_peaks = int(check_number("n_peaks", n_peaks, "an integer from 1 to 1000", lambda v: v == int(v) and 1 <= v <= 1000))
+    n_peaks = check_integer("n_peaks", n_peaks, 1, 1000)
     settings, options = settings_and_options(settings, options or MORISON_C, **overrides)
     if options.layer != "C" or options.hydro_model not in ("morison", "mcf"):   # the options as merged with the keywords
         raise InputError(f"time-domain gradients: layer C with hydro = morison or mcf, not layer {options.layer} with "

@@ -52,8 +52,8 @@ HYDRO = ("morison", "mcf")
 def load(path) -> dict:
     """An optimisation file (YAML), checked (:func:`parse`)."""
     from ..yamlio import load_file
-    path = Path(path)
-    return parse(load_file(path, "optimisation file"), source=str(path), base=path.parent)
+    data = load_file(path, "optimisation file")   # checks that path is one first
+    return parse(data, source=str(path), base=Path(path).parent)
 
 
 def parse(data, source: str = "optimize", base: Path = Path(".")) -> dict:

@@ -56,8 +56,8 @@ def _fail(msg):
 def load(path) -> dict:
     """A sweep file, checked: every key known and every value of its type, before any run."""
     from ..yamlio import load_file
-    path = Path(path)
-    return parse(load_file(path, "sweep file"), source=str(path), base=path.parent)
+    data = load_file(path, "sweep file")          # checks that path is one first
+    return parse(data, source=str(path), base=Path(path).parent)
 
 
 def parse(data, source="sweep", base=Path(".")) -> dict:

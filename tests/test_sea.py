@@ -288,6 +288,20 @@ def test_the_spectral_grid_error_estimate_bounds_the_error_and_warns_on_a_coarse
         assert spectral_response(platform, sea)["grid_error"] < GRID_TOL / 10
 
 
+def test_potential_flows_pitch_resonance_is_resolved_by_the_default_grid():
+    """With potential flow the linearisation's damping (which refines the grid) has neither the
+    radiation nor the drag; the grid is refined again with them once the drag's fixed point is
+    known: model 2's sigmas in a small sea (Hs 1 m, Tp 8 s), where its lightly damped pitch
+    resonance matters most, within 2 % of 20000 more points (they were 40 % off)."""
+    from tlpgen.spectral import spectral_response
+    platform, sea, options = tlpgen.Platform.preset("model2"), Jonswap(hs=1.0, tp=8.0), ModelOptions(layer="C", hydro="potential")
+    r = spectral_response(platform, sea, options=options)
+    fine = spectral_response(platform, sea, options=options,
+                             omegas=np.union1d(r["omega"], np.linspace(r["omega"][0], r["omega"][-1], 20000)))
+    for key in ("sigma", "tension_sigma"):
+        assert np.max(np.abs(r[key] / fine[key] - 1)) < 0.02, key
+
+
 def test_the_spectral_answer_warns_when_its_grid_misses_the_seas_variance(tmp_path):
     """A wave record's spectrum is its Fourier lines: a few sinusoids of a 2400 s record are
     triangles 2 pi / 2400 rad/s wide, narrower than the default grid's spacing, which holds a

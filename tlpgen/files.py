@@ -13,6 +13,7 @@
 from __future__ import annotations
 
 import contextlib
+import math
 import os
 import secrets
 import stat
@@ -38,7 +39,8 @@ def check_name(value, where: str) -> str:
     writes it) of at most NAME_MAX printable characters holding a letter or a digit (it names the
     output folder), else one InputError naming ``where``."""
     import datetime
-    if isinstance(value, bool) or not isinstance(value, (str, int, float, datetime.date)):
+    if isinstance(value, bool) or not isinstance(value, (str, int, float, datetime.date)) or \
+            (isinstance(value, float) and not math.isfinite(value)):
         raise InputError(f"{where}.name = {shown(value)}: must be text (it names the output folder)")
     text = str(value)
     if len(text) > NAME_MAX or not text.isprintable():

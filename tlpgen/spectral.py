@@ -115,7 +115,7 @@ def spectral_response(platform: Platform, sea: SeaState, drag: bool = True, n: i
         system = drag_system(platform, sea, np.union1d(system["omega"], extra), n, options)
         H, Bx, Bz, more = fixed_point(system, Bx, Bz, drag, tol, max_iter)
         history += more
-    check_damped(system, Bx, Bz)
+    check_damped(system, Bx, Bz, drag)
     S, dw = system["S"], system["dw"]
     out = dict(omega=system["omega"], S=S, H=H, response=np.abs(H) ** 2 * S[:, None], **sigmas(system, H),
                iterations=len(history), drag=drag, Bx=Bx, Bz=Bz, sigma_eta=float(math.sqrt(np.sum(S * dw))),
@@ -179,8 +179,8 @@ def resonances(system: dict, Bx, Bz) -> list:
 
 
 def resonance_points(system: dict, Bx, Bz) -> np.ndarray:
-    """Frequencies (rad/s) to add to a grid whose spacing is wider than a resonance's half-power
-    width 2 zeta omega (:func:`resonances`): 41 across +-20 half-widths, as
+    """Frequencies (rad/s) to add to a grid whose spacing is wider than half a resonance's
+    half-power width 2 zeta omega (:func:`resonances`): 41 across +-20 of those halves, as
     tlpgen.rao.frequency_grid refines with the linearisation's own damping (which, with potential
     flow, has neither the radiation nor the drag)."""
     w, extra = system["omega"], []
@@ -193,7 +193,7 @@ def resonance_points(system: dict, Bx, Bz) -> np.ndarray:
     return np.concatenate(extra) if extra else np.zeros(0)
 
 
-def check_damped(system: dict, Bx, Bz):
+def check_damped(system: dict, Bx, Bz, drag: bool = True):
     """Refuse a mode inside the grid damped below ZETA_MIN (:func:`resonances`): its linear
     response grows without bound at resonance, and the sigmas would be whatever the grid's points
     next to it give."""
@@ -201,8 +201,8 @@ def check_damped(system: dict, Bx, Bz):
         if zeta < ZETA_MIN:
             raise InputError(f"spectral: the {mode['name']} mode ({mode['period_s']:.4g} s) is damped {zeta:.3g} of "
                              f"critical (structural, radiation and drag; below {ZETA_MIN:g}): its linear response "
-                             "is unbounded at resonance; give it damping (damping_zeta, --damping-zeta), or the "
-                             "drag (without --no-drag)")
+                             "is unbounded at resonance; give it damping (damping_zeta, --damping-zeta)"
+                             + ("" if drag else ", or the drag (without --no-drag)"))
 
 
 def drag_damping(system: dict, Bx, Bz) -> np.ndarray:
@@ -333,8 +333,7 @@ def wave_band(sea: SeaState, lin_result: dict):
     lacks) is left out of it."""
     lin = lin_result["linearisation"]
     surge = [m["omega"] for m in undamped_modes(lin.K, lin.M) if m["name"] == "surge"][0]   # (an overdamped one too)
-    lo, hi = cutoffs(sea)
-    return max(lo, 1.5 * surge), hi
+    return max(cutoffs(sea)[0], 1.5 * surge), getattr(sea, "high_cutoff", float(lin_result["omega"][-1]))
 
 
 def band_sigma(omega, spectrum, band):

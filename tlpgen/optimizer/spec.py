@@ -167,10 +167,10 @@ def parse(data, source: str = "optimize", base: Path = Path(".")) -> dict:
                 objective=objective, constraints=constraints, check=check, sea=sea, spectral=bool(wants), omegas=None)
     if sea is not None:               # the spectral answer's grid, the start's, held through the optimisation
         import dataclasses
-        from ..linear import linearize
-        from ..spectral import frequencies
+        from ..spectral import spectral_response
         at_start = dataclasses.replace(platform, **dict(zip(fields, start)))      # a platform: the box's corners are
-        spec["omegas"] = frequencies(sea, linearize(at_start, options=spec["options"]))
+        # the start's own grid: refined across its resonances as damped at the drag's fixed point
+        spec["omegas"] = spectral_response(at_start, sea, options=spec["options"])["omega"]
     if check is not None:
         from .verify import check_sweep
         check_sweep(spec, start)            # its errors now, before the optimisation runs (not its cases' dt

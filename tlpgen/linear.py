@@ -163,6 +163,13 @@ def damped_modes(A, M):
     return out
 
 
+def modal_damping(shape, omega: float, C, M) -> float:
+    """A mode's damping ratio phi^T C phi / (2 omega phi^T M phi) (of critical) for its shape phi,
+    its natural frequency omega (rad/s), a damping C and a mass M (3 x 3)."""
+    phi = np.asarray(shape, float)
+    return float(phi @ C @ phi / (2 * omega * (phi @ M @ phi)))
+
+
 def natural_modes(lin: Linearization, hydro=None, tol: float = 1e-8, max_iter: int = 100) -> list:
     """The natural modes of a linearisation whose hull has frequency-dependent coefficients
     (``hydro``, tlpgen.hydro.HydroCoefficients about G; its mass has A_inf): each mode's omega
@@ -185,12 +192,10 @@ def natural_modes(lin: Linearization, hydro=None, tol: float = 1e-8, max_iter: i
             w = w_new
             if done:
                 break
-        phi = np.array(mode["shape"])
         Bw = hydro.at([w])[1][0] if hydro is not None else 0.0
-        zeta = float(phi @ (lin.C + Bw) @ phi / (2 * w * (phi @ M @ phi)))
         out.append(dict(name=mode["name"], omega=float(w), period_s=float(2 * math.pi / w), shape=mode["shape"],
-                        damping_ratio=zeta, radiation_damping_ratio=float(phi @ Bw @ phi / (2 * w * (phi @ M @ phi)))
-                        if hydro is not None else 0.0))
+                        damping_ratio=modal_damping(mode["shape"], w, lin.C + Bw, M),
+                        radiation_damping_ratio=modal_damping(mode["shape"], w, Bw, M) if hydro is not None else 0.0))
     return out
 
 
@@ -208,9 +213,8 @@ def eigen_analysis(platform: Platform, case: LoadCase | None = None, options: Mo
     c_periods, q_c = _morison_c_periods(platform, case)
     modes = []
     for m in und:
-        d = damp.get(m["name"])
-        phi = np.array(m["shape"])          # an overdamped mode (no damped pair): its modal ratio, as layer C gives it
-        zeta = d["damping_ratio"] if d else float(phi @ lin.C @ phi / (2 * m["omega"] * (phi @ lin.M @ phi)))
+        d = damp.get(m["name"])             # an overdamped mode (no damped pair): its modal ratio, as layer C gives it
+        zeta = d["damping_ratio"] if d else modal_damping(m["shape"], m["omega"], lin.C, lin.M)
         modes.append(dict(name=m["name"], period_s=m["period_s"], damped_period_s=d["period_s"] if d else None,
                           damping_ratio=zeta, shape=m["shape"], period_s_layer_c=c_periods.get(m["name"])))
     return {"platform": platform.name, "equilibrium": [float(v) for v in lin.y[:3]],

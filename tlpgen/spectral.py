@@ -23,7 +23,7 @@ from .compiled import CompiledModel
 from .contract import manifest
 from .errors import InputError, check_integer, check_number, shown
 from .kinematics import airy_profiles, phasor
-from .linear import linearize, natural_modes, undamped_modes
+from .linear import linearize, modal_damping, natural_modes, undamped_modes
 from .params import LoadCase, Platform, check_platform
 from .rao import excitations, frequency_grid, hull_terms, impedance
 from .sea import SeaState
@@ -169,12 +169,14 @@ def resonances(system: dict, Bx, Bz) -> list:
     Cd = drag_damping(system, Bx, Bz)
     out = []
     for mode in natural_modes(lin, hydro):
-        phi, wn = np.array(mode["shape"]), mode["omega"]
+        wn = mode["omega"]
         if not w[0] <= wn <= w[-1]:
             continue                  # outside the sea's band: the sea does not drive it
-        dA, B = (hydro.at([wn])[0][0] - hydro.A_inf, hydro.at([wn])[1][0]) if hydro is not None else (0.0, 0.0)
-        zeta = float(phi @ (lin.C + B + Cd) @ phi / (2 * wn * (phi @ (lin.M + dA) @ phi)))
-        out.append((mode, wn, zeta))
+        dA, B = 0.0, 0.0
+        if hydro is not None:         # the hull's A(omega) - A_inf and B(omega), one lookup
+            A, Bw, _ = hydro.at([wn])
+            dA, B = A[0] - hydro.A_inf, Bw[0]
+        out.append((mode, wn, modal_damping(mode["shape"], wn, lin.C + B + Cd, lin.M + dA)))
     return out
 
 

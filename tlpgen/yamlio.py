@@ -6,7 +6,6 @@ depth and a size limit, and one message naming the file and the line for anythin
 from __future__ import annotations
 
 import re
-from pathlib import Path
 
 from .errors import InputError
 

@@ -161,11 +161,12 @@ def _unswitched_loop(exprs, invariant, reads, kind, indent="    ", seed=None):
     if kind == "sum":   # summed in registers, then stored once
         sums = [f"sum_{j}" for j in range(len(reduced))]
         fixed.append("double " + ", ".join(f"{s} = 0.0" for s in sums) + ";")
-        body += [f"{s} += {pr.doprint(e)};" for s, e in zip(sums, reduced)]
+        body += [f"{s} += {pr.doprint(e)};" for s, e in zip(sums, reduced) if e != 0]
         pragma = f"#pragma omp simd reduction(+:{','.join(sums)})"
         after = [f"{STORE[kind].format(j=j)} {s};" for j, s in enumerate(sums)]
     else:
-        body += [f"{STORE[kind].format(j=j)} {pr.doprint(e)};" for j, e in enumerate(reduced)]
+        body += [f"{STORE[kind].format(j=j)} {pr.doprint(e)};" for j, e in enumerate(reduced)
+                 if kind == "set" or e != 0]   # adding 0 is no work (an "each" loop adds into out)
         pragma, after = "#pragma omp simd", []
     inner = indent + "    "
     return ([indent + "{"] + [inner + f for f in fixed] + [inner + pragma, inner + "for (long i = 0; i < n; i++) {"]

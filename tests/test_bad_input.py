@@ -138,6 +138,7 @@ CLI_CASES = [
     (["spectral", "--hs", "-1", "--duration", "0"], "--hs (WaveHs) = -1.0 m: must be > 0 m"),
     (["spectral", "--tp", "0", "--duration", "0"], "--tp (WaveTp) = 0.0 s: must be >= 0.1 s"),
     (["spectral", "--duration", "-5"], "--duration = -5.0: must be 0 (no time-domain run) or >= 300 s"),
+    (["spectral", "--n", "5", "--duration", "0"], "--n = 5: must be an integer from 20 to 100000 (frequencies)"),
     (["sweep", "{d}/missing.yaml"], "sweep file {d}/missing.yaml: cannot be read (No such file or directory)"),
     (["sweep", "{d}/broken.yaml"], "sweep file {d}/broken.yaml: malformed YAML at line 3, column 1"),
     (["sweep", "{d}/unknown.yaml"], "{d}/unknown.yaml: unknown key 'colour'"),
@@ -230,6 +231,8 @@ API_CASES = [
     (lambda: tlpgen.kinematics.GridSpec(column_nz=2), 'grid.column_nz = 2: must be an integer >= 4'),
     (lambda: tlpgen.kinematics.GridSpec(column_grade=0.0), 'grid.column_grade = 0.0: must be > 0 and <= 1'),
     (lambda: tlpgen.kinematics.GridSpec(threads=0), 'grid.threads = 0: must be an integer >= 1'),
+    (lambda: tlpgen.kinematics.GridSpec(keel_nz=4.5), 'grid.keel_nz = 4.5: must be an integer >= 4'),
+    (lambda: tlpgen.kinematics.GridSpec(threads=True), 'grid.threads = True: must be an integer >= 1'),
     (lambda: tlpgen.options.ModelOptions(layer="D"), "layer = 'D': must be one of B, C"),
     (lambda: tlpgen.options.ModelOptions(stretch="linear"), "stretch = 'linear': must be one of wheeler, none, extrapolation"),
     (lambda: tlpgen.options.ModelOptions(printed=("eq99",)), "printed = ('eq99',): must be a list of eq5, eq10, eq13, eq17, eq18, eq35"),
@@ -271,6 +274,16 @@ def test_api_refuses_naming_the_argument(call, fragment):
 def test_numpy_numbers_are_numbers():
     res = tlpgen.simulate(MODEL1, tlpgen.load_case(1), duration=np.float32(10.0), dt=np.float64(0.05))
     assert res.ok and len(res.t) == 201
+
+
+def test_a_grids_whole_numbers_may_be_written_as_floats():
+    """12.0 points in depth are 12 (the schema's rule): the grid is built with them (a float count
+    failed in NumPy's shape with a traceback)."""
+    grid = tlpgen.kinematics.GridSpec(column_nz=12.0, keel_nz=np.float64(4), threads=2.0)
+    assert (grid.column_nz, grid.keel_nz, grid.threads) == (12, 4, 2) and isinstance(grid.column_nz, int)
+    res = tlpgen.simulate(MODEL1, tlpgen.load_case(2), sea=tlpgen.sea.Jonswap(hs=2.0, tp=10.0, tmax=300.0), duration=20.0,
+                          kinematics="grid", grid=grid)
+    assert res.ok and res.kinematics["mode"] == "grid"
 
 
 def test_yaml_numbers_as_engineers_write_them(tmp_path):

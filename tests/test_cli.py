@@ -20,3 +20,27 @@ def test_cli_sim_json_and_clean_errors(tmp_path):
     bad = subprocess.run([sys.executable, "-m", "tlpgen", "sim", "--model", "1", "--dt", "3"], cwd=ROOT,
                          capture_output=True, text=True)
     assert bad.returncode == 2 and "Traceback" not in bad.stderr and "dt = 3 s" in bad.stderr
+
+
+def test_a_warning_is_shown_once_per_command():
+    """The spectral answer and its seeded run both check the sea: the band's warning (cut-offs that
+    hold a fifth of its variance) is printed once."""
+    run = subprocess.run([sys.executable, "-m", "tlpgen", "spectral", "--hs", "2", "--tp", "10", "--low-cutoff", "0.6",
+                          "--high-cutoff", "0.7", "--duration", "300"], cwd=ROOT, capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    assert run.stderr.count("holds only 22.2 % of its variance") == 1, run.stderr
+
+
+def test_spectral_takes_its_grids_size():
+    """`tlpgen spectral --n`: the linear answer's grid, the size its warnings advise, its default
+    the API's (tlpgen.spectral.N): 20 points are warned of as too coarse (their half grid's sigmas
+    move by tens of percent), the default's are not."""
+    from tlpgen.spectral import N
+    helped = subprocess.run([sys.executable, "-m", "tlpgen", "spectral", "--help"], cwd=ROOT, capture_output=True,
+                            text=True)
+    assert f"default {N}," in " ".join(helped.stdout.split())
+    for n, coarse in (("20", True), (str(N), False)):
+        run = subprocess.run([sys.executable, "-m", "tlpgen", "spectral", "--n", n, "--duration", "0", "--json"],
+                             cwd=ROOT, capture_output=True, text=True)
+        assert run.returncode == 0, run.stderr
+        assert ("more points (n, --n)" in run.stderr) == coarse, (n, run.stderr)

@@ -208,6 +208,24 @@ def test_a_run_on_the_grid_has_the_direct_sums_gradient():
     tg.time_domain(MODEL1, load_case(2), ("tether_ea",), kinematics="grid", options=MCF, **kw)
 
 
+@pytest.mark.parametrize("kinematics", ["direct", "grid"])
+def test_the_error_control_holds_the_sensitivities_to_the_target(kinematics):
+    """Dormand-Prince at the default tolerances (rtol 1e-6; each direction's error held to
+    tlpgen.sim.SENS_RTOL times it, apart from the state's): every field's gradient within the
+    target, 1e-4, of a run at rtol 1e-10 (seen 2.4e-5 summed directly, 1.9e-5 on the grid; 4e-6 and
+    2e-6 with the sensitivities held to rtol itself), and the state as close to it as a run
+    without sensitivities is (each block of the error is held to its own tolerance)."""
+    kw = dict(sea=Jonswap(hs=1.0, tp=9.5, tmax=100.0), duration=100.0, dt=0.1, ramp=20.0, kinematics=kinematics)
+    fields = fields_of(MODEL1)
+    tight = tg.time_domain(MODEL1, load_case(2), fields, rtol=1e-10, **kw)
+    loose = tg.time_domain(MODEL1, load_case(2), fields, t_start=tight["t_start"], ks_rho=tight["ks_rho"], **kw)
+    assert tg.relative_error(loose, tight) < 1e-4
+    plain = simulate(MODEL1, load_case(2), options=MORISON_C, **kw)
+    scale = np.abs(tight["result"].y).max(axis=0)
+    error = np.abs(loose["result"].y - tight["result"].y).max(axis=0) / scale
+    assert np.all(error <= 2 * np.abs(plain.y - tight["result"].y).max(axis=0) / scale + 1e-9), error
+
+
 def test_rhs_tangents_refuse_bad_input_in_one_line():
     """Shapes, non-finite numbers, a grid without its sea, potential flow and MacCamy-Fuchs's
     diameter on a grid: one InputError each, never NaN tangents or a numpy traceback."""

@@ -16,6 +16,7 @@ import threading
 import time
 from pathlib import Path
 
+from .display import counted
 from .errors import BuildError, InputError, SimulationError, check_seed, finite
 
 EXIT_OK, EXIT_FAILED_CASES, EXIT_INPUT, EXIT_RUN_STOPPED, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
@@ -123,15 +124,17 @@ def cmd_sim(args):
 
 def cmd_spectral(args):
     from . import resolve, tables
-    from .spectral import COMPARE_DURATION, MIN_COMPARE_DURATION, compare
+    from .spectral import COMPARE_DURATION, MAX_N, MIN_COMPARE_DURATION, MIN_N, N, compare
     _require("--duration", args.duration, COMPARE_DURATION, lambda v: v == 0 or v >= MIN_COMPARE_DURATION)
+    n = N if args.n is None else args.n
+    _require("--n", n, f"an integer from {MIN_N} to {MAX_N} (frequencies)", lambda v: MIN_N <= v <= MAX_N)
     unused = [f for f in resolve.sea_flags_given(args) if f in ("--seed", "--nd-amp", "--wave-tmax", "--wave-dt")]
     if args.duration == 0 and unused:
         raise InputError(f"{', '.join(unused)}: of the seeded time-domain run, which --duration 0 leaves out")
     platform = resolve.platform(args.model)
     sea = resolve.sea_from_flags(args, "jonswap")
     options = resolve.options_from_flags(args)
-    c = compare(platform, sea, duration=args.duration, drag=not args.no_drag, options=options)
+    c = compare(platform, sea, duration=args.duration, drag=not args.no_drag, options=options, n=n)
     lin = c["linear"]
     out = {"platform": platform.name, "sea": sea.describe(), "wave_band_rad_s": list(c["band"]),
            "drag_iterations": lin["iterations"], "sigma_eta_linear_m": lin["sigma_eta"],
@@ -196,8 +199,8 @@ def cmd_optimize(args):
         g = check_gradients(spec)
 
         def line(path, err, tol=GRADIENT_TOL):
-            return (f"gradient check ({path}): max relative error {err:.2e} over {g['variables']} design "
-                    f"variable{'s' if g['variables'] > 1 else ''}"
+            return (f"gradient check ({path}): max relative error {err:.2e} over "
+                    f"{counted(g['variables'], 'design variable')}"
                     + ("" if err <= tol else f": FAILS (more than {tol:g})"))
         _print([line("at rest: equilibrium, tensions, natural periods", g["at_rest"]),
                 line("frequency domain: the sea's sigmas and tensions", g["spectral"]) if g["spectral"] is not None
@@ -417,6 +420,8 @@ def parser():
     spc.add_argument("--duration", type=float, default=3600.0, help="s of the seeded time-domain run (0: none; "
                                                                     "default 3600)")
     spc.add_argument("--no-drag", action="store_true", help="linear RAOs without the linearised drag")
+    spc.add_argument("--n", type=int, default=None, help="frequencies of the linear answer's grid over the cut-offs "
+                                                         "(refined at the natural ones; default 400, tlpgen.spectral.N)")
     resolve.add_option_flags(spc)
     spc.add_argument("--json", action="store_true")
     spc.set_defaults(func=cmd_spectral)
@@ -570,7 +575,7 @@ def main(argv=None):
         handlers = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
         signal.signal(signal.SIGTERM, _terminate)
     import warnings
-    formatwarning = warnings.formatwarning
+    formatwarning, showwarning = warnings.formatwarning, warnings.showwarning
     try:
         try:
             args = parser().parse_args(argv)
@@ -580,9 +585,23 @@ def main(argv=None):
             return EXIT_INTERRUPTED
         return _run(args)
     finally:
-        warnings.formatwarning = formatwarning     # as they were (main called from Python, a test)
+        warnings.formatwarning, warnings.showwarning = formatwarning, showwarning   # as they were (main from Python)
         for sig, handler in handlers.items():
             signal.signal(sig, handler)
+
+
+def _once(show):
+    """warnings.showwarning that shows each message once per command (two callers may check the
+    same input: the spectral answer's sea and its seeded run's)."""
+    shown, lock = set(), threading.Lock()
+
+    def show_once(message, *rest, **kw):
+        with lock:
+            if str(message) in shown:
+                return
+            shown.add(str(message))
+        show(message, *rest, **kw)
+    return show_once
 
 
 def _run(args):
@@ -590,6 +609,7 @@ def _run(args):
     import warnings
     sweep = args.command in ("sweep", "optimize")     # messages in a file's words: its keys, SeaState's names
     warnings.formatwarning = lambda message, category, *rest: f"tlpgen: warning: {in_words(str(message), sweep)}\n"
+    warnings.showwarning = _once(warnings.showwarning)
     if sys.stdout is None:           # `tlpgen ... >&-`
         sys.stdout = open(os.devnull, "w")
         _say("warning: standard output is closed: what the command prints is dropped (its files are written)")

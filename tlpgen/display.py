@@ -24,3 +24,8 @@ def plotted(kind: str, unit: str, values):
         factor, unit = PLOT_SCALE[kind]
         return np.asarray(values) * factor, unit
     return shown(kind, unit, values)
+
+
+def counted(n: int, noun: str, plural: str | None = None) -> str:
+    """n and its noun as a message says them: '1 case', '2 cases' (plural: another than noun + s)."""
+    return f"{n} {noun if n == 1 else plural or noun + 's'}"

@@ -87,10 +87,10 @@ class GridSpec:
             check("reach", self.reach, ">= 0 m", lambda v: v >= 0)
         for name in ("eta_dx", "column_dx", "keel_dx"):
             check(name, getattr(self, name), "> 0 m", lambda v: v > 0)
-        for name in ("column_nz", "keel_nz"):
-            check(name, getattr(self, name), "an integer >= 4", lambda v: v >= 4 and int(v) == v)
-        if self.threads is not None:
-            check("threads", self.threads, "an integer >= 1", lambda v: v >= 1 and int(v) == v)
+        for name, least in (("column_nz", 4), ("keel_nz", 4), ("threads", 1)):
+            if getattr(self, name) is not None:     # whole numbers as the schema takes them (12.0 is 12)
+                check(name, getattr(self, name), f"an integer >= {least}", lambda v: v >= least and int(v) == v)
+                object.__setattr__(self, name, int(getattr(self, name)))
         check("column_grade", self.column_grade, "> 0 and <= 1", lambda v: 0 < v <= 1)
 
     def replace(self, **changes) -> "GridSpec":

@@ -30,6 +30,7 @@ from .sea import SeaState
 from .waves import wave_numbers
 
 GAUSSIAN_DRAG = math.sqrt(8 / math.pi)   # E[|v| v] / (sigma v) for a zero-mean Gaussian v
+N, MIN_N, MAX_N = 400, 20, 100_000   # the linear answer's frequencies over the cut-offs: default, least, most
 GRID_TOL = 0.05   # assumption: the half grid's sigmas may differ by 5 % (the grid's own error, 2nd order, ~1/3 of it)
 VARIANCE_TOL = 0.05   # assumption: the grid may hold the sea's variance between the cut-offs to within 5 %
 
@@ -39,7 +40,7 @@ def cutoffs(sea: SeaState) -> tuple:
     return max(getattr(sea, "low_cutoff", 0.05), 1e-3), getattr(sea, "high_cutoff", 3.5)
 
 
-def frequencies(sea: SeaState, lin, n: int = 400):
+def frequencies(sea: SeaState, lin, n: int = N):
     """The integration grid (rad/s): n points over the sea's cut-offs, linearly spaced, refined
     across each damped natural frequency inside them (tlpgen.rao.frequency_grid)."""
     return frequency_grid(lin, *cutoffs(sea), n, spacing="linear")
@@ -84,7 +85,7 @@ def line_strips(body: dict, P: dict, lw):
                 b=0.5 * P["rho_w"] * P["Cd"] * body["diameter"][line] * weight, z_G=P["z_G"])
 
 
-def spectral_response(platform: Platform, sea: SeaState, drag: bool = True, n: int = 400, tol: float = 1e-4,
+def spectral_response(platform: Platform, sea: SeaState, drag: bool = True, n: int = N, tol: float = 1e-4,
                       max_iter: int = 100, options=None, omegas=None) -> dict:
     """The linear response to ``sea`` (its target spectrum): omega (rad/s), S (m^2 s/rad), H
     (n x 3 per m), the response spectra (m^2 s/rad, rad^2 s/rad), sigma per DOF (m, m, rad), the
@@ -97,7 +98,7 @@ def spectral_response(platform: Platform, sea: SeaState, drag: bool = True, n: i
     ``omegas``: the integration grid (rad/s; default :func:`frequencies` of n points), given to
     hold it fixed while the design changes (tlpgen.gradients.spectral)."""
     check_platform(platform, "spectral")
-    n = check_integer("n", n, 20, 100_000, "frequencies")
+    n = check_integer("n", n, MIN_N, MAX_N, "frequencies")
     max_iter = check_integer("max_iter", max_iter, 1, 100_000, "fixed-point iterations of the drag linearisation")
     check_number("tol", tol, "> 0 and < 1", lambda v: 0 < v < 1)
     if not isinstance(sea, SeaState):
@@ -125,7 +126,7 @@ def spectral_response(platform: Platform, sea: SeaState, drag: bool = True, n: i
         warnings.warn(f"spectral: the frequency grid holds {out['variance_share']:.3g} of {sea.describe()}'s variance "
                       f"between its cut-offs (sigma_eta {out['sigma_eta']:.4g} m of "
                       f"{out['sigma_eta'] / math.sqrt(out['variance_share']):.4g} m): its spectrum varies faster than "
-                      "the grid resolves (a wave record's is its lines); more points (n), or a smooth spectrum",
+                      "the grid resolves (a wave record's is its lines); more points (n, --n), or a smooth spectrum",
                       stacklevel=2)
     out["grid_error"], worst = grid_error(system, H, out)
     if out["grid_error"] > GRID_TOL:
@@ -133,7 +134,7 @@ def spectral_response(platform: Platform, sea: SeaState, drag: bool = True, n: i
         warnings.warn(f"spectral: the frequency grid ({len(w)} points from {w[0]:.4g} to {w[-1]:.4g} rad/s) does not "
                       f"resolve the response: {worst} summed over every other point differs by {100 * out['grid_error']:.3g} % "
                       f"(more than {100 * GRID_TOL:g} %): a resonance, or the sea's spectrum, narrower than its spacing; "
-                      "more points (n)", stacklevel=2)
+                      "more points (n, --n)", stacklevel=2)
     return out
 
 
@@ -352,13 +353,14 @@ COMPARE_DURATION = (f"0 (no time-domain run) or >= {MIN_COMPARE_DURATION:g} s (t
                     "and the spectra need a window of many wave periods)")
 
 
-def compare(platform: Platform, sea: SeaState, duration: float = 3600.0, drag: bool = True, options=None) -> dict:
-    """sigma per DOF of the linear answer and of a seeded time-domain run of ``duration`` s
-    (0: none), of the options' layer and hydrodynamics: over all frequencies and over the wave
-    band (:func:`wave_band`)."""
+def compare(platform: Platform, sea: SeaState, duration: float = 3600.0, drag: bool = True, options=None,
+            n: int = N) -> dict:
+    """sigma per DOF of the linear answer (its grid of n frequencies, :func:`spectral_response`)
+    and of a seeded time-domain run of ``duration`` s (0: none), of the options' layer and
+    hydrodynamics: over all frequencies and over the wave band (:func:`wave_band`)."""
     from .sim import simulate
     check_number("duration", duration, COMPARE_DURATION, lambda v: v == 0 or v >= MIN_COMPARE_DURATION, "s")
-    lin = spectral_response(platform, sea, drag=drag, options=options)
+    lin = spectral_response(platform, sea, drag=drag, options=options, n=n)
     band = wave_band(sea, lin)
     if not band[0] < band[1]:
         raise InputError(f"spectral: {platform.name}'s surge resonance puts the wave band's start at {band[0]:.4g} "

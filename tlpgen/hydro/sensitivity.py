@@ -14,6 +14,7 @@ import sys
 
 import numpy as np
 
+from ..display import counted
 from ..dual import field_scales
 from .coefficients import hull_key
 from .store import cache_path, coefficients, shipped_path
@@ -41,8 +42,8 @@ def coefficient_tangents(platform, fields, mesh: str, omegas=None, step: float =
         unsolved = [p for p in pair if not (shipped_path(p, mesh).exists() or cache_path(p, mesh).exists())]
         if unsolved and not platform.hydro.wamit:
             print(f"tlpgen: the potential-flow gradient along {f} needs the hull at {f} = "
-                  f"{' and '.join(f'{getattr(p, f):.6g}' for p in unsolved)}: {len(unsolved)} BEM solve"
-                  f"{'s' if len(unsolved) > 1 else ''} ({mesh} mesh, about a minute each, once; then cached)",
+                  f"{' and '.join(f'{getattr(p, f):.6g}' for p in unsolved)}: {counted(len(unsolved), 'BEM solve')}"
+                  f" ({mesh} mesh, about a minute each, once; then cached)",
                   file=sys.stderr, flush=True)
         sides = [coefficients(p, mesh) for p in pair]
         out["A_inf"][k] = (sides[0].A_inf - sides[1].A_inf) / (2 * h)

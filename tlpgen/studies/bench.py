@@ -20,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..display import counted
 from ..contract import manifest
 from ..waves import model_components
 from ..files import atomic_write
@@ -696,19 +697,19 @@ def main(argv=None):
          f"a case's run) + the whole design-check ({r['verdict_check_s']:.2f} s), over the sweep "
          f"({r['verdict_sweep_s']:.1f} s), median of {r['verdict_rounds']} (min {100 * r['verdict_share_range'][0]:.1f}, "
          f"max {100 * r['verdict_share_range'][1]:.1f})", f"{100 * r['verdict_share']:.1f} %", "share"),
-        *[(f"design gradient at rest (equilibrium, tensions, periods; MIT/NREL TLP) over {n} field{'s' if n > 1 else ''}: "
+        *[(f"design gradient at rest (equilibrium, tensions, periods; MIT/NREL TLP) over {counted(n, 'field')}: "
            f"exact / Richardson central differences, over one evaluation ({1e3 * r['gradient_eval_s']:.1f} ms)",
            f"{g['exact']:.2f} / {g['fd']:.1f}", "cost")
           for n, g in ((int(k), v) for k, v in r["gradient_cost"].items())],
         *[(f"design gradient of the spectral answer (sigmas, tension sigma and mean - 3 sigma; MIT/NREL TLP, JONSWAP "
-           f"6.6 m / 9.5 s, {r['spectral_gradient_frequencies']} frequencies) over {n} field{'s' if n > 1 else ''}: "
+           f"6.6 m / 9.5 s, {r['spectral_gradient_frequencies']} frequencies) over {counted(n, 'field')}: "
            f"exact / Richardson central differences, over one evaluation ({r['spectral_gradient_eval_s']:.2f} s)",
            f"{g['exact']:.2f} / {g['fd']:.1f}", "cost")
           for n, g in ((int(k), v) for k, v in r["spectral_gradient_cost"].items())],
         *[(f"design gradient of a run's statistics (means, sigmas, peaks, KS tension minimum; MIT/NREL TLP, "
            f"{t['duration']:g} s, {'load case 2' if label == 'regular' else 'JONSWAP 1.5 m / 9.5 s'}, "
-           f"{t['components']} component{'s' if t['components'] > 1 else ''} {'summed directly' if t['kinematics'] == 'direct' else 'on the grid'}, "
-           f"{t['events']} slack events) over {n} field{'s' if n > 1 else ''}: "
+           f"{counted(t['components'], 'component')} {'summed directly' if t['kinematics'] == 'direct' else 'on the grid'}, "
+           f"{counted(t['events'], 'slack event')}) over {counted(n, 'field')}: "
            f"forward sensitivities / Richardson central differences of runs, over one run ({t['eval_s']:.2f} s; "
            f"target 1 + 0.5 n = {1 + 0.5 * n:g}; right-hand sides x{g['rhs']:.2f})", f"{g['exact']:.2f} / {g['fd']:.1f}", "cost")
           for label, t in r["time_gradient"].items() for n, g in ((int(k), v) for k, v in t["cost"].items())],

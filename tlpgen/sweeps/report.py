@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..display import counted
 from ..errors import InputError
 from ..files import atomic_write, figure, save_figure
 from .store import read_table
@@ -65,9 +66,9 @@ def report(out) -> list:
     if len(seas) > len(colours):            # one colour per sea state while there are colours for them
         from matplotlib import colormaps
         colours = list(colormaps["tab20"].colors)
-    lines = [f"# Sweep report: {out}", "", f"{len(rows)} finished cases; swept: "
+    lines = [f"# Sweep report: {out}", "", f"{counted(len(rows), 'finished case')}; swept: "
              f"{', '.join(inputs[k][0] for k in swept) or 'only the sea states and seeds'}; "
-             f"{len(seas)} sea states, {len(seeds)} seeds.", ""]
+             f"{counted(len(seas), 'sea state')}, {counted(len(seeds), 'seed')}.", ""]
     files = []
     for stat, (what, unit, factor) in REPORT_STATS.items():
         if not all(stat in r for r in rows):

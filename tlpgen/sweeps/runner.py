@@ -11,6 +11,7 @@ from concurrent.futures import Executor, ThreadPoolExecutor, as_completed
 from pathlib import Path
 
 from .. import interrupt
+from ..display import counted
 from ..errors import InputError, check_integer
 from ..files import safe_name
 from . import store
@@ -243,8 +244,8 @@ def run_sweep(sweep: dict, out, executor: Executor | None = None, workers: int |
         import sys
         from ..budget import duration_text
         left = work * len(todo) / max(len(ids), 1) / (workers or 1)
-        print(f"tlpgen: sweep {sweep['name']}: {len(ids)} cases, {len(ids) - len(todo)} finished before, {len(todo)} "
-              f"to run on {workers or 'the cluster'}{' workers' if workers else ''}: at least {duration_text(left)} "
+        print(f"tlpgen: sweep {sweep['name']}: {counted(len(ids), 'case')}, {len(ids) - len(todo)} finished before, "
+              f"{len(todo)} to run on {workers or 'the cluster'}{' workers' if workers else ''}: at least {duration_text(left)} "
               "of integration", file=sys.stderr, flush=True)
     bar = Progress(len(ids), "cases", done=len(ids) - len(todo), quiet=not progress)
     try:

@@ -10,6 +10,7 @@ import json
 import sys
 from pathlib import Path
 
+from ..display import counted
 from ..errors import InputError
 from ..files import (atomic, atomic_write, output_dir, own_folder, read_bytes, read_text, remove_files, remove_named,
                      remove_stale)
@@ -72,7 +73,7 @@ def prepare(out: Path, sweep: dict, force: bool = False):
         elif row.get("status") == "ok":
             done[cid] = row                   # a case that failed is run again
     if changed_by_hand:
-        print(f"tlpgen: warning: {len(changed_by_hand)} case files in {out / 'cases'} do not match what the sweep wrote "
+        print(f"tlpgen: warning: {counted(len(changed_by_hand), 'case file')} in {out / 'cases'} do not match what the sweep wrote "
               f"(changed by hand, or not its own: {', '.join(changed_by_hand[:3])}{' ...' if len(changed_by_hand) > 3 else ''}); "
               "those cases run again", file=sys.stderr)
     return done, before

@@ -158,15 +158,17 @@ def _unswitched_loop(exprs, invariant, reads, kind, indent="    ", seed=None):
         else:
             varying.append(line)
     body = reads + varying
+    # outputs to write: a "set" loop's all; a "sum" or "each" loop adds into out, and adding 0 is no work
+    outputs = [(j, e) for j, e in enumerate(reduced) if kind == "set" or not (e.is_Number and float(e) == 0.0)]
     if kind == "sum":   # summed in registers, then stored once
-        sums = [f"sum_{j}" for j in range(len(reduced))]
-        fixed.append("double " + ", ".join(f"{s} = 0.0" for s in sums) + ";")
-        body += [f"{s} += {pr.doprint(e)};" for s, e in zip(sums, reduced) if e != 0]
-        pragma = f"#pragma omp simd reduction(+:{','.join(sums)})"
-        after = [f"{STORE[kind].format(j=j)} {s};" for j, s in enumerate(sums)]
+        sums = {j: f"sum_{j}" for j, _ in outputs}
+        if sums:
+            fixed.append("double " + ", ".join(f"{s} = 0.0" for s in sums.values()) + ";")
+        body += [f"{sums[j]} += {pr.doprint(e)};" for j, e in outputs]
+        pragma = f"#pragma omp simd reduction(+:{','.join(sums.values())})" if sums else "#pragma omp simd"
+        after = [f"{STORE[kind].format(j=j)} {s};" for j, s in sums.items()]
     else:
-        body += [f"{STORE[kind].format(j=j)} {pr.doprint(e)};" for j, e in enumerate(reduced)
-                 if kind == "set" or e != 0]   # adding 0 is no work (an "each" loop adds into out)
+        body += [f"{STORE[kind].format(j=j)} {pr.doprint(e)};" for j, e in outputs]
         pragma, after = "#pragma omp simd", []
     inner = indent + "    "
     return ([indent + "{"] + [inner + f for f in fixed] + [inner + pragma, inner + "for (long i = 0; i < n; i++) {"]

@@ -181,9 +181,7 @@ RUN_CONFIG = (
      "n_comp x 2: each component's MacCamy-Fuchs factor along the column diameter, d (c_re, c_im) / dD (1/m; 0 without mcf)"),
     ("sens_y0", "const double *", "n_sens * 6 if n_out else 0", "n_sens x 6: each direction's d y0"),
     ("sens_atol", "const double *", "6 if n_sens * n_out > 0 else 0",
-     "absolute tolerance per state of the sensitivities, 6 (dopri5)"),
-    ("sens_rtol", "double", None, "relative tolerance of the sensitivities (dopri5; each direction's error is held "
-     "to it apart from the state's)"),
+     "absolute tolerance per state of the sensitivities, 6 (dopri5; their relative one is rtol)"),
 )
 RUN_OUTPUT = (
     ("y", "double *", "run.n_out * 6", "n_out x 6 states"),

@@ -44,3 +44,5 @@ def test_spectral_takes_its_grids_size():
                              cwd=ROOT, capture_output=True, text=True)
         assert run.returncode == 0, run.stderr
         assert ("more points (n, --n)" in run.stderr) == coarse, (n, run.stderr)
+        answer = json.loads(run.stdout)
+        assert answer["frequencies"] >= int(n) and (answer["grid_error"] > 0.05) == coarse, answer

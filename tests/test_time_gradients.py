@@ -210,10 +210,9 @@ def test_a_run_on_the_grid_has_the_direct_sums_gradient():
 
 @pytest.mark.parametrize("kinematics", ["direct", "grid"])
 def test_the_error_control_holds_the_sensitivities_to_the_target(kinematics):
-    """Dormand-Prince at the default tolerances (rtol 1e-6; each direction's error held to
-    tlpgen.sim.SENS_RTOL times it, apart from the state's): every field's gradient within the
-    target, 1e-4, of a run at rtol 1e-10 (seen 2.4e-5 summed directly, 1.9e-5 on the grid; 4e-6 and
-    2e-6 with the sensitivities held to rtol itself), and the state as close to it as a run
+    """Dormand-Prince at the default tolerances (rtol 1e-6; each direction's error held to them
+    apart from the state's): every field's gradient within the target, 1e-4, of a run at rtol
+    1e-10 (seen 4e-6 summed directly, 8e-6 on the grid), and the state as close to it as a run
     without sensitivities is (each block of the error is held to its own tolerance)."""
     kw = dict(sea=Jonswap(hs=1.0, tp=9.5, tmax=100.0), duration=100.0, dt=0.1, ramp=20.0, kinematics=kinematics)
     fields = fields_of(MODEL1)

@@ -137,6 +137,7 @@ def cmd_spectral(args):
     c = compare(platform, sea, duration=args.duration, drag=not args.no_drag, options=options, n=n)
     lin = c["linear"]
     out = {"platform": platform.name, "sea": sea.describe(), "wave_band_rad_s": list(c["band"]),
+           "frequencies": len(lin["omega"]), "grid_error": lin["grid_error"],
            "drag_iterations": lin["iterations"], "sigma_eta_linear_m": lin["sigma_eta"],
            "duration_s": args.duration, "seed": list(sea.seed)}
     for key in ("sigma_linear", "sigma_linear_band", "sigma_time", "sigma_time_band"):

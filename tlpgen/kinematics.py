@@ -56,6 +56,10 @@ PITCH_REACH = 0.1   # rad: the pitch the keel band's depth allows for (assumptio
 TIME_STEP_OVER_WAVE_DT = 2
 
 
+MAX_NZ = 1000        # assumption: depth nodes of a box; 12 resolve the column (make bench), 1000 is past any use
+MAX_THREADS = 1024   # the grid's set-up's FFT workers
+
+
 @dataclass(frozen=True)
 class GridSpec:
     """Resolution and extent of the kinematics grid.
@@ -87,9 +91,10 @@ class GridSpec:
             check("reach", self.reach, ">= 0 m", lambda v: v >= 0)
         for name in ("eta_dx", "column_dx", "keel_dx"):
             check(name, getattr(self, name), "> 0 m", lambda v: v > 0)
-        for name, least in (("column_nz", 4), ("keel_nz", 4), ("threads", 1)):
-            if getattr(self, name) is not None:     # whole numbers as the schema takes them (12.0 is 12)
-                check(name, getattr(self, name), f"an integer >= {least}", lambda v: v >= least and int(v) == v)
+        for name, least, most in (("column_nz", 4, MAX_NZ), ("keel_nz", 4, MAX_NZ), ("threads", 1, MAX_THREADS)):
+            if name != "threads" or self.threads is not None:    # whole numbers as the schema takes them (12.0 is 12)
+                check(name, getattr(self, name), f"an integer from {least} to {most}",
+                      lambda v: least <= v <= most and int(v) == v)
                 object.__setattr__(self, name, int(getattr(self, name)))
         check("column_grade", self.column_grade, "> 0 and <= 1", lambda v: 0 < v <= 1)
 

@@ -42,8 +42,9 @@ def simulate(platform: Platform, case: LoadCase, settings: RunSettings | None = 
     progress: the simulated time on stderr once the run has taken a few seconds. tangents: None,
     or (dp, dy0) of design directions (n x TLP_NP parameter tangents, n x 6 initial-state
     tangents; tlpgen.time_gradients builds them) whose forward sensitivities dy/dp the driver
-    integrates with the state, under its error control (each direction's error held apart from
-    the state's, to SENS_RTOL times rtol; the result's ``sens``, n_rows x n x 6; no potential flow). A run that
+    integrates with the state, under its error control (one weighted RMS over the state and the
+    sensitivities, and at least the state's own; the result's ``sens``, n_rows x n x 6; no
+    potential flow). A run that
     fails returns what it has, with ``status`` and ``message`` naming the time and the state;
     Ctrl-C stops the integration at its next step (tlpgen.interrupt) and raises KeyboardInterrupt."""
     check_platform(platform)
@@ -69,8 +70,7 @@ def simulate(platform: Platform, case: LoadCase, settings: RunSettings | None = 
     wind_dt, wind_u = wind
     y0 = rest_state(platform, options, s.backend) if y0 is None else check_state("y0", y0, platform)
     kin_grid = _kinematics_grid(model, platform, case, components, sea_state, record, s.kinematics, spec)
-    sens_fields, out_sens = _sensitivity_fields(model, tangents, kin_grid, n, s.atol * STATE_SCALE,
-                                                 SENS_RTOL * s.rtol, components)
+    sens_fields, out_sens = _sensitivity_fields(model, tangents, kin_grid, n, s.atol * STATE_SCALE, components)
 
     out_y = np.empty((n, 6))   # rows past n_written are dropped
     out_chan = np.empty((n, len(c.channels))) if s.channels else None
@@ -121,18 +121,10 @@ def simulate(platform: Platform, case: LoadCase, settings: RunSettings | None = 
                   hydro=hydro_info(model, kin_grid), sens=out_sens[:written] if out_sens is not None else None)
 
 
-# The sensitivities' relative tolerance over the state's (dopri5; each direction's error is held
-# to it apart from the state's, MODEL.md section 10.4). Assumption: the gradients' accuracy target
-# (1e-4 of central differences) is 100 times the default rtol, so a tenth of it is ample; held to
-# the state's own, the directions set the steps (11 to 26 % more right-hand sides than the plain
-# run in a JONSWAP sea, the sensitivities' errors being the larger), at 10 times it 0 to 8 %.
-SENS_RTOL = 10.0
-
-
-def _sensitivity_fields(model, tangents, kin_grid, n, atol, rtol, components):
+def _sensitivity_fields(model, tangents, kin_grid, n, atol, components):
     """The run's sensitivity fields (derivation/contract.py: n_sens, sens_p, sens_dcomp, sens_y0,
-    sens_atol, sens_rtol) of ``tangents`` = (dp, dy0), checked (CompiledModel.sensitivity_fields),
-    and the array that receives them (n x directions x 6); none without."""
+    sens_atol) of ``tangents`` = (dp, dy0), checked (CompiledModel.sensitivity_fields), and the
+    array that receives them (n x directions x 6); none without."""
     if tangents is None:
         return {}, None
     try:
@@ -142,8 +134,7 @@ def _sensitivity_fields(model, tangents, kin_grid, n, atol, rtol, components):
     fields = model.sensitivity_fields(dp, components, kin_grid)
     if dy0.shape != (len(dp), 6) or not np.all(np.isfinite(dy0)):
         raise InputError(f"tangents: dy0 must be {len(dp)} x 6 finite numbers, not shape {dy0.shape}")
-    return (dict(fields, sens_y0=np.ascontiguousarray(dy0), sens_atol=np.ascontiguousarray(atol, float),
-                 sens_rtol=float(rtol)),
+    return (dict(fields, sens_y0=np.ascontiguousarray(dy0), sens_atol=np.ascontiguousarray(atol, float)),
             np.empty((n, len(dp), 6)))
 
 

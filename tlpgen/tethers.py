@@ -28,9 +28,9 @@ def tether_stiffness(platform=None, about=(0.0, None), at=(0.0, 0.0, 0.0), *, n_
     tension at rest ``pretension`` (N), submerged weight ``weight`` (N/m). Any value may be given;
     the rest come from ``platform`` (a tlpgen Platform). K is symmetric at rest (the tethers are
     conservative)."""
-    from .params import check_platform, unstretched_length as from_pretension
-    if platform is not None:
-        check_platform(platform, "tether_stiffness")
+    from .params import Platform, unstretched_length as from_pretension
+    if platform is not None and not isinstance(platform, Platform):
+        raise InputError(f"tether_stiffness: platform = {platform!r}: must be a tlpgen.Platform or None")
     dv = platform.derived if platform is not None else None
 
     def pick(name, value, default, allowed="a finite number", ok=lambda v: True):

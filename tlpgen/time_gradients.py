@@ -5,9 +5,10 @@ and the gradients of smooth statistics of the run.
 The sensitivity obeys s' = f_y s + f_p dp, s(0) = d y0: the driver evaluates f_y s + f_p dp with
 the right-hand side's stages in tangent mode (derivation/tangents.py: each piece's generated
 ``_jvp``, the wave field's spatial derivatives summed over the components once per evaluation),
-and integrates s with the state under its error control (Dormand-Prince 5(4): each direction's
-error is held, apart from the state's, to the state's absolute tolerances and 10 times its
-relative one, tlpgen.sim.SENS_RTOL; with RK4 s is the exact derivative of the discrete run). A direction is a platform field's: dp/d field by dual numbers
+and integrates s with the state under its error control (Dormand-Prince 5(4): one weighted RMS
+over the state and the sensitivities, each state's sensitivity with its own absolute tolerance
+and the run's relative one, and at least the state's own RMS, so that it is held as in a run
+without them; with RK4 s is the exact derivative of the discrete run). A direction is a platform field's: dp/d field by dual numbers
 through the parameter map (tlpgen.gradients.parameter_tangents), the Rayleigh damping's by its
 generated derivative, d y0 the equilibrium's move by the implicit function theorem when the run
 starts there. Each direction is scaled by its field's value (a relative change), so that the

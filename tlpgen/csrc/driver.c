@@ -845,16 +845,15 @@ static double err_rms(const double *e, const double *y0, const double *y1, doubl
     return sqrt(sum / (double)n);
 }
 
-/* A step's error: the state's weighted RMS (its n_state values, rtol) and, with sensitivities,
- * the largest of each direction's (its 6 values, sens_rtol): every block is held to its own
- * tolerance, as CVODES' full error control does, so the state is not held more loosely for
- * sharing its norm with the directions. */
-static double err_norm(const double *e, const double *y0, const double *y1, const tlp_run *run, const double *atol,
+/* A step's error: the weighted RMS of all n values (the state's n_state, then with sensitivities
+ * 6 per direction), and at least the state's own, so that directions whose errors are small do
+ * not hold the state more loosely than a run without them (their RMS would dilute its errors by up
+ * to sqrt(n / n_state)). */
+static double err_norm(const double *e, const double *y0, const double *y1, double rtol, const double *atol,
                        long n_state, long n)
 {
-    double err = err_rms(e, y0, y1, run->rtol, atol, n_state);
-    for (long i = n_state; i < n; i += 6) err = fmax(err, err_rms(e + i, y0 + i, y1 + i, run->sens_rtol, atol + i, 6));
-    return err;
+    const double all = err_rms(e, y0, y1, rtol, atol, n);
+    return n == n_state ? all : fmax(all, err_rms(e, y0, y1, rtol, atol, n_state));
 }
 
 static void fail(double *info, int status, double t, const double *y)
@@ -950,7 +949,7 @@ int tlp_simulate(const tlp_run *run, tlp_out *out)
     for (int i = 0; i < TLP_NINFO; i++) info[i] = 0.0;
     if (run->n_out < 1 || !(run->dt_out > 0) || !run->y0 || !run->atol || run->n_sub < 1 || run->max_steps < 0
         || !out->y || (run->channels && !out->chan) || out->n_event_cap < 0 || (out->n_event_cap && !out->events)
-        || (run->n_sens > 0 && (!out->sens || !run->sens_y0 || !run->sens_atol || !(run->sens_rtol > 0)))) {
+        || (run->n_sens > 0 && (!out->sens || !run->sens_y0 || !run->sens_atol))) {
         info[TLP_INFO_STATUS] = TLP_STATUS_BAD_RUN;
         return TLP_STATUS_BAD_RUN;
     }
@@ -1061,7 +1060,7 @@ int tlp_simulate(const tlp_run *run, tlp_out *out)
         double e[TLP_NAUG_MAX];
         for (long i = 0; i < N; i++)
             e[i] = h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
-        double err = err_norm(e, y, y1, run, atol, s.n_state, N);
+        double err = err_norm(e, y, y1, rtol, atol, s.n_state, N);
         if (!isfinite(err)) {           /* a non-finite trial: shrink hard, give up if it persists */
             if (!finite_n(y1, N) && h < 1e-9 * fmax(1.0, fabs(t))) { fail(info, TLP_STATUS_NONFINITE, t, y); goto done; }
             h *= 0.1; rejected++; last_rejected = 1;

@@ -210,10 +210,10 @@ def test_a_run_on_the_grid_has_the_direct_sums_gradient():
 
 @pytest.mark.parametrize("kinematics", ["direct", "grid"])
 def test_the_error_control_holds_the_sensitivities_to_the_target(kinematics):
-    """Dormand-Prince at the default tolerances (rtol 1e-6; each direction's error held to them
-    apart from the state's): every field's gradient within the target, 1e-4, of a run at rtol
-    1e-10 (seen 4e-6 summed directly, 8e-6 on the grid), and the state as close to it as a run
-    without sensitivities is (each block of the error is held to its own tolerance)."""
+    """Dormand-Prince at the default tolerances (rtol 1e-6; one weighted RMS over the state and the
+    sensitivities, at least the state's own): every field's gradient within the target, 1e-4, of a
+    run at rtol 1e-10 (seen 5.5e-6 summed directly, 8e-6 on the grid), and the state as close to it
+    as a run without sensitivities is (the directions cannot loosen the state's control)."""
     kw = dict(sea=Jonswap(hs=1.0, tp=9.5, tmax=100.0), duration=100.0, dt=0.1, ramp=20.0, kinematics=kinematics)
     fields = fields_of(MODEL1)
     tight = tg.time_domain(MODEL1, load_case(2), fields, rtol=1e-10, **kw)

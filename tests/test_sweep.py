@@ -220,3 +220,12 @@ def test_duplicate_cases_are_refused():
     spec = dict(SIX, list=[{"sea": {"WaveMod": 1, "WaveHs": 3.0, "WaveTp": 9.0}, "wind_speed": 0.0, "seed": 1}])
     with pytest.raises(InputError, match="case 5 is the same case as case 3"):
         parse(spec)
+
+
+def test_counts_are_said_in_the_singular_for_one():
+    """A sweep of one case says '1 case' (not '1 cases'), of two '2 cases' (tlpgen.display.counted)."""
+    from tlpgen import tables
+    row = {"status": "ok", "case": "a", "wall_time_s": 1.0, "message": ""}
+    for rows, said in (([row], "1 case: 1 run now"), ([row, dict(row, case="b")], "2 cases: 1 run now")):
+        lines = tables.sweep({"rows": rows, "changed": 0, "ran": 1, "skipped": len(rows) - 1, "tables": []})
+        assert lines[0].startswith(said), lines[0]

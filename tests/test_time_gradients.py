@@ -225,6 +225,22 @@ def test_the_error_control_holds_the_sensitivities_to_the_target(kinematics):
     assert np.all(error <= 2 * np.abs(plain.y - tight["result"].y).max(axis=0) / scale + 1e-9), error
 
 
+def test_weak_directions_do_not_loosen_the_states_error_control():
+    """16 directions whose sensitivities are 1e-12 of a field's (errors far below their tolerance):
+    the state is as close to a run at rtol 1e-11 as a run without them is (its error is held to its
+    own RMS as well as to the RMS over the state and the sensitivities, which such directions dilute:
+    4.6 times the plain run's error before, MIT/NREL TLP)."""
+    tlp, case = Platform.preset("mit_nrel_tlp"), load_case(2)
+    kw = dict(sea=Jonswap(hs=1.5, tp=9.5, tmax=300.0), duration=300.0, dt=0.1, ramp=20.0, kinematics="direct",
+              options=MORISON_C)
+    dp, _ = tg.directions(CompiledModel(tlp, case, MORISON_C), ("tether_ea",))
+    ref, plain = simulate(tlp, case, rtol=1e-11, **kw), simulate(tlp, case, **kw)
+    weak = simulate(tlp, case, tangents=(np.repeat(dp * 1e-12, 16, axis=0), np.zeros((16, 6))), **kw)
+    scale = np.abs(ref.y).max(axis=0)
+    error = lambda r: np.max(np.abs(r.y - ref.y).max(axis=0) / scale)
+    assert error(weak) <= 1.1 * error(plain), (error(weak), error(plain))
+
+
 def test_rhs_tangents_refuse_bad_input_in_one_line():
     """Shapes, non-finite numbers, a grid without its sea, potential flow and MacCamy-Fuchs's
     diameter on a grid: one InputError each, never NaN tangents or a numpy traceback."""

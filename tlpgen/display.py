@@ -26,6 +26,6 @@ def plotted(kind: str, unit: str, values):
     return shown(kind, unit, values)
 
 
-def counted(n: int, noun: str, plural: str | None = None) -> str:
-    """n and its noun as a message says them: '1 case', '2 cases' (plural: another than noun + s)."""
-    return f"{n} {noun if n == 1 else plural or noun + 's'}"
+def counted(n: int, noun: str) -> str:
+    """n and its noun as a message says them: '1 case', '0 cases', '2 cases'."""
+    return f"{n} {noun if n == 1 else noun + 's'}"

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .display import shown
+from .display import counted, shown
 
 DOF_UNITS = (("surge", "m", "length"), ("heave", "m", "length"), ("pitch", "rad", "angle"))
 
@@ -144,7 +144,7 @@ def sweep(res: dict) -> list:
     infeasible = [r for r in rows if r["status"] == "infeasible"]
     changed = (f" ({res['changed']} changed since the last run into this folder: a platform, a sea file, a run "
                "setting or the model)") if res["changed"] else ""
-    lines = [f"{len(rows)} cases: {res['ran']} run now{changed}, {res['skipped']} finished before; {len(ok)} ok, "
+    lines = [f"{counted(len(rows), 'case')}: {res['ran']} run now{changed}, {res['skipped']} finished before; {len(ok)} ok, "
              f"{len(failed)} failed" + (f", {len(infeasible)} of infeasible designs" if infeasible else "")]
     seen = set()
     for r in infeasible:
@@ -163,7 +163,7 @@ def design_check(v: dict) -> list:
     """The lines of `tlpgen design-check`: the verdict, and per design its governing criterion and
     the criteria it could not be assessed on."""
     from .verdict.report import utilisation_text
-    lines = [f"design check of {v['sweep']} ({v['cases']} cases): {v['verdict']}, "
+    lines = [f"design check of {v['sweep']} ({counted(v['cases'], 'case')}): {v['verdict']}, "
              f"{sum(d['passed'] for d in v['designs'])} of {len(v['designs'])} designs pass"]
     for d in v["designs"]:
         if d.get("infeasible"):
@@ -174,7 +174,7 @@ def design_check(v: dict) -> list:
             f"governing {g['criterion']} u = {utilisation_text(g)}"
             f"{' in DLC ' + g['dlc'] if g.get('dlc') not in (None, 'sweep') else ''} ({g['what']} {g['value']:.4g} {g['unit']}, limit "
             f"{'-' if g['limit'] is None else format(g['limit'], '.4g')})")
-        extra = f"; {len(d['problems'])} cases did not finish" if d["problems"] else ""
+        extra = f"; {counted(len(d['problems']), 'case')} did not finish" if d["problems"] else ""
         extra += "".join(f"; not assessed: {item}" for item in d["not_assessed"])
         lines.append(f"  {d['design']}: {d['verdict']}: {why}{extra}")
     return lines

@@ -73,9 +73,11 @@ def prepare(out: Path, sweep: dict, force: bool = False):
         elif row.get("status") == "ok":
             done[cid] = row                   # a case that failed is run again
     if changed_by_hand:
-        print(f"tlpgen: warning: {counted(len(changed_by_hand), 'case file')} in {out / 'cases'} do not match what the sweep wrote "
+        one = len(changed_by_hand) == 1
+        print(f"tlpgen: warning: {counted(len(changed_by_hand), 'case file')} in {out / 'cases'} "
+              f"{'does' if one else 'do'} not match what the sweep wrote "
               f"(changed by hand, or not its own: {', '.join(changed_by_hand[:3])}{' ...' if len(changed_by_hand) > 3 else ''}); "
-              "those cases run again", file=sys.stderr)
+              f"{'that case runs' if one else 'those cases run'} again", file=sys.stderr)
     return done, before
 
 

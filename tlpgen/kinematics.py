@@ -58,7 +58,7 @@ TIME_STEP_OVER_WAVE_DT = 2
 
 MAX_NZ = 1000        # assumption: depth nodes of a box; 12 resolve the column (make bench), 1000 is past any use
 MAX_THREADS = 1024   # the grid's set-up's FFT workers
-MAX_DX = 10.0        # m; assumption: node spacings past 10 m cannot resolve a wave of the bands run (the defaults 0.5-1.5 m)
+MAX_DX = 10.0        # m; assumption: node spacings past 10 m cannot resolve a wave of the bands run (the defaults 0.5-3 m)
 
 
 @dataclass(frozen=True)
@@ -89,7 +89,7 @@ class GridSpec:
         if self.dt is not None:
             check("dt", self.dt, "> 0 s and <= 1 s", lambda v: 0 < v <= 1)
         if self.reach is not None:
-            check("reach", self.reach, "from 0 to 1000 m (grid_reach's range)", lambda v: 0 <= v <= 1000)
+            check("reach", self.reach, "from 0 to 1000 m", lambda v: 0 <= v <= 1000)
         for name in ("eta_dx", "column_dx", "keel_dx"):
             check(name, getattr(self, name), f"> 0 m and <= {MAX_DX:g} m", lambda v: 0 < v <= MAX_DX)
         for name, least, most in (("column_nz", 4, MAX_NZ), ("keel_nz", 4, MAX_NZ), ("threads", 1, MAX_THREADS)):

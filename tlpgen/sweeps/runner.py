@@ -243,10 +243,11 @@ def run_sweep(sweep: dict, out, executor: Executor | None = None, workers: int |
     if progress:
         import sys
         from ..budget import duration_text
-        left = work * len(todo) / max(len(ids), 1) / (workers or 1)
+        used = min(workers, len(todo)) if workers else None      # a case runs on one worker
+        left = work * len(todo) / max(len(ids), 1) / (used or 1)
         print(f"tlpgen: sweep {sweep['name']}: {counted(len(ids), 'case')}, {len(ids) - len(todo)} finished before, "
-              f"{len(todo)} to run on {counted(workers, 'worker') if workers else 'the cluster'}"
-              + (f": at least {duration_text(left)} of integration" if todo else ""), file=sys.stderr, flush=True)
+              + (f"{len(todo)} to run on {counted(used, 'worker') if workers else 'the cluster'}: at least "
+                 f"{duration_text(left)} of integration" if todo else "nothing to run"), file=sys.stderr, flush=True)
     bar = Progress(len(ids), "cases", done=len(ids) - len(todo), quiet=not progress)
     try:
         with interrupt.stopping():       # Ctrl-C: the running cases stop at their next step

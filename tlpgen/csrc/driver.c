@@ -833,16 +833,17 @@ static void write_row(tlp_sea *s, const tlp_run *run, const tlp_out *out, long k
     if (run->channels) channel_row(s, t, y, out->chan + TLP_NCHAN * k, f);
 }
 
-/* The weighted RMS of the error e over n values (atol + rtol max(|y0|, |y1|) each). */
-static double err_rms(const double *e, const double *y0, const double *y1, double rtol, const double *atol, long n)
+/* The sum of the squared weighted errors e over values lo .. n - 1 (weights atol + rtol max(|y0|, |y1|)),
+ * added to sum. */
+static double err_sum(double sum, const double *e, const double *y0, const double *y1, double rtol, const double *atol,
+                      long lo, long n)
 {
-    double sum = 0.0;
-    for (long i = 0; i < n; i++) {
+    for (long i = lo; i < n; i++) {
         double sk = atol[i] + rtol * fmax(fabs(y0[i]), fabs(y1[i]));
         double r = e[i] / sk;
         sum += r * r;
     }
-    return sqrt(sum / (double)n);
+    return sum;
 }
 
 /* A step's error: the weighted RMS of all n values (the state's n_state, then with sensitivities
@@ -852,8 +853,9 @@ static double err_rms(const double *e, const double *y0, const double *y1, doubl
 static double err_norm(const double *e, const double *y0, const double *y1, double rtol, const double *atol,
                        long n_state, long n)
 {
-    const double all = err_rms(e, y0, y1, rtol, atol, n);
-    return n == n_state ? all : fmax(all, err_rms(e, y0, y1, rtol, atol, n_state));
+    const double state = err_sum(0.0, e, y0, y1, rtol, atol, 0, n_state);
+    const double all = err_sum(state, e, y0, y1, rtol, atol, n_state, n);   /* the same sum, in the same order, as before */
+    return sqrt(fmax(all / (double)n, state / (double)n_state));
 }
 
 static void fail(double *info, int status, double t, const double *y)

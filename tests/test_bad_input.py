@@ -237,7 +237,7 @@ API_CASES = [
     (lambda: tlpgen.kinematics.GridSpec(threads=10 ** 30), 'must be an integer from 1 to 1024'),
     (lambda: tlpgen.kinematics.GridSpec(reach=1e308), 'grid.reach = 1e+308: must be from 0 to 1000 m'),
     (lambda: tlpgen.kinematics.GridSpec(eta_dx=1e308), 'grid.eta_dx = 1e+308: must be > 0 m and <= 10 m'),
-    (lambda: tlpgen.kinematics.GridSpec().replace(nope=1), 'grid: nope: no such field (it has dt, reach'),
+    (lambda: tlpgen.kinematics.GridSpec().replace(nope=1), "grid: unknown field 'nope'; allowed: column_dx, column_grade"),
     (lambda: tlpgen.options.ModelOptions(layer="D"), "layer = 'D': must be one of B, C"),
     (lambda: tlpgen.options.ModelOptions(stretch="linear"), "stretch = 'linear': must be one of wheeler, none, extrapolation"),
     (lambda: tlpgen.options.ModelOptions(printed=("eq99",)), "printed = ('eq99',): must be a list of eq5, eq10, eq13, eq17, eq18, eq35"),

@@ -37,7 +37,7 @@ import ctypes
 import math
 import os
 import time
-from dataclasses import dataclass, fields, replace as _replace
+from dataclasses import dataclass, replace as _replace
 
 import numpy as np
 
@@ -100,10 +100,8 @@ class GridSpec:
         check("column_grade", self.column_grade, "> 0 and <= 1", lambda v: 0 < v <= 1)
 
     def replace(self, **changes) -> "GridSpec":
-        unknown = sorted(set(changes) - {f.name for f in fields(self)})
-        if unknown:
-            raise InputError(f"grid: {', '.join(unknown)}: no such field (it has "
-                             f"{', '.join(f.name for f in fields(self))})")
+        from .params import check_known
+        check_known(self, changes, "grid")
         return _replace(self, **changes)
 
 

@@ -186,10 +186,10 @@ class Platform:
     def replace(self, **changes) -> "Platform":
         """A copy with some fields changed (validated again); a section (turbine, hydro, site) may
         be given as a mapping of the fields of it to change."""
-        _known(self, changes, "platform")
+        check_known(self, changes, "platform")
         for key in ("turbine", "hydro", "site"):
             if isinstance(changes.get(key), dict):
-                _known(getattr(self, key), changes[key], key)
+                check_known(getattr(self, key), changes[key], key)
                 changes[key] = dataclasses.replace(getattr(self, key), **changes[key])
         return dataclasses.replace(self, **changes)
 
@@ -253,7 +253,7 @@ def check_platform(value, where: str = "") -> "Platform":
     return value
 
 
-def _known(obj, changes, where):
+def check_known(obj, changes, where):
     """Refuse a field ``obj`` (a dataclass) does not have, naming the ones it has."""
     names = {f.name for f in dataclasses.fields(obj)}
     unknown = sorted(set(changes) - names)
@@ -489,7 +489,7 @@ class LoadCase:
 
     def replace(self, **changes) -> "LoadCase":
         """A copy with some fields changed (validated again)."""
-        _known(self, changes, "load_case")
+        check_known(self, changes, "load_case")
         return dataclasses.replace(self, **changes)
 
     def describe_sea(self) -> str:

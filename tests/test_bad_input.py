@@ -205,6 +205,8 @@ API_CASES = [
     (lambda: tlpgen.simulate(MODEL1, tlpgen.load_case(1), sea="rough"), 'sea: must be a sea state (tlpgen.sea) or wave components, n x 4 numbers'),
     (lambda: tlpgen.simulate(MODEL1, tlpgen.load_case(1), method="euler"), "method = 'euler': must be one of dopri5, rk4"),
     (lambda: tlpgen.simulate(MODEL1, tlpgen.load_case(1), y0=[0, 0, 0]), 'y0: must be 6 finite values (surge m, heave m, pitch rad, and their rates)'),
+    (lambda: tlpgen.simulate(MODEL1, tlpgen.load_case(1), y0=[0, 0, 3.0, 0, 0, 0]), 'y0: a pitch of 3 rad is past the 1 rad at which a run stops as a runaway (derivation/contract.py); give a pitch between -1 and 1 rad'),
+    (lambda: tlpgen.linearize(MODEL1, about=[0, 0, -1.0, 0, 0, 0]), 'about: a pitch of -1 rad is past the 1 rad at which a run stops as a runaway (derivation/contract.py); give a pitch between -1 and 1 rad'),
     (lambda: tlpgen.simulate(MODEL1, tlpgen.load_case(1), rtol=2.0), 'rtol = 2: must be >= 1e-12 and < 1'),
     (lambda: tlpgen.simulate(MODEL1, tlpgen.load_case(1), rk4_substeps=0, method="rk4"), 'rk4_substeps = 0: must be an integer >= 1 and <= 10000'),
     (lambda: tlpgen.simulate(MODEL1, tlpgen.load_case(1), wind=(0.0, [1.0])), 'wind: must be (dt > 0 s, finite speeds m/s)'),

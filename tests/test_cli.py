@@ -34,15 +34,17 @@ def test_a_warning_is_shown_once_per_command():
 def test_spectral_takes_its_grids_size():
     """`tlpgen spectral --n`: the linear answer's grid, the size its warnings advise, its default
     the API's (tlpgen.spectral.N): 20 points are warned of as too coarse (their half grid's sigmas
-    move by tens of percent), the default's are not."""
+    move by tens of percent), the default's are not; ten times the default's are announced first
+    (their time and memory grow with them)."""
     from tlpgen.spectral import N
     helped = subprocess.run([sys.executable, "-m", "tlpgen", "spectral", "--help"], cwd=ROOT, capture_output=True,
                             text=True)
     assert f"default {N}," in " ".join(helped.stdout.split())
-    for n, coarse in (("20", True), (str(N), False)):
+    for n, coarse in (("20", True), (str(N), False), (str(10 * N), False)):
         run = subprocess.run([sys.executable, "-m", "tlpgen", "spectral", "--n", n, "--duration", "0", "--json"],
                              cwd=ROOT, capture_output=True, text=True)
         assert run.returncode == 0, run.stderr
         assert ("more points (n, --n)" in run.stderr) == coarse, (n, run.stderr)
+        assert ("times the default's frequencies" in run.stderr) == (int(n) >= 10 * N), (n, run.stderr)
         answer = json.loads(run.stdout)
         assert answer["frequencies"] >= int(n) and (answer["grid_error"] > 0.05) == coarse, answer

@@ -229,3 +229,17 @@ def test_counts_are_said_in_the_singular_for_one():
     for rows, said in (([row], "1 case: 1 run now"), ([row, dict(row, case="b")], "2 cases: 1 run now")):
         lines = tables.sweep({"rows": rows, "changed": 0, "ran": 1, "skipped": len(rows) - 1, "tables": []})
         assert lines[0].startswith(said), lines[0]
+
+
+def test_the_status_line_of_a_one_case_sweep_says_it_in_the_singular(tmp_path, capsys):
+    """The line a sweep prints before its cases (tlpgen.sweeps.runner): '1 case', '1 worker', a
+    short integration as a fraction of a second (not '0 s'), and 'nothing to run' once it is done."""
+    one = dict(SIX, list=[], outputs=["summary"],
+               grid={"sea": [{"WaveMod": 1, "WaveHs": 1.0, "WaveTp": 8.0}], "wind_speed": [0.0], "seed": [1]})
+    run_sweep(parse(one), tmp_path / "s", workers=1, progress=True)
+    line = next(x for x in capsys.readouterr().err.splitlines() if x.startswith("tlpgen: sweep"))
+    assert "1 case, 0 finished before, 1 to run on 1 worker: at least " in line, line
+    assert " 0 s of integration" not in line, line
+    run_sweep(parse(one), tmp_path / "s", workers=1, progress=True)
+    line = next(x for x in capsys.readouterr().err.splitlines() if x.startswith("tlpgen: sweep"))
+    assert line.endswith("1 case, 1 finished before, nothing to run"), line

@@ -590,3 +590,14 @@ def test_a_first_seed_whose_last_seed_is_past_the_range_is_refused_naming_it(tmp
     (tmp_path / "m.yaml").write_text(yaml.safe_dump(TABLE))
     with pytest.raises(InputError, match=r"first_seed = 4294967295: with 3 seeds the last would be 4294967297"):
         expand({"metocean": "m.yaml", "cases": [{"dlc": "1.2", "seeds": 3, "first_seed": 2 ** 32 - 1}]}, "dlc", tmp_path)
+
+
+def test_the_design_checks_lines_say_one_case_in_the_singular():
+    """tlpgen.tables.design_check: '(1 case)' and '1 case did not finish', '2 cases' for two."""
+    from tlpgen import tables
+    for n, said in ((1, "1 case"), (2, "2 cases")):
+        design = {"design": "d", "passed": False, "verdict": "fail", "governing": None,
+                  "problems": ["p"] * n, "not_assessed": []}
+        lines = tables.design_check({"sweep": "s", "cases": n, "verdict": "fail", "designs": [design]})
+        assert lines[0].startswith(f"design check of s ({said}): fail, 0 of 1 designs pass"), lines[0]
+        assert lines[1] == f"  d: fail: no criterion assessed; {said} did not finish", lines[1]

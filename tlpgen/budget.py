@@ -92,6 +92,8 @@ def run_work(n_rhs: float, cost: float, what: str, remedy: str, announce: bool =
 
 def duration_text(seconds: float) -> str:
     """A duration as people say it: s, min, h or days."""
+    if seconds < 10:
+        return f"{seconds:.2g} s"          # a short run's fraction of a second, not "0 s"
     if seconds < 120:
         return f"{seconds:.0f} s"
     if seconds < 7200:

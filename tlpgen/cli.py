@@ -128,6 +128,9 @@ def cmd_spectral(args):
     _require("--duration", args.duration, COMPARE_DURATION, lambda v: v == 0 or v >= MIN_COMPARE_DURATION)
     n = N if args.n is None else args.n
     _require("--n", n, f"an integer from {MIN_N} to {MAX_N} (frequencies)", lambda v: MIN_N <= v <= MAX_N)
+    if n >= 10 * N:     # the answer's time and memory grow with the frequencies (1e5: tens of s, about a GB)
+        print(f"tlpgen: spectral: --n {n}, {n / N:.0f} times the default's frequencies: the answer takes as many "
+              "times the time and memory (Ctrl-C stops it)", file=sys.stderr, flush=True)
     unused = [f for f in resolve.sea_flags_given(args) if f in ("--seed", "--nd-amp", "--wave-tmax", "--wave-dt")]
     if args.duration == 0 and unused:
         raise InputError(f"{', '.join(unused)}: of the seeded time-domain run, which --duration 0 leaves out")

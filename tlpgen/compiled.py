@@ -40,7 +40,8 @@ def _numbers(name, value, shape, what):
 
 def check_state(name: str, y, platform: Platform) -> np.ndarray:
     """A 6-state given by the user (a run's y0, a linearisation's point): 6 finite numbers
-    (surge m, heave m, pitch rad, and their rates), the keel under water; else one InputError."""
+    (surge m, heave m, pitch rad, and their rates), the keel under water and the pitch inside the
+    driver's runaway limit (TLP_RUNAWAY_PITCH, where a run stops); else one InputError."""
     try:
         y = np.array(y, dtype=float)
     except (TypeError, ValueError, OverflowError):
@@ -50,6 +51,10 @@ def check_state(name: str, y, platform: Platform) -> np.ndarray:
     if not y[1] < platform.draft:
         raise InputError(f"{name}: a heave of {y[1]:g} m lifts the keel ({platform.draft:g} m draft) out of the water, "
                          "where the model does not hold")
+    limit = contract().limits["RUNAWAY_PITCH"]
+    if not abs(y[2]) < limit:
+        raise InputError(f"{name}: a pitch of {y[2]:g} rad is past the {limit:g} rad at which a run stops as a runaway "
+                         f"(derivation/contract.py); give a pitch between -{limit:g} and {limit:g} rad")
     return y
 
 

@@ -249,7 +249,7 @@ def grid_error(system: dict, H, full: dict) -> tuple:
     return float(change[k]), names[k]
 
 
-def drag_system(platform: Platform, sea: SeaState, omegas=None, n: int = 400, options=None) -> dict:
+def drag_system(platform: Platform, sea: SeaState, omegas=None, n: int = N, options=None) -> dict:
     """What the drag linearisation's fixed point reads, at the still-water equilibrium: the
     linearisation (lin), the grid omega (rad/s) with its spectrum S and weights dw, the
     excitation F (n x 3 per m), the hull's dA, B (n x 3 x 3), the line strips (drag_strips), the

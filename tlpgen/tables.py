@@ -154,7 +154,7 @@ def sweep(res: dict) -> list:
     if ok:
         slow = max(ok, key=lambda r: r["wall_time_s"])
         lines.append(f"slowest: case {slow['case']} ({slow['wall_time_s']:.2f} s); total wall of the cases "
-                     f"{sum(r['wall_time_s'] for r in rows):.1f} s")
+                     f"{sum(r['wall_time_s'] for r in rows):.2f} s")
     lines += [f"failed: case {r['case']}: {r['message']}" for r in failed[:10]]
     return lines + ["wrote " + ", ".join(str(p) for p in res["tables"])]
 

@@ -14,6 +14,7 @@ import pytest
 
 import tlpgen
 import tlpgen.options
+import tlpgen.gradients
 import tlpgen.kinematics
 import tlpgen.linear
 import tlpgen.rao
@@ -105,9 +106,12 @@ CLI_CASES = [
     (["sim", "--model", "{d}/malformed.yaml"], "platform file {d}/malformed.yaml: malformed YAML at line 3, column 9"),
     (["sim", "--model", "{d}/depth.yaml"], "site.water_depth = -150 m: must be > 0 and <= 11000 m"),
     (["rao", "--n", "1"], "--n = 1: must be an integer from 2 to 2000 (frequencies)"),
+    (["sim", "--model", "m" * 5000], "File name too long (a file or folder name the system cannot take; a shorter one)"),
+    (["sim", "--event-tol", "1e-20"], "--event-tol = 1e-20 s: must be >= 1e-12 and <= 1 s"),
+    (["sim", "--damping-omega", "0.5", "0.5"], "--damping-omega = 0.5 0.5 rad/s: two different frequencies"),
     (["rao", "--n", "100000000"], "--n = 100000000: must be an integer from 2 to 2000 (frequencies)"),
     (["rao", "--amplitude", "-1"], "--amplitude = -1.0: must be >= 0.001 m"),
-    (["rao", "--drag-amplitude", "-1"], "--drag-amplitude = -1.0: must be > 0 and <= 10 m"),
+    (["rao", "--drag-amplitude", "-1"], "--drag-amplitude = -1.0: must be from 1e-06 to 10 m"),
     (["rao", "--model", "9"], "platform preset '9': must be one of model1, model2, model3, mit_nrel_tlp"),
     (["rao", "--out", "/proc/tlpgen-x"], "--out /proc/tlpgen-x: cannot be written (No such file or directory)"),
     (["wind", "--duration", "-1"], "--duration = -1.0: must be >= 10 s"),
@@ -131,7 +135,7 @@ CLI_CASES = [
     (["scale", "--lambda", "0"], "--lambda = 0.0: must be > 1 and <= 10000 (prototype over model)"),
     (["scale", "--lambda", "-3"], "--lambda = -3.0: must be > 1 and <= 10000 (prototype over model)"),
     (["scale", "--lambda", "10001"], "--lambda = 10001.0: must be > 1 and <= 10000 (prototype over model)"),
-    (["rao", "--linear-only", "--drag-amplitude", "20"], "--drag-amplitude = 20.0: must be > 0 and <= 10 m"),
+    (["rao", "--linear-only", "--drag-amplitude", "20"], "--drag-amplitude = 20.0: must be from 1e-06 to 10 m"),
     (["sim", "--heading", "180.0000001"], "--heading = 180.0000001 deg: must be > -180 and <= 180 deg"),
     (["sim", "--heading", "-180"], "--heading = -180 deg: must be > -180 and <= 180 deg"),
     (["rao", "--n", "2", "--amplitude", "10"], "amplitude (--amplitude) = 10 m: the time-domain RAO's wave at 2.348 rad/s"),
@@ -170,6 +174,7 @@ ARGPARSE_CASES = [
     (["sweep"], "file"),
     (["optimize"], "file"),
     (["teleport"], "teleport"),
+    (["sim", "--dt", "a" * 5000], "--dt"),          # the long value quoted cut short (below)
 ]
 
 
@@ -190,10 +195,26 @@ def test_cli_argument_errors_are_argparse_usage_lines(argv, fragment, capsys):
     assert exc.value.code == 2
     err = capsys.readouterr().err
     assert "Traceback" not in err and fragment in err
+    assert all(len(line) <= 700 for line in err.splitlines()), max(map(len, err.splitlines()))
 
 
 # the Python API: (a call, the fragment)
 API_CASES = [
+    # found by a hostile review (2026-12-24): each a class of input, the mechanism fixed
+    (lambda: dataclasses.replace(MODEL1, tendon_weight=1e6), "platform.tendon_weight = 1e+06 N/m: over its"),
+    (lambda: dataclasses.replace(MODEL1, pretension=1e-300), "platform.pretension = 1e-300 N: must be >= 1"),
+    (lambda: tlpgen.LoadCase(wind_speed=1e-300), "load_case.wind_speed = 1e-300 m/s: must be 0 or >= 0.1 m/s"),
+    (lambda: tlpgen.options.ModelOptions(damping_omega=(0.5, 0.5)), "damping_omega = 0.5 0.5 rad/s: two different"),
+    (lambda: tlpgen.options.ModelOptions(damping_omega=(1e300, 1e300)), "damping_omega = 1e+300 1e+300 rad/s"),
+    (lambda: tlpgen.rao.excitations(MODEL1, [1e-300]), "omegas = [1e-300]: must be one or more finite numbers from 0.001"),
+    (lambda: tlpgen.rao.excitations(MODEL1, [0.5], amplitude=5e-324), "amplitude = 5e-324 m: must be from 1e-06 to 10 m"),
+    (lambda: tlpgen.linear.eigen_analysis(MODEL1, None, "C"), "options = 'C': must be a tlpgen.options.ModelOptions"),
+    (lambda: tlpgen.gradients.at_rest(MODEL1, ["diameter"], backend=[10]), "backend = [10]: must be one of sympy"),
+    (lambda: spectral_response(MODEL1, tlpgen.sea.Jonswap(hs=2.0, tp=9.0), drag="no"), "drag = 'no': must be True"),
+    (lambda: tlpgen.tether_stiffness(MODEL1, at=(1 + 0j, 0, 0)), "at = ((1+0j), 0, 0): must be 3 finite numbers"),
+    (lambda: tlpgen.tether_stiffness(MODEL1, about=(1e300, 0)), "about[0] = 1e+300: must be a number within"),
+    (lambda: tlpgen.sweeps.parse({"name": "s", "platforms": ["model1"], "outputs": [["summary"]],
+                                  "list": [{"wind_speed": 0.0}]}), "outputs = [['summary']]: must be a list of"),
     (lambda: tlpgen.simulate(None, tlpgen.load_case(1)), "platform = None: must be a tlpgen.Platform (Platform.preset('model1'), Platform.from_yaml(path))"),
     (lambda: tlpgen.simulate(MODEL1, None), 'case = None: must be a tlpgen.LoadCase (tlpgen.load_case(2), LoadCase(...))'),
     (lambda: tlpgen.simulate(MODEL1, tlpgen.load_case(1), duration=True), 'duration = True: must be a number (> 0 s)'),
@@ -206,14 +227,20 @@ API_CASES = [
     (lambda: tlpgen.simulate(MODEL1, tlpgen.load_case(1), method="euler"), "method = 'euler': must be one of dopri5, rk4"),
     (lambda: tlpgen.simulate(MODEL1, tlpgen.load_case(1), y0=[0, 0, 0]), 'y0: must be 6 finite values (surge m, heave m, pitch rad, and their rates)'),
     (lambda: tlpgen.simulate(MODEL1, tlpgen.load_case(1), y0=[0, 0, 3.0, 0, 0, 0]), 'y0: a pitch of 3 rad is past the 1 rad at which a run stops as a runaway (derivation/contract.py); give a pitch between -1 and 1 rad'),
+    (lambda: tlpgen.linearize(MODEL1, about=[1e300, 0, 0, 0, 0, 0]), 'about: a surge of 1e+300 m is past the water depth (150 m) the tendons span; give a surge from -150 to 150 m'),
+    (lambda: tlpgen.simulate(MODEL1, tlpgen.load_case(1), y0=[0, -200.0, 0, 0, 0, 0]), 'y0: a heave of -200 m puts the keel (47.89 m draft) below the seabed (150 m deep); give a heave from -102.11 to 47.89 m'),
+    (lambda: tlpgen.simulate(MODEL1, tlpgen.load_case(1), y0=[0, 0, 0, 1e300, 0, 0]), 'y0: rates of 1e+300, 0, 0 (m/s, m/s, rad/s): each must be within +-100'),
+    (lambda: tlpgen.restoring(MODEL1, [1e300, 0, 0]), 'q: a surge of 1e+300 m is past the water depth'),
+    (lambda: tlpgen.wave_loads(MODEL1, tlpgen.load_case(1), -1e300, [0, 0, 0], [0, 0, 0]), 't = -1e+300: must be a time from -1e+09 to 1e+09 s'),
+    (lambda: tlpgen.wave_loads(MODEL1, tlpgen.load_case(1), 10, [0, -1e300, 0], [0, 0, 0]), 'q: a heave of -1e+300 m puts the keel'),
     (lambda: tlpgen.linearize(MODEL1, about=[0, 0, -1.0, 0, 0, 0]), 'about: a pitch of -1 rad is past the 1 rad at which a run stops as a runaway (derivation/contract.py); give a pitch between -1 and 1 rad'),
     (lambda: tlpgen.simulate(MODEL1, tlpgen.load_case(1), rtol=2.0), 'rtol = 2: must be >= 1e-12 and < 1'),
     (lambda: tlpgen.simulate(MODEL1, tlpgen.load_case(1), rk4_substeps=0, method="rk4"), 'rk4_substeps = 0: must be an integer >= 1 and <= 10000'),
     (lambda: tlpgen.simulate(MODEL1, tlpgen.load_case(1), wind=(0.0, [1.0])), 'wind: must be (dt > 0 s, finite speeds m/s)'),
     (lambda: tlpgen.wave_loads(MODEL1, tlpgen.load_case(1), 10, [0, 0], [0, 0, 0, 0]), 'q = [0, 0]: must be 3 finite numbers (surge, heave, pitch), got shape (2,)'),
-    (lambda: tlpgen.wave_loads(MODEL1, tlpgen.load_case(1), math.nan, [0, 0, 0], [0, 0, 0]), 't = nan: must be a finite time, s'),
+    (lambda: tlpgen.wave_loads(MODEL1, tlpgen.load_case(1), math.nan, [0, 0, 0], [0, 0, 0]), 't = nan: must be a time from -1e+09 to 1e+09 s'),
     (lambda: tlpgen.wave_loads(MODEL1, 2, 0.0, [0, 0, 0], [0, 0, 0]), 'sea: wave components must be n x 4 (amplitude m, omega rad/s, k 1/m, phase rad), got shape ()'),
-    (lambda: tlpgen.wave_loads(MODEL1, tlpgen.load_case(1), 0.0, [0, 100.0, 0], [0, 0, 0]), "q = [np.float64(0.0), np.float64(100.0), np.float64(0.0)]: a heave of 100 m lifts the keel (47.89 m draft) out of the water, where the model's wave loads do not hold"),
+    (lambda: tlpgen.wave_loads(MODEL1, tlpgen.load_case(1), 0.0, [0, 100.0, 0], [0, 0, 0]), "q: a heave of 100 m lifts the keel (47.89 m draft) out of the water, where the model does not hold"),
     (lambda: tlpgen.wave_loads(MODEL1, tlpgen.load_case(1), 0.0, [0, math.nan, 0], [0, 0, 0]), 'q = [0, nan, 0]: must be 3 finite numbers (surge, heave, pitch), got shape (3,)'),
     (lambda: tlpgen.wave_loads("model1", tlpgen.load_case(1), 0.0, [0, 0, 0], [0, 0, 0]), "platform = 'model1': must be a tlpgen.Platform"),
     (lambda: tlpgen.restoring(MODEL1, [0, 0]), 'q = [0, 0]: must be 3 finite numbers (surge, heave, pitch), got shape (2,)'),
@@ -652,7 +679,7 @@ def _platform_field_cases(d):
     """Each field of a platform file (its sections' too) at the edges and of the wrong type."""
     import dataclasses
     text = MODEL1.to_yaml(d / "base.yaml").read_text().splitlines()
-    values = (".inf", "-.inf", ".nan", "1e308", "-1e308", "1e-308", "0", "-1", "1e400", "1" + "0" * 400, "[1, 2]",
+    values = (".inf", "-.inf", ".nan", "1e308", "-1e308", "1e-308", "0", "-1", "1e400", "1" + "0" * 400, "1" + "0" * 5000, "[1, 2]",
               "{a: 1}", "null", "'text'", "true")
     cases = []
     for i, line in enumerate(text):
@@ -811,6 +838,6 @@ def test_a_message_is_one_line_however_long_the_value_it_quotes():
     with pytest.raises(InputError) as err:
         spectral(MODEL1, Jonswap(hs=6.6, tp=9.5), ["diameter"], omegas=np.linspace(0.01, 1e6, 100))
     text = str(err.value)
-    assert "\n" not in text and len(text) <= MESSAGE_MAX and text.endswith("must be one or more finite numbers > 0 and <= 100 rad/s")
+    assert "\n" not in text and len(text) <= MESSAGE_MAX and text.endswith("must be one or more finite numbers from 0.001 to 100 rad/s")
     long = str(InputError("field = " + "x" * 5000 + ": must be short"))
     assert len(long) == MESSAGE_MAX and long.endswith(": must be short") and str(InputError("a\n b")) == "a b"

@@ -165,3 +165,17 @@ def test_hand_vectorised_numpy_rhs_equals_the_generated_c(case_number):
         y, t = random_state(rng), rng.uniform(0, 60)
         f = cm.rhs(t, y)[0]
         assert np.max(np.abs(f - ref(t, y))) <= 1e-12 * np.max(np.abs(f))
+
+
+def test_slack_events_at_the_tightest_event_tolerance_are_located_and_the_run_ends():
+    """event_tol's least (1e-12 s) through slack events (model 1, layer C, load case 2): the driver's
+    bisection stops at the tolerance or where the step holds no other double (a tolerance below a
+    step's rounding once spun there, deaf to Ctrl-C); the events agree with the default's to its
+    tolerance."""
+    options = ModelOptions(layer="C", hydro="morison")
+    kw = dict(duration=150.0, dt=0.1, options=options)
+    tight = tlpgen.simulate(Platform.preset("model1"), load_case(2), event_tol=1e-12, **kw)
+    loose = tlpgen.simulate(Platform.preset("model1"), load_case(2), **kw)
+    assert tight.ok and len(tight.events) == len(loose.events) > 0
+    assert np.array_equal(tight.events[:, 1:], loose.events[:, 1:])             # the same legs, the same ways
+    assert np.max(np.abs(tight.events[:, 0] - loose.events[:, 0])) <= 2e-6

@@ -125,6 +125,10 @@ def test_wamit_files_round_trip_and_follow_hydrodyns_conventions(mit, tmp_path):
     (lambda t: t.replace(t.splitlines()[0] + "\n", ""), "no zero-frequency rows"),
     (lambda t: "\n".join(l for l in t.splitlines() if float(l.split()[0]) != 0.0), "no infinite-frequency rows"),
     (lambda t: t + "  12.0 1 1 abc 1.0\n", "expected numbers"),
+    # a hostile review's (2026-12-24), which had ended in NumPy's and LAPACK's errors
+    (lambda t: "\n".join(l for l in t.splitlines() if float(l.split()[0]) <= 0.0), "0 finite periods"),
+    (lambda t: t + "  1e-300 1 1 1.0 1.0\n", "period 1e-300 s: a finite period must be from 0.05"),
+    (lambda t: t + "  12.0 1 1 1.0 1e300\n", "a value past 1e\\+12"),
 ])
 def test_bad_wamit_files_are_refused(mit, tmp_path, damage, words):
     s = MIT.site

@@ -15,6 +15,7 @@ from tlpgen import InputError
 from tlpgen.cli import main
 from tlpgen.optimizer import check_gradients, load, optimize, parse
 from tlpgen.optimizer.solve import evaluate
+from tlpgen.params import Platform
 
 EXAMPLE = Path(str(files("tlpgen.examples") / "optimize_model1.yaml"))
 
@@ -135,6 +136,26 @@ def test_an_interrupted_optimisation_resumes_from_its_log(tmp_path, capsys):
         assert len(err) == 1 and message in err[0], err
 
 
+def test_a_finished_optimisation_logs_each_iterate_once_and_resumes_to_no_new_one(tmp_path, capsys):
+    """SLSQP calls back twice at its last iterate: the log and the history hold it once; resuming
+    the finished run adds no iteration; a log whose objective was edited is refused (its first
+    and last designs are evaluated again on resuming)."""
+    from tlpgen.optimizer.log import LOG
+    assert main(["optimize", str(EXAMPLE), "--out", str(tmp_path), "--no-check"]) == 0
+    rows = [json.loads(line) for line in (tmp_path / LOG).read_text().splitlines()[1:]]
+    assert all(a["x"] != b["x"] for a, b in zip(rows, rows[1:])), rows
+    assert main(["optimize", str(EXAMPLE), "--out", str(tmp_path), "--no-check", "--resume"]) == 0
+    again = [json.loads(line) for line in (tmp_path / LOG).read_text().splitlines()[1:]]
+    assert again == rows
+    lines = (tmp_path / LOG).read_text().splitlines()
+    last = {**json.loads(lines[-1]), "objective": -1e308}
+    (tmp_path / LOG).write_text("\n".join(lines[:-1] + [json.dumps(last)]) + "\n")
+    capsys.readouterr()
+    assert main(["optimize", str(EXAMPLE), "--out", str(tmp_path), "--no-check", "--resume"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "says objective -1e+308 where its design's is" in err[0], err
+
+
 def test_optimize_cli_writes_its_report_and_runs_the_check(tmp_path, capsys):
     assert main(["optimize", str(EXAMPLE), "--out", str(tmp_path / "o")]) == 0
     text = capsys.readouterr().out
@@ -233,10 +254,13 @@ def test_bad_seas_of_an_optimisation_are_one_line(tmp_path, capsys, change, mess
     ({"constraints": {"tension_min": -5}}, "constraints.tension_min"),
     ({"constraints": {"offset_max": 3}}, "constraints: unknown key 'offset_max'"),
     ({"hydro": "potential"}, "hydro = 'potential'"),
-    ({"platform": "model9"}, "platform preset 'model9'"),
+    ({"platform": "model9"}, "bad.yaml.platform: platform preset 'model9'"),
+    ({"platform": ["model1"]}, r"bad.yaml.platform = \['model1'\]: must be a preset's name or a platform file"),
     ({"check": "missing.yaml"}, "check: .*missing.yaml is not a file"),
     ({"check": 3}, "check = 3"),
-    ({"objective": {"displacement": 1e308}}, "objective.displacement = 1e\\+308: must be > 0 and <= 1e12"),
+    ({"objective": {"displacement": 1e308}}, "objective.displacement = 1e\\+308: must be from 1e-06 to 1e\\+12"),
+    ({"constraints": {"tension_min": 5e-324}}, "constraints.tension_min = 5e-324 N: must be from 1e-06 to 1e\\+12 N"),
+    ({"constraints": {"pitch_period_max": 1e300}}, "constraints.pitch_period_max = 1e\\+300 s: must be from 1e-06"),
     ({"constraints": []}, "constraints: must be a mapping"),
     ({"start": 0}, "start: must be a mapping"),
     ({"variables": {"diametre": [16, 24]}}, "bad.yaml.variables: 'diametre' is not a field"),
@@ -385,3 +409,50 @@ def test_the_optimum_is_written_before_its_check_runs(tmp_path, capsys):
     assert "must be <= a tenth of the shortest natural period" in capsys.readouterr().err
     text = (tmp_path / "o" / "OPTIMIZE.md").read_text()
     assert "18.8442" in text and "its check was refused or did not finish" in text
+
+
+def test_the_check_refines_its_differences_where_the_quantities_bend_sharply(tmp_path, capsys):
+    """Model 1 at 1.178e7 kg (its tendons near slack at rest, 16.8 kN each): the surge period bends
+    so sharply in the mass that Richardson's differences at 1e-3 miss d T / d mass by 0.3, where
+    at 1e-4 they agree with the exact gradient; the check says which step it compared with."""
+    data = {"platform": "model1", "hydro": "mcf", "objective": "displacement", "start": {"mass": 1.178e7},
+            "variables": {"mass": [1.0e7, 1.179e7], "diameter": [18.0, 19.0]}}
+    (tmp_path / "slack.yaml").write_text(yaml.safe_dump(data))
+    assert main(["optimize", str(tmp_path / "slack.yaml"), "--check-gradients"]) == 0
+    line = capsys.readouterr().out.splitlines()[0]
+    assert float(line.split("error ")[1].split()[0]) < 1e-6, line
+    assert "(differences at a relative step of 1e-05, the closest of those from 0.001 down to 1e-05)" in line, line
+
+
+@pytest.mark.parametrize("field, value", [("tether_ea", 1.0e16), ("mass", 1.1793e7)])
+def test_differences_at_the_upper_end_of_a_fields_range_step_below_it(field, value, tmp_path, capsys):
+    """A field within a step of the top of its range (tendon EA at its bound 1e16 N, a mass at the
+    buoyancy's limit) is differenced backwards, not refused as a platform the user never gave:
+    of a quadratic exactly (the one-sided Richardson's error is of order h^2 from the third
+    derivative); and the optimiser's check at the buoyancy's limit passes."""
+    import dataclasses
+    from tlpgen.gradients import richardson
+    platform = dataclasses.replace(Platform.preset("model1"), **{field: value})
+    d = richardson(platform, (field,), lambda p: {"v": (getattr(p, field) / value) ** 2}, 1e-3)["v"]
+    assert abs(d[0] - 2 / value) <= 1e-9 * 2 / value, d
+    if field == "mass":
+        data = {"platform": "model1", "hydro": "mcf", "objective": "displacement", "start": {field: value},
+                "variables": {field: [1.0e7, value]}}
+        (tmp_path / "top.yaml").write_text(yaml.safe_dump(data))
+        assert main(["optimize", str(tmp_path / "top.yaml"), "--check-gradients"]) == 0, capsys.readouterr().out
+
+
+def test_a_gradient_that_is_no_number_fails_the_check_wherever_it_is():
+    """NaN in any row of any quantity makes the error NaN (Python's max keeps a NaN only when it
+    comes first), so no check passes it."""
+    import math
+    from tlpgen.gradients import at_rest, finite_differences, relative_error
+    platform = Platform.preset("model1")
+    exact, fd = at_rest(platform, ("diameter",)), finite_differences(platform, ("diameter",))
+    assert relative_error(exact, fd) < 1e-6
+    for spoil in (lambda g: g["d_equilibrium"].__setitem__(0, math.nan), lambda g: g["d_tension"].__setitem__(2, math.nan),
+                  lambda g: g["d_periods"]["heave"].__setitem__(slice(None), math.nan)):
+        bad = {**exact, "d_equilibrium": exact["d_equilibrium"].copy(), "d_tension": exact["d_tension"].copy(),
+               "d_periods": {k: np.array(v, float) for k, v in exact["d_periods"].items()}}
+        spoil(bad)
+        assert math.isnan(relative_error(bad, fd))

@@ -12,6 +12,7 @@ from tlpgen.errors import InputError
 from tlpgen.gradients import FIELDS, MORISON_C
 from tlpgen.options import ModelOptions
 from tlpgen.params import Platform, load_case
+from tlpgen.kinematics import GridSpec
 from tlpgen.sea import Jonswap
 from tlpgen.sim import simulate
 from tlpgen import time_gradients as tg
@@ -109,9 +110,11 @@ def test_through_slack_events():
     """6.6 m on model 1: tendons go slack and taut again (events). The run's dependence on a field
     has kinks wherever a step's stage changes a tendon's slack state, so differences at the
     usual step average over them (a percent off); at a relative step of 1e-7, which no stage's
-    switch falls inside, they agree with the sensitivities, which are the run's derivative."""
+    switch falls inside, they agree with the sensitivities, which are the run's derivative; the
+    gradients warn that they hold only over such changes."""
     case = wave(6.6)
-    exact = tg.time_domain(MODEL1, case, ("draft", "tether_ea"), **RK4)
+    with pytest.warns(UserWarning, match=r"\d+ slack events: the gradients are the run's derivatives"):
+        exact = tg.time_domain(MODEL1, case, ("draft", "tether_ea"), **RK4)
     assert len(exact["result"].events) > 0
     x = exact["field_scales"]
     for k, f in enumerate(("draft", "tether_ea")):
@@ -203,6 +206,9 @@ def test_a_run_on_the_grid_has_the_direct_sums_gradient():
                              ks_rho=direct["ks_rho"], **kw)
     assert gridded["result"].kinematics["mode"] == "grid"
     assert tg.relative_error(gridded, direct) < 1e-3
+    finer = tg.time_domain(MODEL1, load_case(2), fields, kinematics="grid", grid=GridSpec(dt=0.25),
+                           t_start=direct["t_start"], ks_rho=direct["ks_rho"], **kw)     # a grid of its own resolution
+    assert "0.25 s" in finer["result"].kinematics["description"] and tg.relative_error(finer, direct) < 1e-3
     with pytest.raises(InputError, match="kinematics = 'direct' for a direction that moves the diameter"):
         tg.time_domain(MODEL1, load_case(2), ("diameter",), kinematics="grid", options=MCF, **kw)
     tg.time_domain(MODEL1, load_case(2), ("tether_ea",), kinematics="grid", options=MCF, **kw)

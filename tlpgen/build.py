@@ -350,7 +350,14 @@ class Library:
         return out if entry["kind"] == "sum" else out.reshape(entry["out_size"], n)
 
 
-@once
 def load(backend: str = "sympy") -> Library:
-    """The loaded library of a backend (built on first use, then shared by every thread)."""
+    """The loaded library of a backend (built on first use, then shared by every thread); a
+    backend that is none (a list, a misspelt name) is one InputError."""
+    if not isinstance(backend, str) or backend not in BACKENDS:
+        raise InputError(f"backend = {backend!r}: must be one of {', '.join(BACKENDS)}")
+    return _load(backend)
+
+
+@once
+def _load(backend: str) -> Library:
     return Library(backend)

@@ -9,6 +9,7 @@ read-only folder, a closed output, no memory); 130 interrupted."""
 from __future__ import annotations
 
 import argparse
+import errno
 import json
 import os
 import sys
@@ -17,12 +18,10 @@ import time
 from pathlib import Path
 
 from .display import counted
-from .errors import BuildError, InputError, SimulationError, check_seed, finite
+from .errors import BuildError, InputError, SimulationError, check_seed, finite, shown
 
 EXIT_OK, EXIT_FAILED_CASES, EXIT_INPUT, EXIT_RUN_STOPPED, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 EXIT_SYSTEM, EXIT_INTERNAL = 74, 70     # sysexits' EX_IOERR (the file system, the memory) and EX_SOFTWARE (a bug)
-GRADIENT_TOL = 1e-6    # optimize --check-gradients: the largest relative error that passes (issue 26's target)
-TIME_GRADIENT_TOL = 1e-4   # the same of the time domain's (issue 26's target: whole runs' differences carry more noise)
 EXIT_DESIGN_FAILS = 4                   # design-check: not a pass (a criterion fails or was not assessed, a design is infeasible)
 
 
@@ -190,6 +189,7 @@ def cmd_optimize(args):
     from .files import output_dir
     from .optimizer import check_gradients, load, optimize
     from .optimizer import report
+    from .optimizer.solve import GRADIENT_TOL, TIME_GRADIENT_TOL
     from .optimizer.spec import describe
     from .optimizer.verify import check_optimum
     _require("--workers", args.workers, "an integer from 1 to 1024", lambda v: 1 <= v <= 1024)
@@ -202,17 +202,19 @@ def cmd_optimize(args):
     if args.check_gradients:
         g = check_gradients(spec)
 
-        def line(path, err, tol=GRADIENT_TOL):
+        def line(path, err, tol=GRADIENT_TOL, note=""):
             return (f"gradient check ({path}): max relative error {err:.2e} over "
                     f"{counted(g['variables'], 'design variable')}"
-                    + ("" if err <= tol else f": FAILS (more than {tol:g})"))
-        _print([line("at rest: equilibrium, tensions, natural periods", g["at_rest"]),
-                line("frequency domain: the sea's sigmas and tensions", g["spectral"]) if g["spectral"] is not None
+                    + ("" if err <= tol else f": FAILS (more than {tol:g})") + (f" ({note})" if note else ""))
+        _print([line("at rest: equilibrium, tensions, natural periods", g["at_rest"], note=g["at_rest_note"]),
+                line("frequency domain: the sea's sigmas and tensions", g["spectral"], note=g["spectral_note"])
+                if g["spectral"] is not None
                 else "gradient check (frequency domain): not available (no design sea state: give sea: in the file)",
-                line("time domain: a run's means, sigmas, peaks, KS tension minimum", g["time_domain"], TIME_GRADIENT_TOL)
-                + f" ({g['time_domain_note']})" if g["time_domain"] is not None
+                line("time domain: a run's means, sigmas, peaks, KS tension minimum", g["time_domain"], TIME_GRADIENT_TOL,
+                     g["time_domain_note"]) if g["time_domain"] is not None
                 else f"gradient check (time domain): not available ({g['time_domain_note']})"])
-        passed = max(g["at_rest"], g["spectral"] or 0.0) <= GRADIENT_TOL and (g["time_domain"] or 0.0) <= TIME_GRADIENT_TOL
+        checked = [(g["at_rest"], GRADIENT_TOL), (g["spectral"], GRADIENT_TOL), (g["time_domain"], TIME_GRADIENT_TOL)]
+        passed = all(err <= tol for err, tol in checked if err is not None)     # NaN passes nothing
         return EXIT_OK if passed else EXIT_FAILED_CASES
     from .optimizer.log import Log, read
     out = output_dir(args.out if args.out is not None else Path("out") / "optimize" / spec["name"])
@@ -267,13 +269,14 @@ def cmd_eigen(args):
 
 def cmd_rao(args):
     from . import rao, resolve, tables
+    from .rao import MIN_AMPLITUDE
     from .files import safe_name
     _require("--n", args.n, "an integer from 2 to 2000 (frequencies)", lambda v: 2 <= v <= 2000)
     if args.linear_only and args.amplitude is not None:
         raise InputError("--amplitude: the wave amplitude of the time-domain runs, which --linear-only skips")
     _require("--amplitude", args.amplitude, ">= 0.001 m (below, the response is lost in the integrator's tolerance) "
              "and <= 10 m (above, the response is not an RAO's)", lambda v: 1e-3 <= v <= 10)
-    _require("--drag-amplitude", args.drag_amplitude, "> 0 and <= 10 m", lambda v: 0 < v <= 10)
+    _require("--drag-amplitude", args.drag_amplitude, f"from {MIN_AMPLITUDE:g} to 10 m", lambda v: MIN_AMPLITUDE <= v <= 10)
     out = _out(args)
     platform = resolve.platform(args.model)
     opts = resolve.options_from_flags(args)
@@ -370,11 +373,22 @@ RAO_AMPLITUDE = 0.05               # m, rao's time-domain wave amplitude when --
 MODEL_HELP = "1, 2, 3 (the paper's models), a preset (model1-3, mit_nrel_tlp) or a platform YAML file (default 1)"
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse's parser whose usage errors quote a long value cut short, as InputError's messages
+    (tlpgen.errors.MESSAGE_MAX; its subcommands' parsers are of this class too)."""
+
+    def error(self, message):
+        from .errors import MESSAGE_MAX
+        if len(message) > MESSAGE_MAX:
+            message = message[:MESSAGE_MAX - 200] + " ... " + message[-195:]
+        super().error(message)
+
+
 def parser():
     """The command line's parser: every command and its flags (the settings' from their schema)."""
     from . import resolve
     from .writers import FORMATS
-    ap = argparse.ArgumentParser(prog="tlpgen", description="TLP floating wind turbine dynamics (Ebrahimi et al. 2014)")
+    ap = _Parser(prog="tlpgen", description="TLP floating wind turbine dynamics (Ebrahimi et al. 2014)")
     sub = ap.add_subparsers(dest="command", required=True)
     sim = sub.add_parser("sim", help="simulate a platform under a load case or a sea state")
     sim.add_argument("--model", default="1", help=MODEL_HELP)
@@ -635,6 +649,9 @@ def _run(args):
         _drop_stdout()
         return EXIT_OK
     except OSError as exc:           # the system's: a full disk, a read-only folder, a full or closed stdout
+        if exc.errno == errno.ENAMETOOLONG:          # a name the user gave: bad input, not the system's
+            _say(f"{shown(exc.filename)}: {exc.strerror} (a file or folder name the system cannot take; a shorter one)")
+            return EXIT_INPUT
         if getattr(exc, "filename", None):
             _say(f"{exc.filename}: {exc.strerror or exc}")
         else:

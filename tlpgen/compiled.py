@@ -17,7 +17,7 @@ from .build import load
 from .contract import WAVE_LOADS, contract
 from .errors import InputError, check_number, shown
 from .inputs import parameter_values
-from .options import ModelOptions
+from .options import ModelOptions, check_options
 from .params import LoadCase, Platform, check_platform
 from .sea import run_components
 from .waves import maccamy_fuchs_diameter_derivatives, model_components, regular_components
@@ -38,23 +38,55 @@ def _numbers(name, value, shape, what):
     return arr
 
 
+MAX_RATE = 100.0     # m/s and rad/s: a given state's rates (assumption: a platform's are below 10; past 1e150 their
+                     # squares overflow into NaN loads)
+MAX_TIME = 1e9       # s: a time the model is evaluated at (assumption: 30 years; the waves' phases lose their digits)
+
+
+def check_pose(name: str, q, platform: Platform) -> np.ndarray:
+    """A pose given by the user (surge m, heave m, pitch rad): 3 finite numbers, the surge within
+    the water depth (the tendons reach no further), the keel under water and above the seabed, the
+    pitch inside the driver's runaway limit (TLP_RUNAWAY_PITCH, where a run stops); else one
+    InputError naming ``name`` and the range."""
+    q = _numbers(name, q, (3,), STATE_PART)
+    depth, draft = platform.site.water_depth, platform.draft
+    if not abs(q[0]) <= depth:
+        raise InputError(f"{name}: a surge of {q[0]:g} m is past the water depth ({depth:g} m) the tendons span; give a "
+                         f"surge from -{depth:g} to {depth:g} m")
+    if not q[1] < draft:
+        raise InputError(f"{name}: a heave of {q[1]:g} m lifts the keel ({draft:g} m draft) out of the water, "
+                         "where the model does not hold")
+    if not q[1] > draft - depth:
+        raise InputError(f"{name}: a heave of {q[1]:g} m puts the keel ({draft:g} m draft) below the seabed ({depth:g} m "
+                         f"deep); give a heave from {draft - depth:g} to {draft:g} m")
+    limit = contract().limits["RUNAWAY_PITCH"]
+    if not abs(q[2]) < limit:
+        raise InputError(f"{name}: a pitch of {q[2]:g} rad is past the {limit:g} rad at which a run stops as a runaway "
+                         f"(derivation/contract.py); give a pitch between -{limit:g} and {limit:g} rad")
+    return q
+
+
+def check_rates(name: str, qd) -> np.ndarray:
+    """The pose's rates given by the user (m/s, m/s, rad/s): 3 finite numbers within MAX_RATE."""
+    qd = _numbers(name, qd, (3,), STATE_PART)
+    if not np.all(np.abs(qd) <= MAX_RATE):
+        raise InputError(f"{name}: rates of {', '.join(f'{v:g}' for v in qd)} (m/s, m/s, rad/s): each must be within "
+                         f"+-{MAX_RATE:g}")
+    return qd
+
+
 def check_state(name: str, y, platform: Platform) -> np.ndarray:
     """A 6-state given by the user (a run's y0, a linearisation's point): 6 finite numbers
-    (surge m, heave m, pitch rad, and their rates), the keel under water and the pitch inside the
-    driver's runaway limit (TLP_RUNAWAY_PITCH, where a run stops); else one InputError."""
+    (surge m, heave m, pitch rad, and their rates), the pose as :func:`check_pose` takes it and
+    the rates as :func:`check_rates`; else one InputError."""
     try:
         y = np.array(y, dtype=float)
     except (TypeError, ValueError, OverflowError):
         y = None
     if y is None or y.shape != (6,) or not np.all(np.isfinite(y)):
         raise InputError(f"{name}: must be 6 finite values (surge m, heave m, pitch rad, and their rates)")
-    if not y[1] < platform.draft:
-        raise InputError(f"{name}: a heave of {y[1]:g} m lifts the keel ({platform.draft:g} m draft) out of the water, "
-                         "where the model does not hold")
-    limit = contract().limits["RUNAWAY_PITCH"]
-    if not abs(y[2]) < limit:
-        raise InputError(f"{name}: a pitch of {y[2]:g} rad is past the {limit:g} rad at which a run stops as a runaway "
-                         f"(derivation/contract.py); give a pitch between -{limit:g} and {limit:g} rad")
+    check_pose(name, y[:3], platform)
+    check_rates(name, y[3:])
     return y
 
 
@@ -128,8 +160,7 @@ class CompiledModel:
         check_platform(platform)
         if case is not None and not isinstance(case, LoadCase):
             raise InputError(f"case = {case!r}: must be a tlpgen.LoadCase or None")
-        if options is not None and not isinstance(options, ModelOptions):
-            raise InputError(f"options = {options!r}: must be a tlpgen.options.ModelOptions or None")
+        check_options(options)
         self.platform, self.options = platform, options or ModelOptions()
         self.case = case or LoadCase(wave_height=0.0, wind_speed=0.0)
         self.lib = load(backend)
@@ -319,11 +350,8 @@ def wave_loads(platform: Platform, sea, t: float, q, qd, backend: str = "sympy",
     sea: a LoadCase (its regular wave, no ramp) or components (n x 4: A m, omega rad/s, k 1/m, phase)."""
     check_platform(platform)
     is_case = isinstance(sea, LoadCase)
-    q, qd = (_numbers(name, v, (3,), STATE_PART) for name, v in (("q", q), ("qd", qd)))
-    check_number("t", t, "a finite time, s")
-    if q[1] - platform.draft > 0:
-        raise InputError(f"q = {list(q)}: a heave of {q[1]:g} m lifts the keel ({platform.draft:g} m draft) out of "
-                         "the water, where the model's wave loads do not hold")
+    q, qd = check_pose("q", q, platform), check_rates("qd", qd)
+    t = check_number("t", t, f"a time from -{MAX_TIME:g} to {MAX_TIME:g} s", lambda v: abs(v) <= MAX_TIME)
     if not is_case:
         sea = run_components(platform.site, LoadCase(wave_height=0.0), 1.0, sea)[0]
     model = CompiledModel(platform, sea if is_case else None, options, 0.0, backend)
@@ -333,7 +361,7 @@ def wave_loads(platform: Platform, sea, t: float, q, qd, backend: str = "sympy",
 def restoring(platform: Platform, q, backend: str = "sympy"):
     """Compiled model-B restoring force R(q) (N, N, N m), Eqs. 1-14."""
     check_platform(platform)
-    return CompiledModel(platform, backend=backend).restoring(_numbers("q", q, (3,), STATE_PART))
+    return CompiledModel(platform, backend=backend).restoring(check_pose("q", q, platform))
 
 
 RESONANCE_MARGIN = 1.1    # a hull's BEM mesh resolves 1.1 x its pitch frequency

@@ -135,7 +135,8 @@ def at_rest(platform: Platform, fields=(), options: ModelOptions | None = None, 
     """Layer C at rest and its derivatives along ``fields`` (:data:`FIELDS`): equilibrium q* (m,
     m, rad) and d q*/d field (3 x n), tension per leg (N) and its derivatives (legs x n), the
     undamped natural periods by mode name (s) and theirs (n each). ``options``: layer C with
-    Morison or MacCamy-Fuchs hydrodynamics (default Morison)."""
+    Morison, MacCamy-Fuchs or potential-flow hydrodynamics (default Morison; potential flow's
+    hull coefficients' derivatives from BEM solves at the perturbed hull, :func:`parameter_tangents`)."""
     options = options or MORISON_C
     if not isinstance(options, ModelOptions) or options.layer != "C":
         raise InputError("gradients: layer C (the engineering model), with hydro = morison, mcf or potential")
@@ -187,8 +188,9 @@ def richardson(platform: Platform, fields, values, step: float) -> dict:
     """Central differences of ``values(platform)`` (a dict of numbers or arrays) along each field,
     each a new platform, Richardson-extrapolated over a relative ``step`` and its half ((4 D(h/2)
     - D(h)) / 3: an error of order h^4): per value, its derivatives (its shape x the fields). A
-    field at the bound of its range (a tendon weight of 0) is differenced forwards, (2 D(h/2) -
-    D(h)): an error of order h^2."""
+    field within a step of a bound of its range (a tendon weight of 0, a mass at the buoyancy's
+    limit, a tendon EA at 1e16 N) is differenced away from it, (2 D(h/2) - D(h)): an error of
+    order h^2."""
     import dataclasses
     fields = check_fields(platform, fields)
     step = check_number("step", step, "> 0 and <= 0.01 (a relative change of each field)", lambda v: 0 < v <= 0.01)
@@ -196,21 +198,31 @@ def richardson(platform: Platform, fields, values, step: float) -> dict:
     def at(f, x):
         return values(dataclasses.replace(platform, **{f: x}))
 
-    def difference(f, h, forward):
+    def difference(f, h, side):
         x = getattr(platform, f)
-        hi, lo = (at(f, x + h), at(f, x) if forward else at(f, x - h))
-        return {k: (np.asarray(hi[k]) - np.asarray(lo[k])) / (h if forward else 2 * h) for k in hi}
+        if side == 0:
+            hi, lo = at(f, x + h), at(f, x - h)
+            return {k: (np.asarray(hi[k]) - np.asarray(lo[k])) / (2 * h) for k in hi}
+        there, here = at(f, x + side * h), at(f, x)
+        return {k: (np.asarray(there[k]) - np.asarray(here[k])) / (side * h) for k in here}
+
+    def valid(f, x):
+        try:
+            dataclasses.replace(platform, **{f: x})
+            return True
+        except InputError:
+            return False
     cols = []
     for f in fields:
         x = getattr(platform, f)
         h = step * field_scales(x)
-        try:
-            dataclasses.replace(platform, **{f: x - h})
-            forward = False
-        except InputError:                           # below the field's range: forwards
-            forward = True
-        coarse, fine = difference(f, h, forward), difference(f, h / 2, forward)
-        a = 2 if forward else 4
+        below, above = valid(f, x - h), valid(f, x + h)
+        if not (below or above):
+            raise InputError(f"{f} = {x:g}: neither {x - h:g} nor {x + h:g} (a relative step of {step:g}) is a platform "
+                             "to difference it at; a smaller step")
+        side = 0 if below and above else (1 if above else -1)    # at a bound of the range: away from it
+        coarse, fine = difference(f, h, side), difference(f, h / 2, side)
+        a = 4 if side == 0 else 2
         cols.append({k: (a * fine[k] - coarse[k]) / (a - 1) for k in fine})
     return {k: np.moveaxis(np.array([c[k] for c in cols]), 0, -1) for k in cols[0]}
 
@@ -254,8 +266,16 @@ def worst_relative(rows, x) -> float:
     below NEGLIGIBLE |v| agrees (0: both say the quantity does not move, a difference's rounding
     is no error of the gradient)."""
     def one(a, b, v):
+        if not (np.all(np.isfinite(a)) and np.all(np.isfinite(b))):
+            return math.nan                          # a gradient that is no number agrees with nothing
         floor = NEGLIGIBLE * abs(v)
         if max(np.max(np.abs(a) * x), np.max(np.abs(b) * x)) < floor:
             return 0.0
         return np.max(np.abs(a - b) * x) / max(np.max(np.abs(b) * x), floor)
-    return float(max(one(np.asarray(a), np.asarray(b), v) for a, b, v in rows))
+    return largest(one(np.asarray(a), np.asarray(b), v) for a, b, v in rows)
+
+
+def largest(values) -> float:
+    """The largest of errors, NaN if any is NaN (Python's max keeps a NaN only when it comes first)."""
+    v = np.asarray(list(values), float)
+    return float(np.max(v)) if v.size else 0.0

@@ -16,7 +16,7 @@ import scipy.linalg
 from .build import load
 from .compiled import CompiledModel, check_state
 from .errors import InputError
-from .options import ModelOptions
+from .options import ModelOptions, check_options
 from .params import DOF, LoadCase, Platform
 from .options import STATE_SCALE
 JACOBIANS = ("sympy", "casadi", "fd")
@@ -205,6 +205,7 @@ def eigen_analysis(platform: Platform, case: LoadCase | None = None, options: Mo
     agreement; with ``options`` of layer C, that layer's modes with its hydrodynamics (with
     potential flow the periods where omega^2 (M + A(omega)) meets K and the radiation damping
     there: :func:`natural_modes`)."""
+    check_options(options)
     if options is not None and options.layer == "C":
         return _eigen_c(platform, case, options)
     lin = linearize(platform, case, options=options)

@@ -34,6 +34,11 @@ KINEMATICS = ("auto", "direct", "grid")
 STATE_SCALE = np.array([1.0, 1.0, 0.01, 1.0, 1.0, 0.01])
 
 
+# damping_omega's range, rad/s (assumption: a platform's modes lie between a 100 min and a 0.06 s
+# period; equal or far-off frequencies gave a Rayleigh damping of zero, or a beta past its 100 s)
+MIN_DAMPING_OMEGA, MAX_DAMPING_OMEGA = 1e-3, 100.0
+
+
 @dataclass(frozen=True)
 class ModelOptions:
     """The model: its layer, wave stretching, wetted length, the paper's printed readings, damping."""
@@ -58,7 +63,8 @@ class ModelOptions:
                                        "radiation memory and the Morison drag are the water's damping)", ge=0, lt=1,
                                        pair=True, optional=True)
     damping_omega: tuple = param((0.0, 0.0), "rad/s", "the two frequencies of damping_zeta (0: the uncoupled surge and "
-                                 "heave natural frequencies)", ge=0, pair=True, model_param=("w1", "w2"))
+                                 "heave natural frequencies; a given one from 0.001 to 100 rad/s, the two 0.1 % apart)",
+                                 ge=0, pair=True, model_param=("w1", "w2"))
     rayleigh_alpha: float | None = param(None, "1/s", "Rayleigh's alpha given directly, instead of damping_zeta (with "
                                          "rayleigh_beta, whose absence is 0)", ge=0, le=100, optional=True,
                                          model_param="ray_alpha")
@@ -76,6 +82,12 @@ class ModelOptions:
         if "eq18" in self.printed and self.hydro_model == "potential":
             raise InputError("printed = eq18: Eq. 18's strip coupling of the added mass, which potential flow replaces "
                              "by the hull's A_inf: use it with hydro = 'morison' or 'mcf'")
+        w = self.damping_omega
+        if any(0 < v < MIN_DAMPING_OMEGA or v > MAX_DAMPING_OMEGA for v in w) or (
+                min(w) > 0 and not abs(w[0] - w[1]) > 1e-3 * max(w)):
+            raise InputError(f"damping_omega = {w[0]:g} {w[1]:g} rad/s: two different frequencies (0.1 % apart or more), "
+                             f"each 0 (the uncoupled natural frequency) or from {MIN_DAMPING_OMEGA:g} to "
+                             f"{MAX_DAMPING_OMEGA:g} rad/s: Rayleigh's alpha and beta come from the two ratios there")
         defaults = {f.name: f.default for f in fields(self)}
         ratios = [k for k in ("damping_zeta", "damping_omega") if getattr(self, k) != defaults[k]]
         if ratios and (self.rayleigh_alpha is not None or self.rayleigh_beta is not None):
@@ -118,7 +130,8 @@ class RunSettings:
     rk4_substeps: int = param(1, "-", "RK4 steps per output step", ge=1, le=10000, integer=True)
     ramp: float | None = param(None, "s", "the waves' start-up ramp (half cosine; none: twice the longest natural "
                                "period; 0: the paper's sudden start)", ge=0, optional=True)
-    event_tol: float = param(1e-6, "s", "slack events are located to this time", gt=0, le=1)
+    event_tol: float = param(1e-6, "s", "slack events are located to this time (1e-12 s least: below it a step's "
+                             "rounding)", ge=1e-12, le=1)
     backend: str = param("sympy", "-", "the generated C the library is built from: SymPy's or CasADi's",
                          choices=BACKENDS)
     kinematics: str = param("auto", "-", "the wave field: summed over the components at every step (direct), "
@@ -153,13 +166,18 @@ class RunSettings:
         return replace(self, **changes)
 
 
+def check_options(options) -> None:
+    """Refuse (InputError) model options that are neither a ModelOptions nor None."""
+    if options is not None and not isinstance(options, ModelOptions):
+        raise InputError(f"options = {options!r}: must be a tlpgen.options.ModelOptions or None")
+
+
 def settings_and_options(settings=None, options=None, **overrides):
     """(RunSettings, ModelOptions) from the given ones (None: the defaults) with keyword overrides
     of any of their fields; an unknown keyword is refused naming the allowed ones."""
     if settings is not None and not isinstance(settings, RunSettings):
         raise InputError(f"settings = {settings!r}: must be a tlpgen.options.RunSettings")
-    if options is not None and not isinstance(options, ModelOptions):
-        raise InputError(f"options = {options!r}: must be a tlpgen.options.ModelOptions")
+    check_options(options)
     run, model = split(overrides, RunSettings, ModelOptions, source="simulate()")
     return (settings or RunSettings()).replace(**run), (options or ModelOptions()).replace(**model)
 

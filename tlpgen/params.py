@@ -135,8 +135,9 @@ class Platform:
     fairlead_radius: float | None = param(None, "m", "null: D/2 + spoke_length (Eq. 14, the paper's)", gt=0, le=1000,
                                            optional=True)
     pretension: float | None = param(None, "N", "top tension per tether at rest, which must balance buoyancy and "
-                                      "weight; null: from the tendon length, or from the static balance (rho V - M) g / n_t",
-                                      gt=0, le=1e10, optional=True)
+                                      "weight; null: from the tendon length, or from the static balance (rho V - M) g / n_t; "
+                                      "at least 1 N (assumption: below, the surge period passes a day)",
+                                      ge=1, le=1e10, optional=True)
     tendon_length: float | None = param(None, "m", "unstretched tendon length L_u as built (layer C; the platform then "
                                          "finds its own equilibrium); null: from the pretension", gt=0, le=20000, optional=True)
     tendon_weight: float = param(0.0, "N/m", "submerged tendon weight per unstretched length (layer C); 0: "
@@ -296,6 +297,7 @@ def _check_tendons(pl, dv):
             raise InputError(f"platform.tendon_length = {pl.tendon_length:g} m: over the {dv.L:g} m from fairlead to "
                              f"anchor it is stretched by {100 * strain:.3g} % at rest, past the {100 * MAX_STRAIN:g} % a "
                              f"tendon's linear elasticity holds to: allowed > {dv.L / (1 + MAX_STRAIN):.6g} m")
+        _check_taut(pl, dv)
         return
     if abs(pl.n_tethers * dv.T0 - net) > BALANCE_TOL * dv.buoyancy:
         ballast = (net - pl.n_tethers * dv.T0) / pl.site.g
@@ -310,6 +312,23 @@ def _check_tendons(pl, dv):
         raise InputError(f"platform.tether_ea = {pl.tether_ea:g} N: the pretension {dv.T0:.4g} N stretches the tethers "
                          f"by {100 * strain:.3g} %, past the {100 * MAX_STRAIN:g} % a tendon's linear elasticity "
                          "holds to (MODEL.md section 3): a larger EA, or a smaller pretension")
+    _check_taut(pl, dv)
+
+
+MIN_TENSION = 1.0    # N: a tendon's least top tension at rest (assumption: below, model 1's surge period passes a day)
+
+
+def _check_taut(pl, dv):
+    """A tendon taut at rest from top to bottom: its top tension T0 at least MIN_TENSION and carrying
+    its submerged weight w L_u (MODEL.md section 3.2); a heavier tendon hangs slack from the anchor
+    up, and its natural periods are infinite."""
+    if not dv.T0 >= MIN_TENSION:
+        raise InputError(f"platform: the tendons' top tension at rest is {dv.T0:.4g} N, less than {MIN_TENSION:g} N: they "
+                         "are all but slack (a larger buoyancy over the weight, a shorter tendon_length, or a pretension)")
+    if not pl.tendon_weight * dv.L_u < dv.T0:
+        raise InputError(f"platform.tendon_weight = {as_given(pl.tendon_weight)} N/m: over its {dv.L_u:.6g} m the tendon "
+                         f"weighs {pl.tendon_weight * dv.L_u:.4g} N, more than its top tension at rest {dv.T0:.4g} N, so its "
+                         f"bottom is slack at rest: allowed < {dv.T0 / dv.L_u:.6g} N/m")
 
 
 def pretension_of(tendon_length, ea, span, weight):
@@ -474,6 +493,11 @@ class LoadCase:
 
     def __post_init__(self):
         check(self, "load_case")
+        from .wind import MIN_TURBULENT_SPEED
+        if 0 < self.wind_speed < MIN_TURBULENT_SPEED and self.turbulence_intensity > 0:     # as the run's turbulence
+            raise InputError(f"load_case.wind_speed = {as_given(self.wind_speed)} m/s: must be 0 or >= "
+                             f"{MIN_TURBULENT_SPEED:g} m/s for turbulence (Kaimal's spectrum is of a wind that blows), or "
+                             "turbulence_intensity 0")
         from .sea import SeaState
         if self.sea is not None and not isinstance(self.sea, SeaState):
             raise InputError(f"load_case.sea = {self.sea!r}: must be a sea state of tlpgen.sea (Jonswap, "

@@ -33,20 +33,25 @@ SETTLE_ZETA = 0.01      # the least damping ratio a time-domain RAO run waits ou
 def wave_frequencies_from_lengths(lengths, depth, g=9.80665):
     """omega (rad/s) of waves of the given lengths (m): omega^2 = g k tanh(k h), k = 2 pi / L."""
     lengths = _positive("lengths", lengths, "m")
-    check_number("depth", depth, "> 0 m", lambda v: v > 0, "m")
+    depth = check_number("depth", depth, "> 0 m", lambda v: v > 0, "m")
     k = 2 * np.pi / lengths
     return np.sqrt(g * k * np.tanh(k * depth))
 
 
-def _positive(name, values, unit, most=1e6):
-    """A non-empty 1-D array of finite numbers > 0 and <= most, else one message naming it."""
+MIN_OMEGA = 1e-3       # rad/s: the least frequency asked for (a 100 min period; below, deep-water k = omega^2 / g
+                       # underflows the waves' decay)
+MIN_AMPLITUDE = 1e-6   # m: the least wave amplitude (below, the loads' differences are rounding: NaN at 1e-300)
+
+
+def _positive(name, values, unit, most=1e6, least=np.finfo(float).tiny):
+    """A non-empty 1-D array of finite numbers from ``least`` to ``most``, else one message naming it."""
     try:
         arr = np.atleast_1d(np.asarray(values, dtype=float))
     except (TypeError, ValueError, OverflowError):
         arr = None
-    if arr is None or arr.ndim != 1 or not arr.size or not np.all(np.isfinite(arr)) or np.any(arr <= 0) or \
+    if arr is None or arr.ndim != 1 or not arr.size or not np.all(np.isfinite(arr)) or np.any(arr < least) or \
             np.any(arr > most):
-        raise InputError(f"{name} = {shown(values)}: must be one or more finite numbers > 0 and <= {most:g} {unit}")
+        raise InputError(f"{name} = {shown(values)}: must be one or more finite numbers from {least:g} to {most:g} {unit}")
     return arr
 
 
@@ -57,8 +62,8 @@ def excitations(platform: Platform, omegas, amplitude: float = 1e-4, backend: st
     stretching) of the options' layer and hydrodynamics, and with potential flow the hull's
     X(omega); F(t) = Re(F_hat e^(-i omega t)); one compiled model for them all."""
     model = excitation_model(platform, options, backend)
-    omegas = _positive("omegas", omegas, "rad/s", 100.0)
-    check_number("amplitude", amplitude, "> 0 and <= 10 m", lambda v: 0 < v <= 10, "m")
+    omegas = _positive("omegas", omegas, "rad/s", 100.0, MIN_OMEGA)
+    amplitude = check_number("amplitude", amplitude, f"from {MIN_AMPLITUDE:g} to 10 m", lambda v: MIN_AMPLITUDE <= v <= 10, "m")
     out = []
     for w in omegas:
         sea = component(amplitude, w, platform.site)
@@ -106,7 +111,7 @@ def linear_rao(lin: Linearization, platform: Platform, omegas, options: ModelOpt
     tension RAO (N/m) through the linearised tension."""
     if not isinstance(lin, Linearization):
         raise InputError(f"lin = {lin!r}: must be a tlpgen.linear.Linearization (tlpgen.linear.linearize)")
-    omegas = _positive("omegas", omegas, "rad/s", 100.0)
+    omegas = _positive("omegas", omegas, "rad/s", 100.0, MIN_OMEGA)
     dA, B = hull_terms(CompiledModel(platform, None, options), omegas)
     H = np.array([np.linalg.solve(impedance(lin, w, a, b), f)
                   for w, a, b, f in zip(omegas, dA, B, excitations(platform, omegas, options=options))])
@@ -160,10 +165,10 @@ def drag_linearised_rao(lin: Linearization, platform: Platform, omegas, amplitud
     drag, inertia, keel pressure at the moving body) are sampled over one period; their first
     harmonic F_1 gives Q = [-omega^2 M + K - i omega C]^-1 F_1, iterated to a fixed point.
     Returns (n x 3 complex per m of amplitude, forward-leg tension n complex)."""
-    omegas = _positive("omegas", omegas, "rad/s", 100.0)
-    check_number("amplitude", amplitude, "> 0 and <= 10 m", lambda v: 0 < v <= 10, "m")
+    omegas = _positive("omegas", omegas, "rad/s", 100.0, MIN_OMEGA)
+    amplitude = check_number("amplitude", amplitude, f"from {MIN_AMPLITUDE:g} to 10 m", lambda v: MIN_AMPLITUDE <= v <= 10, "m")
     n_samples = check_integer("n_samples", n_samples, 8, 4096, "samples per period")
-    check_number("tol", tol, "> 0 and < 1 (the fixed point's relative change)", lambda v: 0 < v < 1)
+    tol = check_number("tol", tol, "> 0 and < 1 (the fixed point's relative change)", lambda v: 0 < v < 1)
     max_iter = check_integer("max_iter", max_iter, 1, 100_000, "fixed-point iterations")
     model = CompiledModel(platform, LoadCase(wave_height=0.0), options)
     dA, B = hull_terms(model, omegas)
@@ -207,8 +212,8 @@ def time_domain_rao(platform: Platform, omegas, amplitude: float = 0.05, workers
     check_platform(platform, "time_domain_rao")
     if workers is not None:
         workers = check_integer("workers", workers, 1, 1024, "or None: the CPUs")
-    omegas = _positive("omegas", omegas, "rad/s", 100.0)
-    check_number("amplitude", amplitude, ">= 0.001 and <= 10 m", lambda v: 1e-3 <= v <= 10, "m")
+    omegas = _positive("omegas", omegas, "rad/s", 100.0, MIN_OMEGA)
+    amplitude = check_number("amplitude", amplitude, ">= 0.001 and <= 10 m", lambda v: 1e-3 <= v <= 10, "m")
     _unbroken(amplitude, omegas.max(), platform.site)
     bar = Progress(len(omegas), "time-domain RAO runs", quiet=not progress)
     lin = linearize(platform, options=options)
@@ -260,8 +265,8 @@ def frequency_grid(lin: Linearization, lo: float, hi: float, n: int = 400, spaci
     """Frequencies (rad/s) for a curve through |H|: n points from lo to hi (log- or linearly
     spaced) and 41 more across each damped natural frequency inside (+-20 half-power widths),
     where the resonances are narrow."""
-    check_number("lo", lo, "> 0 rad/s", lambda v: v > 0, "rad/s")
-    check_number("hi", hi, f"> lo ({lo:g} rad/s) and <= 100 rad/s", lambda v: lo < v <= 100, "rad/s")
+    lo = check_number("lo", lo, "> 0 rad/s", lambda v: v > 0, "rad/s")
+    hi = check_number("hi", hi, f"> lo ({lo:g} rad/s) and <= 100 rad/s", lambda v: lo < v <= 100, "rad/s")
     n = check_integer("n", n, 2, 100_000, "frequencies")
     if spacing not in ("log", "linear"):
         raise InputError(f"spacing = {shown(spacing)}: must be 'log' or 'linear'")

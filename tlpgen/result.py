@@ -183,7 +183,7 @@ class Result:
     def plot_spectra(self, path, t_cut: float | None = None):
         """tlpgen.plots.spectra of this run, as a PNG."""
         from .plots import spectra
-        return spectra(self, path, t_cut)
+        return spectra(self, path, _cut(t_cut))
 
 
 def _cut(t_cut):

@@ -81,8 +81,8 @@ def _scaled_values(obj, lam, ratio, skip=()):
 def scale_platform(platform: Platform, lam: float, rho_water: float | None = None) -> Platform:
     """The platform at model scale 1/lam (lam > 1) or back (lam < 1), in water of density
     rho_water (default: the same). Densities follow the water: air scales by the same ratio."""
-    check_number("lambda", lam, f">= {1 / LAMBDA_MAX:g} and <= {LAMBDA_MAX:g} (prototype length / model length)",
-                 lambda v: 1 / LAMBDA_MAX <= v <= LAMBDA_MAX)
+    lam = check_number("lambda", lam, f">= {1 / LAMBDA_MAX:g} and <= {LAMBDA_MAX:g} (prototype length / model length)",
+                       lambda v: 1 / LAMBDA_MAX <= v <= LAMBDA_MAX)
     rho_m = platform.site.rho_water if rho_water is None else check_number(
         "rho", rho_water, ">= 500 and <= 2000 kg/m^3 (a basin's water)", lambda v: 500 <= v <= 2000, "kg/m^3")
     ratio = platform.site.rho_water / rho_m

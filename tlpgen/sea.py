@@ -18,6 +18,8 @@ import math
 import numbers
 import os
 import warnings
+import dataclasses
+import decimal
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -56,6 +58,19 @@ def default_peak_shape(hs, tp):
     exp(5.75 - 1.15 Tp/sqrt(Hs)) between."""
     r = tp / math.sqrt(hs)
     return 5.0 if r <= 3.6 else 1.0 if r >= 5.0 else math.exp(5.75 - 1.15 * r)
+
+
+def _as_floats(sea):
+    """A sea's fields given as other real numbers (a Fraction, a Decimal, NumPy's) held as floats,
+    as its checks, its messages and the runs take them (a Fraction has no :g format); what
+    float() cannot take is left for the field's check to name."""
+    for f in dataclasses.fields(sea):
+        v = getattr(sea, f.name)
+        if isinstance(v, (numbers.Real, decimal.Decimal)) and not isinstance(v, (bool, numbers.Integral, float)):
+            try:
+                object.__setattr__(sea, f.name, float(v))
+            except (OverflowError, ValueError, TypeError):
+                pass
 
 
 @dataclass(frozen=True)
@@ -107,6 +122,7 @@ class Regular(SeaState):
     wave_mod = 1
 
     def __post_init__(self):
+        _as_floats(self)
         check_number("Regular.height (WaveHs)", self.height, ">= 1e-6 m and <= 1000 m", lambda v: 1e-6 <= v <= 1000, "m")
         check_number("Regular.period (WaveTp)", self.period, ">= 0.1 s and <= 1e4 s", lambda v: 0.1 <= v <= 1e4, "s")
         check_number("Regular.phase", self.phase, "finite (deg)", lambda v: True)
@@ -256,7 +272,7 @@ class _Spectral(SeaState):
         """The frequency bins up to Nyquist and their spacing; a record shorter than the run
         repeats, and a warning says so."""
         if duration is not None:
-            check_number("duration", duration, "> 0 s", lambda v: v > 0, "s")
+            duration = check_number("duration", duration, "> 0 s", lambda v: v > 0, "s")
         T = self.record_length(duration)
         if duration is not None and T < duration - 1e-9:
             warnings.warn(f"WaveTMax = {T:g} s is shorter than the run ({duration:g} s): the wave record "
@@ -304,6 +320,7 @@ class Jonswap(_Spectral):
     wave_mod = 2
 
     def __post_init__(self):
+        _as_floats(self)
         check_number("JONSWAP.hs (WaveHs)", self.hs, "> 0 m and <= 1000 m", lambda v: 0 < v <= 1000, "m")
         check_number("JONSWAP.tp (WaveTp)", self.tp, ">= 0.1 s", lambda v: v >= 0.1, "s")
         if not (isinstance(self.gamma, str) and self.gamma.upper() == "DEFAULT"):
@@ -368,6 +385,7 @@ class UserSpectrum(_Spectral):
     wave_mod = 4
 
     def __post_init__(self):
+        _as_floats(self)
         self._check_common("spectrum")
         data = _read_columns(self.path, "spectrum file", ("omega rad/s", "S m^2 s/rad"))
         if np.any(np.diff(data[:, 0]) <= 0) or data[0, 0] < 0 or np.any(data[:, 1] < 0) or data[-1, 0] > 1e3:
@@ -408,6 +426,7 @@ class ElevationSeries(SeaState):
     wave_mod = 5
 
     def __post_init__(self):
+        _as_floats(self)
         data = _read_columns(self.path, "wave elevation file", ("time s", "elevation m"))
         t = data[:, 0]
         dt = np.diff(t)
@@ -538,7 +557,7 @@ def from_hydrodyn(mapping: dict, source: str = "sea"):
         raise InputError(f"{source}: WaveMod {mod} needs {' and '.join(missing)}")
     heading = mapping.get("WaveDir")
     if heading is not None:
-        check_number(f"{source}.WaveDir", heading, "> -180 and <= 180 deg", lambda v: -180 < v <= 180, "deg")
+        heading = check_number(f"{source}.WaveDir", heading, "> -180 and <= 180 deg", lambda v: -180 < v <= 180, "deg")
     kwargs = {_HYDRODYN[k]: v for k, v in mapping.items() if k in _HYDRODYN}
     if "seed" in kwargs:
         seed = kwargs["seed"]

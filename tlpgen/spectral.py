@@ -100,7 +100,9 @@ def spectral_response(platform: Platform, sea: SeaState, drag: bool = True, n: i
     check_platform(platform, "spectral")
     n = check_integer("n", n, MIN_N, MAX_N, "frequencies")
     max_iter = check_integer("max_iter", max_iter, 1, 100_000, "fixed-point iterations of the drag linearisation")
-    check_number("tol", tol, "> 0 and < 1", lambda v: 0 < v < 1)
+    tol = check_number("tol", tol, "> 0 and < 1", lambda v: 0 < v < 1)
+    if not isinstance(drag, (bool, np.bool_)):
+        raise InputError(f"spectral: drag = {shown(drag)}: must be True (the drag linearised stochastically) or False")
     if not isinstance(sea, SeaState):
         raise InputError(f"spectral: sea = {shown(sea)}: needs a sea with a spectrum (a JONSWAP, a user spectrum or a "
                          "wave record)")
@@ -359,7 +361,7 @@ def compare(platform: Platform, sea: SeaState, duration: float = 3600.0, drag: b
     and of a seeded time-domain run of ``duration`` s (0: none), of the options' layer and
     hydrodynamics: over all frequencies and over the wave band (:func:`wave_band`)."""
     from .sim import simulate
-    check_number("duration", duration, COMPARE_DURATION, lambda v: v == 0 or v >= MIN_COMPARE_DURATION, "s")
+    duration = check_number("duration", duration, COMPARE_DURATION, lambda v: v == 0 or v >= MIN_COMPARE_DURATION, "s")
     lin = spectral_response(platform, sea, drag=drag, options=options, n=n)
     band = wave_band(sea, lin)
     if not band[0] < band[1]:

@@ -148,8 +148,8 @@ def spectra(res, t_cut: float | None = None, segment: float | None = None) -> di
     dt = float(res.t[1] - res.t[0])
     window = float(res.t[sel][-1] - res.t[sel][0])
     if segment is not None:
-        check_number("segment", segment, f"> 16 output steps and <= the window ({window:g} s)",
-                     lambda v: 16 * dt <= v <= window, "s")
+        segment = check_number("segment", segment, f"> 16 output steps and <= the window ({window:g} s)",
+                               lambda v: 16 * dt <= v <= window, "s")
     segment = segment or min(600.0, window / 4)
     nper = max(16, min(int(segment / dt), int(np.count_nonzero(sel))))
     series = {name: res.q[sel, i] for i, name in enumerate(DOF)}

@@ -10,7 +10,7 @@ import numpy as np
 
 from .build import load
 from .contract import manifest
-from .errors import InputError, check_number
+from .errors import InputError, check_number, shown
 
 
 def tether_stiffness(platform=None, about=(0.0, None), at=(0.0, 0.0, 0.0), *, n_tethers=None, ea=None,
@@ -53,14 +53,18 @@ def tether_stiffness(platform=None, about=(0.0, None), at=(0.0, 0.0, 0.0), *, n_
     z_f = pick("fairlead_z", fairlead_z, lambda: -platform.draft)
     if not isinstance(about, (tuple, list)) or len(about) != 2:
         raise InputError(f"tether_stiffness: about = {about!r}: must be (x m, z m or None)")
-    if np.shape(at) != (3,):
-        raise InputError(f"tether_stiffness: at = {at!r}: must be 3 numbers (surge m, heave m, pitch rad)")
-    x_ref, z_ref = pick("about[0]", about[0], lambda: 0.0), pick("about[1]", about[1], lambda: dv.z_G)
+    try:
+        q = np.array(at, dtype=float)
+    except (TypeError, ValueError, OverflowError):
+        q = None
+    if q is None or q.shape != (3,) or not np.all(np.isfinite(q)) or not (abs(q[0]) <= L and abs(q[1]) <= L and
+                                                                         abs(q[2]) < 1.0):
+        raise InputError(f"tether_stiffness: at = {shown(at)}: must be 3 finite numbers (surge m, heave m, pitch rad), "
+                         f"the displacements within the tendons' length ({L:g} m), the pitch within 1 rad")
+    within = dict(allowed=f"a number within the tendons' length ({L:g} m) of the origin", ok=lambda v: abs(v) <= L)
+    x_ref, z_ref = pick("about[0]", about[0], lambda: 0.0, **within), pick("about[1]", about[1], lambda: dv.z_G, **within)
     beta = math.radians(pick("heading_deg", heading_deg, lambda: 0.0))
     values = dict(n_t=n_t, EA=EA, L=L, L_u=L_u, w_t=w, P_a=pick("fairlead_radius", fairlead_radius, lambda: dv.P_a),
                   z_G=z_ref, dh=z_ref - z_f, cos_beta=math.cos(beta), sin_beta=math.sin(beta), x_ref=x_ref)
     tp = [values[n] for n in manifest()["tether_parameters"]]
-    q = np.asarray(at, float)
-    if q.shape != (3,) or not np.all(np.isfinite(q)):
-        raise InputError(f"tether_stiffness: at = {at!r}: must be 3 finite numbers (surge m, heave m, pitch rad)")
     return load("sympy").call("tether_stiffness", q, tp).reshape(3, 3)

@@ -37,6 +37,7 @@ those of the run, and the statistics' derivatives hold while no sample's slack s
 between the compared designs; the KS aggregate stays smooth."""
 from __future__ import annotations
 
+import math
 import warnings
 
 import numpy as np
@@ -46,8 +47,8 @@ from .contract import contract
 from .dual import field_scales, value_and_tangent
 from .errors import InputError, SimulationError, check_integer, check_number
 from .gradients import (MORISON_C, NEGLIGIBLE, NEGLIGIBLE_POSITION, NEGLIGIBLE_TENSION, Seeded, check_fields,
-                        check_pair, equilibrium_tangents, parameter_tangents, richardson, worst_relative)
-from .options import ModelOptions, settings_and_options
+                        check_pair, equilibrium_tangents, largest, parameter_tangents, richardson, worst_relative)
+from .options import ModelOptions, check_options, settings_and_options
 from .params import LoadCase, Platform
 from .sim import simulate, starts_at_equilibrium
 from .verdict.measures import tendon_weight
@@ -73,18 +74,18 @@ def directions(model: CompiledModel, fields) -> tuple:
 
 
 def time_domain(platform: Platform, case: LoadCase, fields=(), settings=None, options: ModelOptions | None = None, *,
-                sea=None, wind=None, t_start=None, ks_rho=None, n_peaks: int = N_PEAKS, **overrides) -> dict:
+                sea=None, wind=None, grid=None, t_start=None, ks_rho=None, n_peaks: int = N_PEAKS,
+                **overrides) -> dict:
     """A run of layer C (Morison or MacCamy-Fuchs; the direct sum or the kinematics grid, as the
     settings choose) and its statistics, with their derivatives along ``fields``
-    (tlpgen.gradients.FIELDS) by forward sensitivities. settings/overrides: as
-    :func:`tlpgen.sim.simulate` (its ramp resolved by the first run: pass ``ramp`` to hold it for
+    (tlpgen.gradients.FIELDS) by forward sensitivities. settings/overrides, sea, wind and grid
+    (a tlpgen.kinematics.GridSpec): as :func:`tlpgen.sim.simulate` (its ramp resolved by the first run: pass ``ramp`` to hold it for
     another design); t_start: the statistics' window's start, s (default the ramp's end); ks_rho:
     the KS aggregate's sharpness, 1/N (default KS_SHARPNESS over the bottom tension's standard
     deviation). Returns the statistics (:func:`statistics`), each with d_<name> (its shape x the
     fields, per unit of each field), and the run's ``result``, ``ramp``, ``t_start``, ``ks_rho``."""
     fields = check_fields(platform, fields, optional=True)
-    if options is not None and not isinstance(options, ModelOptions):
-        raise InputError(f"options = {options!r}: must be a tlpgen.options.ModelOptions")
+    check_options(options)
     n_peaks = check_integer("n_peaks", n_peaks, 1, 1000)
     settings, options = settings_and_options(settings, options or MORISON_C, **overrides)
     if options.layer != "C" or options.hydro_model not in ("morison", "mcf"):   # the options as merged with the keywords
@@ -102,7 +103,7 @@ def time_domain(platform: Platform, case: LoadCase, fields=(), settings=None, op
             y0[:3], dq = equilibrium_tangents(platform, fields, options, settings.backend)
             dy0[:, :3] = (dq * x).T
         tangents = (dp, dy0)
-    res = simulate(platform, case, settings, options, sea=sea, wind=wind, tangents=tangents, y0=y0)
+    res = simulate(platform, case, settings, options, sea=sea, wind=wind, grid=grid, tangents=tangents, y0=y0)
     if not res.ok:
         raise SimulationError(f"time-domain gradients: the run stopped: {res.message}", result=res)
     ramp = res.settings.ramp
@@ -112,6 +113,11 @@ def time_domain(platform: Platform, case: LoadCase, fields=(), settings=None, op
     t_start = ramp if t_start is None else check_number("t_start", t_start, f"from 0 to {res.t[-1]:g} s",
                                                         lambda v: 0 <= v < res.t[-1])
     out = statistics(res, model, fields, dp, x, t_start, ks_rho, n_peaks)
+    if fields and len(res.events):
+        warnings.warn(f"{len(res.events)} slack events: the gradients are the run's derivatives, but through slack the "
+                      "run is a rough function of the design whose derivative holds only over changes below about 1e-8 "
+                      "of it (MODEL.md 10.4): no gradient for an optimiser; the spectral tension_low is the design's "
+                      "constraint on slack", stacklevel=2)
     if fields:
         for k in [k for k in out if k.startswith("d_")]:
             out[k] = out[k] / x                       # per unit of each field
@@ -240,12 +246,12 @@ def relative_error(exact: dict, *fds: dict) -> float:
     several references (differences at several steps), per statistic the closest (each step has
     its own failure: a larger one averages over a kink, a smaller one rounds)."""
     check_pair("time_gradients", exact, fds, [f"d_{k}" for k in KEYS])
-    worst = 0.0
-    for k in KEYS:
+
+    def closest(k):       # of the references' errors the smallest that is a number (NaN if none is)
         a, v = np.atleast_2d(exact[f"d_{k}"]), _scale(exact, k)
-        worst = max(worst, min(worst_relative(list(zip(a, np.atleast_2d(f[f"d_{k}"]), v)), exact["field_scales"])
-                               for f in fds))
-    return worst
+        errors = [worst_relative(list(zip(a, np.atleast_2d(f[f"d_{k}"]), v)), exact["field_scales"]) for f in fds]
+        return min((e for e in errors if not math.isnan(e)), default=math.nan)
+    return largest(closest(k) for k in KEYS)
 
 
 def _scale(exact, k):

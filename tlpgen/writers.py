@@ -125,8 +125,11 @@ def write_result(res, stem, formats=("out", "csv")) -> list:
     """A run's files of ``formats`` (FORMATS) at ``stem`` plus each extension."""
     from .errors import InputError
     from .files import check_targets
-    formats = (formats,) if isinstance(formats, str) else tuple(formats)
-    bad = [f for f in formats if f not in FORMATS]
+    try:
+        formats = (formats,) if isinstance(formats, str) else tuple(formats)
+    except TypeError:
+        formats = (formats,)
+    bad = [f for f in formats if not isinstance(f, str) or f not in FORMATS]
     if bad:
         raise InputError(f"format {bad[0]!r}: must be among {', '.join(FORMATS)}")
     if not isinstance(stem, (str, Path)) or not Path(stem).name or str(stem).endswith(("/", "\\")):

@@ -11,6 +11,7 @@ from .errors import InputError
 
 YAML_LIMIT = 2 ** 20      # bytes of a platform or sweep file (1 MiB: a thousand times what one needs)
 DEPTH_LIMIT = 32          # nesting of mappings and lists
+MAX_DIGITS = 400          # digits of an integer (a seed, a count or a number of units needs far fewer)
 
 
 class _Refused(Exception):
@@ -61,7 +62,13 @@ def _loader():
     resolvers = {k: [r for r in v if r[0] != "tag:yaml.org,2002:int"] for k, v in Loader.yaml_implicit_resolvers.items()}
     Loader.yaml_implicit_resolvers = resolvers
     Loader.add_implicit_resolver("tag:yaml.org,2002:int", re.compile(r"^[-+]?[0-9]+$"), list("-+0123456789"))
-    Loader.add_constructor("tag:yaml.org,2002:int", lambda loader, node: int(loader.construct_scalar(node), 10))
+    def integer(loader, node):
+        digits = loader.construct_scalar(node)
+        if len(digits.lstrip("+-")) > MAX_DIGITS:      # Python's int refuses past 4300 digits, with a ValueError
+            raise _Refused(f"an integer of {len(digits.lstrip('+-'))} digits: more than the {MAX_DIGITS} any value here "
+                           "needs", node.start_mark)
+        return int(digits, 10)
+    Loader.add_constructor("tag:yaml.org,2002:int", integer)
     for first in "-+0123456789":      # digits alone are an integer, not a float
         items = Loader.yaml_implicit_resolvers.get(first, [])
         items.sort(key=lambda r: 0 if r[0] == "tag:yaml.org,2002:int" else 1)

@@ -907,7 +907,9 @@ static void find_events(tlp_sea *s, const tlp_run *run, tlp_out *out, const tlp_
         for (int leg = 0; leg < TLP_NLEGS; leg++) {
             if ((prev[leg] < 0) == (now[leg] < 0)) continue;
             double a = th_prev, b = th, fa = prev[leg];   /* the sign changes in (a, b]: bisect */
-            while ((b - a) * d->h > run->event_tol) {
+            /* halving stops at the tolerance, or where (a, b) holds no other double (60 halvings of
+             * the unit interval reach 1e-18 of the step; a tolerance below that would spin) */
+            for (int k = 0; k < 60 && (b - a) * d->h > run->event_tol; k++) {
                 double mid = 0.5 * (a + b), m[TLP_NLEGS];
                 dense_at(d, mid, yk);
                 tlp_model_slack_margins(yk, s->p, m);

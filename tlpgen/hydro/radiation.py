@@ -193,7 +193,11 @@ def fit(coefficients, tol: float = FIT_TOL, max_states: int = MAX_STATES) -> Rad
             K = b + 1j * w * (A[:, i, j] - A_inf[i, j])
             best = None
             for n in range(2, max_states + 1, 2):
-                Ar, br, cr = vector_fit(w, K, n, passive=i == j)
+                try:
+                    Ar, br, cr = vector_fit(w, K, n, passive=i == j)
+                except np.linalg.LinAlgError as exc:       # coefficients no hull has (1e300, zero-width bands)
+                    raise InputError(f"radiation memory: {coefficients.source}: {label} cannot be fitted ({exc}): check "
+                                     "the coefficients' values and frequencies") from None
                 Kf = response(Ar, br, cr, w)
                 eB = float(np.max(np.abs(Kf.real - b)) / max(np.abs(b).max(), 1e-300))
                 eA = float(np.max(np.abs(A_inf[i, j] + Kf.imag / w - A[:, i, j])) / max(np.abs(A[:, i, j]).max(), 1e-300))

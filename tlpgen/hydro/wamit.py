@@ -25,6 +25,9 @@ from ..errors import InputError
 
 MODES = (1, 3, 5)          # WAMIT's surge, heave, pitch
 SAME_OMEGA = 1e-4          # relative: a .3 frequency must match a .1 one this closely
+MIN_PERIODS = 3            # finite periods of a .1 file (the radiation fit and the interpolation need several)
+PERIODS = (0.05, 1e4)      # s: the periods a finite row may have (assumption: a wave's from 0.05 s to 3 hours)
+MAX_VALUE = 1e12           # a nondimensional coefficient's largest magnitude (a model's are of order 1 to 1e4)
 
 
 def _k(i, j, base=3):
@@ -46,6 +49,9 @@ def _rows(path, what, width):
             raise InputError(f"{what} {path}, line {n}: expected numbers (PER I J ...)") from None
         if len(values) < width or not all(math.isfinite(v) for v in values):
             raise InputError(f"{what} {path}, line {n}: expected at least {width} finite numbers")
+        if any(abs(v) > MAX_VALUE for v in values):
+            raise InputError(f"{what} {path}, line {n}: a value past {MAX_VALUE:g}, no coefficient's (nondimensional: "
+                             "of order 1 to 1e4)")
         rows.append(values)
     if not rows:
         raise InputError(f"{what} {path}: has no rows")
@@ -67,6 +73,9 @@ def read(root, rho: float, g: float, ulen: float = 1.0):
         scale = rho * ulen ** _k(i, j)
         if per <= 0:
             limits["zero" if per < 0 else "inf"][(i, j)] = ab[0] * scale
+        elif not PERIODS[0] <= per <= PERIODS[1]:
+            raise InputError(f"WAMIT .1 file {root}.1: period {per:g} s: a finite period must be from {PERIODS[0]:g} to "
+                             f"{PERIODS[1]:g} s (PER < 0 is omega = 0, PER = 0 omega = infinity)")
         else:
             if len(ab) < 2:
                 raise InputError(f"WAMIT .1 file {root}.1: period {per:g} s has no damping column")
@@ -77,6 +86,9 @@ def read(root, rho: float, g: float, ulen: float = 1.0):
             raise InputError(f"WAMIT .1 file {root}.1: no {'zero' if name == 'zero' else 'infinite'}-frequency rows "
                              f"(PER {'< 0' if name == 'zero' else '= 0'}), which HydroDyn and tlpgen need")
     omegas = np.array(sorted(finite))
+    if len(omegas) < MIN_PERIODS:
+        raise InputError(f"WAMIT .1 file {root}.1: {len(omegas)} finite periods of surge, heave or pitch; the radiation "
+                         f"fit and the interpolation need {MIN_PERIODS} or more")
     A, B = np.zeros((len(omegas), 3, 3)), np.zeros((len(omegas), 3, 3))
     for n, w in enumerate(omegas):
         for (i, j), (a, b) in finite[w].items():

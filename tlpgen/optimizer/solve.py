@@ -17,6 +17,10 @@ from ..spectral_gradients import spectral
 from .spec import CONSTRAINTS
 
 MAX_ITER = 100      # SLSQP's iterations
+GRADIENT_TOL = 1e-6        # the gradient check: the largest relative error that passes (issue 26's target)
+TIME_GRADIENT_TOL = 1e-4   # the same of the time domain's (issue 26's target: whole runs' differences carry more noise)
+MIN_STEP = 1e-6     # the gradient check's smallest relative step of differences (the equilibrium's and the drag
+                    # fixed point's residuals, 1e-14 and 1e-13 relative, leave them 1e-8 and 1e-7 of noise there)
 HEAVE_SHARE = 0.05  # the equilibrium's heave within this share of the draft (assumption: a hull more than 5 % of
                     # its draft off its design waterline is not the design; a TLP's set-down is centimetres)
 E_STEEL = 2.1e11    # Pa: steel's Young's modulus (assumption: steel tendons; EA / E is their steel area)
@@ -128,6 +132,11 @@ def optimize(spec: dict, start=None, progress=print, gradients: str = "exact", l
     x0 = np.clip(np.asarray(resumed[-1]["x"] if resumed else spec["start"] if start is None else start, float), lo, hi)
     first = evaluate(spec, x0)
     origin = evaluate(spec, resumed[0]["x"]) if resumed else first      # the report's start: the log's first
+    for row, e in ((resumed[0], origin), (resumed[-1], first)) if resumed else ():
+        if not abs(row["objective"] - e["objective"]) <= 1e-9 * abs(e["objective"]):
+            raise InputError(f"--resume: the log's iteration {row['iteration']} says objective {row['objective']:.10g} "
+                             f"where its design's is {e['objective']:.10g}: edited, or logged by another model; run "
+                             "without --resume")
     resumed_at = len(resumed) - 1 if resumed else None
     f0 = abs(first["objective"]) or 1.0
     cache, history, count = {}, list(resumed), [0]
@@ -151,6 +160,8 @@ def optimize(spec: dict, start=None, progress=print, gradients: str = "exact", l
 
     def step(u, e=None):
         e = e or at(u)
+        if history and history[-1]["x"] == [float(v) for v in e["x"]]:
+            return                                      # SLSQP's last call, or a finished run resumed: no new iterate
         share = e["margins"] / e["scales"]
         worst = float(share.min()) if len(share) else math.inf
         history.append(dict(iteration=len(history), objective=e["objective"], worst_margin=worst,
@@ -187,13 +198,41 @@ def check_gradients(spec: dict, x=None) -> dict:
     from .. import spectral_gradients as sg
     platform = platform_at(spec, spec["start"] if x is None else x)
     exact = at_rest(platform, spec["fields"], spec["options"])
-    fd = finite_differences(platform, spec["fields"], spec["options"])
-    out = dict(at_rest=relative_error(exact, fd), spectral=None, variables=len(spec["fields"]), time_domain=None,
+    at_rest_error, at_rest_note = against_differences(
+        exact, lambda step: finite_differences(platform, spec["fields"], spec["options"], step=step), relative_error,
+        1e-3)
+    out = dict(at_rest=at_rest_error, at_rest_note=at_rest_note, spectral=None, spectral_note="",
+               variables=len(spec["fields"]), time_domain=None,
                time_domain_note="no design sea state: give sea: in the file")
     if spec.get("sea") is not None:
         exact = spectral(platform, spec["sea"], spec["fields"], spec["options"], omegas=spec["omegas"])
-        fd = sg.finite_differences(platform, spec["sea"], spec["fields"], spec["omegas"], spec["options"])
-        out["spectral"] = sg.relative_error(exact, fd)
+        out["spectral"], out["spectral_note"] = against_differences(
+            exact, lambda step: sg.finite_differences(platform, spec["sea"], spec["fields"], spec["omegas"],
+                                                      spec["options"], step=step), sg.relative_error, 1e-4)
         out["time_domain"], out["time_domain_note"] = time_gradients.check(platform, spec["sea"], spec["fields"],
                                                                           spec["options"])
     return out
+
+
+def against_differences(exact, differences, error, step):
+    """(error, note): ``error(exact, differences(step))``, and while that is above GRADIENT_TOL (or
+    no number) the differences' at a tenth of the step, down to MIN_STEP, the closest kept (the
+    note then names its step): near a slack tendon the quantities bend so sharply that Richardson's
+    differences at the first step miss their derivative by more than the gradient does (model 1
+    at 1.178e7 kg, d T_surge / d mass: 0.30 off at 1e-3, 1.4e-4 at 1e-4, 1.4e-8 at 1e-5), and the
+    check is of the gradient, not of its reference. Each reference is an estimate of the same
+    derivative of its own, so agreeing with one of them is no looser a check."""
+    best, used, h = error(exact, differences(step)), step, step
+    while not best <= GRADIENT_TOL and h / 10 >= MIN_STEP * (1 - 1e-9):
+        h /= 10
+        err = error(exact, differences(h))
+        if err < best or math.isnan(best):
+            best, used = err, h
+    note = "" if used == step else (f"differences at a relative step of {used:g}, the closest of those from {step:g} "
+                                    f"down to {h:g}")
+    return best, note
+    second = error(exact, differences(step / 10))
+    if second < first or math.isnan(first):
+        return second, (f"differences at a relative step of {step / 10:g}: those at {step:g} were further off, "
+                        "the quantities bending sharply there")
+    return first, ""

@@ -45,6 +45,9 @@ CONSTRAINTS = {"tension_min": ("N", "tension", "min"), "heave_period_max": ("s",
                "heave_period_min": ("s", "heave", "min"), "pitch_period_min": ("s", "pitch", "min"),
                "surge_period_max": ("s", "surge", "max"), "tension_low_min": ("N", "tension_low", "min"),
                "surge_sigma_max": ("m", "surge_sigma", "max"), "pitch_sigma_max": ("rad", "pitch_sigma", "max")}
+# an objective's weight and a constraint's limit, in its unit (the margins are scaled by their
+# limits, the objective by its start: a limit of 5e-324 N overflowed them into "incompatible")
+MIN_VALUE, MAX_VALUE = 1e-6, 1e12
 SPECTRAL = {"surge_sigma", "heave_sigma", "pitch_sigma", "tension_low_min", "surge_sigma_max", "pitch_sigma_max"}
 HYDRO = ("morison", "mcf")
 
@@ -70,10 +73,15 @@ def parse(data, source: str = "optimize", base: Path = Path(".")) -> dict:
             raise InputError(f"{source}: {key} is missing")
     name = safe_name(check_name(data["name"], source) if data.get("name") is not None else Path(source).stem,
                      "optimize")
-    platform_spec = str(data["platform"])
+    if not isinstance(data["platform"], str):
+        raise InputError(f"{source}.platform = {data['platform']!r}: must be a preset's name or a platform file")
+    platform_spec = data["platform"]
     if resolve.is_platform_file(platform_spec):         # absolute: the check sweep reads it from its own folder
         platform_spec = str((Path(platform_spec) if Path(platform_spec).is_absolute() else base / platform_spec).resolve())
-    platform = resolve.platform(platform_spec)
+    try:
+        platform = resolve.platform(platform_spec)
+    except InputError as exc:
+        raise InputError(f"{source}.platform: {exc}") from None
     hydro = data.get("hydro", "morison")
     if hydro not in HYDRO:
         raise InputError(f"{source}.hydro = {hydro!r}: must be one of {', '.join(HYDRO)} (potential flow's gradient "
@@ -119,15 +127,15 @@ def parse(data, source: str = "optimize", base: Path = Path(".")) -> dict:
         raise InputError(f"{source}.objective: must be one of {', '.join(OBJECTIVES)}, or a mapping of them to weights "
                          "(the sum of weight x quantity is minimised)")
     check_keys(f"{source}.objective", objective, OBJECTIVES)
-    objective = {k: check_number(f"{source}.objective.{k}", w, "> 0 and <= 1e12 (a weight per unit of the quantity)",
-                                 lambda v: 0 < v <= 1e12) for k, w in objective.items()}
+    objective = {k: check_number(f"{source}.objective.{k}", w, f"from {MIN_VALUE:g} to {MAX_VALUE:g} (a weight per unit "
+                                 "of the quantity)", lambda v: MIN_VALUE <= v <= MAX_VALUE) for k, w in objective.items()}
     given = data.get("constraints")
     given = {} if given is None else given
     if not isinstance(given, dict):
         raise InputError(f"{source}.constraints: must be a mapping of {', '.join(CONSTRAINTS)} to limits")
     check_keys(f"{source}.constraints", given, CONSTRAINTS)
-    constraints = {k: check_number(f"{source}.constraints.{k}", v, f"a number > 0 {CONSTRAINTS[k][0]}",
-                                   lambda v: v > 0, CONSTRAINTS[k][0]) for k, v in given.items()}
+    constraints = {k: check_number(f"{source}.constraints.{k}", v, f"from {MIN_VALUE:g} to {MAX_VALUE:g} {CONSTRAINTS[k][0]}",
+                                   lambda v: MIN_VALUE <= v <= MAX_VALUE, CONSTRAINTS[k][0]) for k, v in given.items()}
     for mode in ("heave", "pitch", "surge"):
         low, high = constraints.get(f"{mode}_period_min"), constraints.get(f"{mode}_period_max")
         if low is not None and high is not None and not low < high:

@@ -82,7 +82,7 @@ def parse(data, source="sweep", base=Path(".")) -> dict:
     outputs = data.get("outputs", ["summary"])
     if isinstance(outputs, str):
         outputs = [outputs]
-    if not isinstance(outputs, list) or any(o not in OUTPUTS for o in outputs):
+    if not isinstance(outputs, list) or any(not isinstance(o, str) or o not in OUTPUTS for o in outputs):
         _fail(f"{source}.outputs = {outputs!r}: must be a list of {', '.join(sorted(OUTPUTS))}")
     cases = []
     grid = data.get("grid")

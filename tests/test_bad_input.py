@@ -206,7 +206,7 @@ API_CASES = [
     (lambda: tlpgen.LoadCase(wind_speed=1e-300), "load_case.wind_speed = 1e-300 m/s: must be 0 or >= 0.1 m/s"),
     (lambda: tlpgen.options.ModelOptions(damping_omega=(0.5, 0.5)), "damping_omega = 0.5 0.5 rad/s: two different"),
     (lambda: tlpgen.options.ModelOptions(damping_omega=(1e300, 1e300)), "damping_omega = 1e+300 1e+300 rad/s"),
-    (lambda: tlpgen.rao.excitations(MODEL1, [1e-300]), "omegas = [1e-300]: must be one or more finite numbers from 0.001"),
+    (lambda: tlpgen.rao.excitations(MODEL1, [1e-300]), "omegas = [1e-300]: must be one or more finite numbers from 1e-05"),
     (lambda: tlpgen.rao.excitations(MODEL1, [0.5], amplitude=5e-324), "amplitude = 5e-324 m: must be from 1e-06 to 10 m"),
     (lambda: tlpgen.linear.eigen_analysis(MODEL1, None, "C"), "options = 'C': must be a tlpgen.options.ModelOptions"),
     (lambda: tlpgen.gradients.at_rest(MODEL1, ["diameter"], backend=[10]), "backend = [10]: must be one of sympy"),
@@ -838,6 +838,6 @@ def test_a_message_is_one_line_however_long_the_value_it_quotes():
     with pytest.raises(InputError) as err:
         spectral(MODEL1, Jonswap(hs=6.6, tp=9.5), ["diameter"], omegas=np.linspace(0.01, 1e6, 100))
     text = str(err.value)
-    assert "\n" not in text and len(text) <= MESSAGE_MAX and text.endswith("must be one or more finite numbers from 0.001 to 100 rad/s")
+    assert "\n" not in text and len(text) <= MESSAGE_MAX and text.endswith("must be one or more finite numbers from 1e-05 to 100 rad/s")
     long = str(InputError("field = " + "x" * 5000 + ": must be short"))
     assert len(long) == MESSAGE_MAX and long.endswith(": must be short") and str(InputError("a\n b")) == "a b"

@@ -125,7 +125,7 @@ def test_bad_simulation_input_is_refused_before_the_c_side(kwargs, words):
 
 def test_runaway_run_stops_with_time_and_state():
     res = tlpgen.simulate(Platform.preset("model1"), load_case(1), duration=20.0, dt=0.05, method="rk4",
-                          y0=[0, 0, 0, 0, 0, 1e3])
+                          y0=[0, 0, 0, 0, 0, 100.0])     # 100 rad/s: the largest rate a state may have
     assert not res.ok and "t = " in res.message and "state" in res.message
     assert 0 < len(res.t) < 401 and np.all(np.isfinite(res.y))
     with pytest.raises(tlpgen.SimulationError) as err:

@@ -38,8 +38,8 @@ def wave_frequencies_from_lengths(lengths, depth, g=9.80665):
     return np.sqrt(g * k * np.tanh(k * depth))
 
 
-MIN_OMEGA = 1e-3       # rad/s: the least frequency asked for (a 100 min period; below, deep-water k = omega^2 / g
-                       # underflows the waves' decay)
+MIN_OMEGA = 1e-5       # rad/s: the least frequency asked for (a week's period: the static limit's, which the tests
+                       # take at 1e-4; at 1e-300 the wave number underflowed into NaN loads)
 MIN_AMPLITUDE = 1e-6   # m: the least wave amplitude (below, the loads' differences are rounding: NaN at 1e-300)
 
 

@@ -213,6 +213,8 @@ API_CASES = [
     (lambda: spectral_response(MODEL1, tlpgen.sea.Jonswap(hs=2.0, tp=9.0), drag="no"), "drag = 'no': must be True"),
     (lambda: tlpgen.tether_stiffness(MODEL1, at=(1 + 0j, 0, 0)), "at = ((1+0j), 0, 0): must be 3 finite numbers"),
     (lambda: tlpgen.tether_stiffness(MODEL1, about=(1e300, 0)), "about[0] = 1e+300: must be a number within"),
+    (lambda: tlpgen.simulate(MODEL1, tlpgen.load_case(1), duration=150.0).plot(5), "output file 5: must be a path"),
+    (lambda: tlpgen.simulate(MODEL1, tlpgen.load_case(1), duration=150.0).plot_spectra(None), "output file None: must be"),
     (lambda: tlpgen.sweeps.parse({"name": "s", "platforms": ["model1"], "outputs": [["summary"]],
                                   "list": [{"wind_speed": 0.0}]}), "outputs = [['summary']]: must be a list of"),
     (lambda: tlpgen.simulate(None, tlpgen.load_case(1)), "platform = None: must be a tlpgen.Platform (Platform.preset('model1'), Platform.from_yaml(path))"),

@@ -328,7 +328,8 @@ def _check_taut(pl, dv):
     if not pl.tendon_weight * dv.L_u < dv.T0:
         raise InputError(f"platform.tendon_weight = {as_given(pl.tendon_weight)} N/m: over its {dv.L_u:.6g} m the tendon "
                          f"weighs {pl.tendon_weight * dv.L_u:.4g} N, more than its top tension at rest {dv.T0:.4g} N, so its "
-                         f"bottom is slack at rest: allowed < {dv.T0 / dv.L_u:.6g} N/m")
+                         f"bottom is slack at rest: a weight well under {dv.T0 / dv.L_u:.3g} N/m (the bound moves a little with the "
+                         "weight, which stretches the tendon)")
 
 
 def pretension_of(tendon_length, ea, span, weight):

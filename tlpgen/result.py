@@ -177,13 +177,15 @@ class Result:
 
     def plot(self, path, **kw):
         """tlpgen.plots.time_histories of this run, as a PNG."""
+        from .files import check_target
         from .plots import time_histories
-        return time_histories(self, path, **kw)
+        return time_histories(self, check_target(path), **kw)
 
     def plot_spectra(self, path, t_cut: float | None = None):
         """tlpgen.plots.spectra of this run, as a PNG."""
+        from .files import check_target
         from .plots import spectra
-        return spectra(self, path, _cut(t_cut))
+        return spectra(self, check_target(path), _cut(t_cut))
 
 
 def _cut(t_cut):

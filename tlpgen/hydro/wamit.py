@@ -25,7 +25,6 @@ from ..errors import InputError
 
 MODES = (1, 3, 5)          # WAMIT's surge, heave, pitch
 SAME_OMEGA = 1e-4          # relative: a .3 frequency must match a .1 one this closely
-MIN_PERIODS = 3            # finite periods of a .1 file (the radiation fit and the interpolation need several)
 PERIODS = (0.05, 1e4)      # s: the periods a finite row may have (assumption: a wave's from 0.05 s to 3 hours)
 MAX_VALUE = 1e12           # a nondimensional coefficient's largest magnitude (a model's are of order 1 to 1e4)
 
@@ -86,9 +85,10 @@ def read(root, rho: float, g: float, ulen: float = 1.0):
             raise InputError(f"WAMIT .1 file {root}.1: no {'zero' if name == 'zero' else 'infinite'}-frequency rows "
                              f"(PER {'< 0' if name == 'zero' else '= 0'}), which HydroDyn and tlpgen need")
     omegas = np.array(sorted(finite))
-    if len(omegas) < MIN_PERIODS:
+    from .radiation import MIN_FREQUENCIES
+    if len(omegas) < MIN_FREQUENCIES:
         raise InputError(f"WAMIT .1 file {root}.1: {len(omegas)} finite periods of surge, heave or pitch; the radiation "
-                         f"fit and the interpolation need {MIN_PERIODS} or more")
+                         f"memory's fit needs {MIN_FREQUENCIES} or more")
     A, B = np.zeros((len(omegas), 3, 3)), np.zeros((len(omegas), 3, 3))
     for n, w in enumerate(omegas):
         for (i, j), (a, b) in finite[w].items():

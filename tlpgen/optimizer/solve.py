@@ -231,8 +231,3 @@ def against_differences(exact, differences, error, step):
     note = "" if used == step else (f"differences at a relative step of {used:g}, the closest of those from {step:g} "
                                     f"down to {h:g}")
     return best, note
-    second = error(exact, differences(step / 10))
-    if second < first or math.isnan(first):
-        return second, (f"differences at a relative step of {step / 10:g}: those at {step:g} were further off, "
-                        "the quantities bending sharply there")
-    return first, ""

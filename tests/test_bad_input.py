@@ -208,6 +208,7 @@ API_CASES = [
     (lambda: tlpgen.options.ModelOptions(damping_omega=(1e300, 1e300)), "damping_omega = 1e+300 1e+300 rad/s"),
     (lambda: tlpgen.rao.excitations(MODEL1, [1e-300]), "omegas = [1e-300]: must be one or more finite numbers from 1e-05"),
     (lambda: tlpgen.rao.excitations(MODEL1, [0.5], amplitude=5e-324), "amplitude = 5e-324 m: must be from 1e-06 to 10 m"),
+    (lambda: tlpgen.rao.rao_table(MODEL1, n=2, time_domain=False, drag_amplitude=0), "drag_amplitude = 0 m: must be from 1e-06"),
     (lambda: tlpgen.linear.eigen_analysis(MODEL1, None, "C"), "options = 'C': must be a tlpgen.options.ModelOptions"),
     (lambda: tlpgen.gradients.at_rest(MODEL1, ["diameter"], backend=[10]), "backend = [10]: must be one of sympy"),
     (lambda: spectral_response(MODEL1, tlpgen.sea.Jonswap(hs=2.0, tp=9.0), drag="no"), "drag = 'no': must be True"),

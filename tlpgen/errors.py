@@ -1,4 +1,5 @@
 """Errors that tlpgen raises for bad input and failed runs, each with one clear message."""
+import decimal
 import math
 import numbers
 
@@ -19,9 +20,10 @@ class InputError(ValueError):
 
 
 def finite(value):
-    """``value`` as a float if it is a real number (NumPy's too; not a bool) inside the float
-    range, else None: an integer too large for a float (10**400) is not finite here."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+    """``value`` as a float if it is a real number (NumPy's, a Fraction, a Decimal too; not a
+    bool) inside the float range, else None: an integer too large for a float (10**400) is not
+    finite here."""
+    if isinstance(value, bool) or not isinstance(value, (numbers.Real, decimal.Decimal)):
         return None
     try:
         # a single-precision number as it was written (np.float32(0.1) is 0.1, not 0.100000001)

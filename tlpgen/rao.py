@@ -285,6 +285,9 @@ def rao_table(platform: Platform, n: int = 30, amplitude: float = 0.05, time_dom
     curve), of the options' layer and hydrodynamics (default layer B). Returns a dict of arrays."""
     n = check_integer("n", n, 2, 2000, "frequencies")
     n_dense = check_integer("n_dense", n_dense, 2, 100_000, "frequencies of the curve")
+    if drag_amplitude is not None:      # before the work, in this argument's name
+        drag_amplitude = check_number("drag_amplitude", drag_amplitude, f"from {MIN_AMPLITUDE:g} to 10 m (or None)",
+                                      lambda v: MIN_AMPLITUDE <= v <= 10, "m")
     lin = linearize(platform, options=options)
     from .linear import natural_modes
     nat = [m["omega"] for m in natural_modes(lin, CompiledModel(platform, None, options).hydro)]
@@ -295,7 +298,7 @@ def rao_table(platform: Platform, n: int = 30, amplitude: float = 0.05, time_dom
     Hd, HTd = linear_rao(lin, platform, dense, options)
     table = {"omega": omegas, "linear": H, "linear_tension": HT, "natural_omegas": np.array(nat),
              "dense_omega": dense, "linear_dense": Hd, "linear_dense_tension": HTd}
-    if drag_amplitude:
+    if drag_amplitude is not None:
         table["drag_linearised"], table["drag_linearised_tension"] = drag_linearised_rao(
             lin, platform, omegas, drag_amplitude, options=options)
     if time_domain:

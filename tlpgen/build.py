@@ -23,6 +23,7 @@ from numpy.ctypeslib import ndpointer
 from .contract import GENERATED, base_type, contract, manifest, size_of
 from .errors import BuildError, InputError
 from .lazy import once
+from .options import BACKENDS     # the run setting's choices: the backends a library is built from
 
 ROOT = Path(__file__).resolve().parent.parent
 DRIVER = Path(__file__).resolve().parent / "csrc" / "driver.c"
@@ -32,7 +33,6 @@ DRIVER = Path(__file__).resolve().parent / "csrc" / "driver.c"
 # turns contraction off; rounding differs by an ulp, the right-hand side is 8 % faster here).
 CFLAGS = ["-O3", "-fPIC", "-shared", "-std=c99", "-fno-semantic-interposition", "-fopenmp-simd", "-fno-math-errno",
           "-ffp-contract=fast"]
-BACKENDS = ("sympy", "casadi")
 
 
 def cache_dir() -> Path:
@@ -112,10 +112,16 @@ def _cpu_identity() -> str:
         return platform.processor()
 
 
+def check_backend(backend) -> str:
+    """A backend's name (BACKENDS), else one InputError (a list, a misspelt name)."""
+    if not isinstance(backend, str) or backend not in BACKENDS:
+        raise InputError(f"backend = {backend!r}: must be one of {', '.join(BACKENDS)}")
+    return backend
+
+
 def _sources(backend: str, man: dict):
     """The backend's generated source (included by the driver) and the driver."""
-    if backend not in BACKENDS:
-        raise InputError(f"backend = {backend!r}: must be one of {', '.join(BACKENDS)}")
+    check_backend(backend)
     return [GENERATED / man["backends"][backend], DRIVER]
 
 
@@ -352,10 +358,8 @@ class Library:
 
 def load(backend: str = "sympy") -> Library:
     """The loaded library of a backend (built on first use, then shared by every thread); a
-    backend that is none (a list, a misspelt name) is one InputError."""
-    if not isinstance(backend, str) or backend not in BACKENDS:
-        raise InputError(f"backend = {backend!r}: must be one of {', '.join(BACKENDS)}")
-    return _load(backend)
+    backend that is none is one InputError (:func:`check_backend`, before the cache's key)."""
+    return _load(check_backend(backend))
 
 
 @once

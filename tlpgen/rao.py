@@ -43,6 +43,13 @@ MIN_OMEGA = 1e-5       # rad/s: the least frequency asked for (a week's period: 
 MIN_AMPLITUDE = 1e-6   # m: the least wave amplitude (below, the loads' differences are rounding: NaN at 1e-300)
 
 
+def _amplitude(name, value, alternative=""):
+    """A wave amplitude the drag's linearisation and the excitations take, m: from MIN_AMPLITUDE
+    to 10 m (``alternative``: what else the argument may be, for the message)."""
+    return check_number(name, value, f"from {MIN_AMPLITUDE:g} to 10 m{alternative}", lambda v: MIN_AMPLITUDE <= v <= 10,
+                        "m")
+
+
 def _positive(name, values, unit, most=1e6, least=np.finfo(float).tiny):
     """A non-empty 1-D array of finite numbers from ``least`` to ``most``, else one message naming it."""
     try:
@@ -63,7 +70,7 @@ def excitations(platform: Platform, omegas, amplitude: float = 1e-4, backend: st
     X(omega); F(t) = Re(F_hat e^(-i omega t)); one compiled model for them all."""
     model = excitation_model(platform, options, backend)
     omegas = _positive("omegas", omegas, "rad/s", 100.0, MIN_OMEGA)
-    amplitude = check_number("amplitude", amplitude, f"from {MIN_AMPLITUDE:g} to 10 m", lambda v: MIN_AMPLITUDE <= v <= 10, "m")
+    amplitude = _amplitude("amplitude", amplitude)
     out = []
     for w in omegas:
         sea = component(amplitude, w, platform.site)
@@ -166,7 +173,7 @@ def drag_linearised_rao(lin: Linearization, platform: Platform, omegas, amplitud
     harmonic F_1 gives Q = [-omega^2 M + K - i omega C]^-1 F_1, iterated to a fixed point.
     Returns (n x 3 complex per m of amplitude, forward-leg tension n complex)."""
     omegas = _positive("omegas", omegas, "rad/s", 100.0, MIN_OMEGA)
-    amplitude = check_number("amplitude", amplitude, f"from {MIN_AMPLITUDE:g} to 10 m", lambda v: MIN_AMPLITUDE <= v <= 10, "m")
+    amplitude = _amplitude("amplitude", amplitude)
     n_samples = check_integer("n_samples", n_samples, 8, 4096, "samples per period")
     tol = check_number("tol", tol, "> 0 and < 1 (the fixed point's relative change)", lambda v: 0 < v < 1)
     max_iter = check_integer("max_iter", max_iter, 1, 100_000, "fixed-point iterations")
@@ -286,8 +293,7 @@ def rao_table(platform: Platform, n: int = 30, amplitude: float = 0.05, time_dom
     n = check_integer("n", n, 2, 2000, "frequencies")
     n_dense = check_integer("n_dense", n_dense, 2, 100_000, "frequencies of the curve")
     if drag_amplitude is not None:      # before the work, in this argument's name
-        drag_amplitude = check_number("drag_amplitude", drag_amplitude, f"from {MIN_AMPLITUDE:g} to 10 m (or None)",
-                                      lambda v: MIN_AMPLITUDE <= v <= 10, "m")
+        drag_amplitude = _amplitude("drag_amplitude", drag_amplitude, " (or None)")
     lin = linearize(platform, options=options)
     from .linear import natural_modes
     nat = [m["omega"] for m in natural_modes(lin, CompiledModel(platform, None, options).hydro)]

@@ -19,13 +19,12 @@ import numbers
 import os
 import warnings
 import dataclasses
-import decimal
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from .errors import InputError, check_number, check_seed
+from .errors import InputError, check_number, check_seed, finite
 from .waves import component, wave_number, wave_numbers
 
 DISPERSION_TOL = 1e-3        # a given component's k may differ this much (relative) from the dispersion relation's
@@ -62,15 +61,13 @@ def default_peak_shape(hs, tp):
 
 def _as_floats(sea):
     """A sea's fields given as other real numbers (a Fraction, a Decimal, NumPy's) held as floats,
-    as its checks, its messages and the runs take them (a Fraction has no :g format); what
-    float() cannot take is left for the field's check to name."""
+    as its checks, its messages and the runs take them (a Fraction has no :g format), converted
+    as check_number converts them (tlpgen.errors.finite); what is no finite number is left for
+    the field's check to name."""
     for f in dataclasses.fields(sea):
         v = getattr(sea, f.name)
-        if isinstance(v, (numbers.Real, decimal.Decimal)) and not isinstance(v, (bool, numbers.Integral, float)):
-            try:
-                object.__setattr__(sea, f.name, float(v))
-            except (OverflowError, ValueError, TypeError):
-                pass
+        if not isinstance(v, (bool, numbers.Integral, float)) and (x := finite(v)) is not None:
+            object.__setattr__(sea, f.name, x)
 
 
 @dataclass(frozen=True)

@@ -9,7 +9,7 @@ import math
 import numpy as np
 
 from .build import load
-from .contract import manifest
+from .contract import contract, manifest
 from .errors import InputError, check_number, shown
 
 
@@ -57,10 +57,11 @@ def tether_stiffness(platform=None, about=(0.0, None), at=(0.0, 0.0, 0.0), *, n_
         q = np.array(at, dtype=float)
     except (TypeError, ValueError, OverflowError):
         q = None
+    pitch = contract().limits["RUNAWAY_PITCH"]      # as tlpgen.compiled.check_pose's
     if q is None or q.shape != (3,) or not np.all(np.isfinite(q)) or not (abs(q[0]) <= L and abs(q[1]) <= L and
-                                                                         abs(q[2]) < 1.0):
+                                                                         abs(q[2]) < pitch):
         raise InputError(f"tether_stiffness: at = {shown(at)}: must be 3 finite numbers (surge m, heave m, pitch rad), "
-                         f"the displacements within the tendons' length ({L:g} m), the pitch within 1 rad")
+                         f"the displacements within the tendons' length ({L:g} m), the pitch within {pitch:g} rad")
     within = dict(allowed=f"a number within the tendons' length ({L:g} m) of the origin", ok=lambda v: abs(v) <= L)
     x_ref, z_ref = pick("about[0]", about[0], lambda: 0.0, **within), pick("about[1]", about[1], lambda: dv.z_G, **within)
     beta = math.radians(pick("heading_deg", heading_deg, lambda: 0.0))

@@ -64,9 +64,9 @@ def _loader():
     Loader.add_implicit_resolver("tag:yaml.org,2002:int", re.compile(r"^[-+]?[0-9]+$"), list("-+0123456789"))
     def integer(loader, node):
         digits = loader.construct_scalar(node)
-        if len(digits.lstrip("+-")) > MAX_DIGITS:      # Python's int refuses past 4300 digits, with a ValueError
-            raise _Refused(f"an integer of {len(digits.lstrip('+-'))} digits: more than the {MAX_DIGITS} any value here "
-                           "needs", node.start_mark)
+        n = len(digits.lstrip("+-"))
+        if n > MAX_DIGITS:      # Python's int refuses past 4300 digits, with a ValueError
+            raise _Refused(f"an integer of {n} digits: more than the {MAX_DIGITS} any value here needs", node.start_mark)
         return int(digits, 10)
     Loader.add_constructor("tag:yaml.org,2002:int", integer)
     for first in "-+0123456789":      # digits alone are an integer, not a float

@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
+from .radiation import MIN_FREQUENCIES
 
 MODES = (1, 3, 5)          # WAMIT's surge, heave, pitch
 SAME_OMEGA = 1e-4          # relative: a .3 frequency must match a .1 one this closely
@@ -85,7 +86,6 @@ def read(root, rho: float, g: float, ulen: float = 1.0):
             raise InputError(f"WAMIT .1 file {root}.1: no {'zero' if name == 'zero' else 'infinite'}-frequency rows "
                              f"(PER {'< 0' if name == 'zero' else '= 0'}), which HydroDyn and tlpgen need")
     omegas = np.array(sorted(finite))
-    from .radiation import MIN_FREQUENCIES
     if len(omegas) < MIN_FREQUENCIES:
         raise InputError(f"WAMIT .1 file {root}.1: {len(omegas)} finite periods of surge, heave or pitch; the radiation "
                          f"memory's fit needs {MIN_FREQUENCIES} or more")

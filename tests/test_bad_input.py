@@ -5,6 +5,7 @@ import dataclasses
 import json
 import math
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -328,6 +329,16 @@ def test_yaml_numbers_as_engineers_write_them(tmp_path):
     line = next(l for l in text.splitlines() if l.startswith("tether_ea:"))
     (tmp_path / "m.yaml").write_text(text.replace(line, "tether_ea: 1.5E9"))
     assert tlpgen.Platform.from_yaml(tmp_path / "m.yaml").tether_ea == 1.5e9
+    # a number past a double's range is refused as written, with its line (not read as inf, where
+    # the message would then say "inf: must be a number"); .inf is YAML's infinity, the field's to refuse
+    n = text.splitlines().index(line) + 1
+    for big in ("1e400", "-2.5E+309", "1" + "0" * 5000 + ".0"):
+        (tmp_path / "m.yaml").write_text(text.replace(line, f"tether_ea: {big}"))
+        with pytest.raises(InputError, match=rf"m.yaml, line {n}: {re.escape(big[:40])}.*past a double's range"):
+            tlpgen.Platform.from_yaml(tmp_path / "m.yaml")
+    (tmp_path / "m.yaml").write_text(text.replace(line, "tether_ea: .inf"))
+    with pytest.raises(InputError, match="tether_ea = inf: must be finite"):
+        tlpgen.Platform.from_yaml(tmp_path / "m.yaml")
 
 
 def test_a_platform_name_never_leaves_the_output_folder(tmp_path, capsys):
@@ -450,10 +461,12 @@ def _resource_cases(d):
     cases += [
         (["sim", "--duration", "200", "--sea", "jonswap", "--wave-tmax", "2e5", "--kinematics", "grid", "--grid-dt",
           "1e-3"], "kinematics grid"),
-        (["sim", "--method", "rk4", "--rk4-substeps", "10000", "--duration", "1e6", "--dt", "0.25", "--channels",
-          "false"], "would take at least"),
-        (["sim", "--method", "rk4", "--rk4-substeps", "10000", "--duration", "3e5", "--dt", "0.05", "--channels",
-          "false", "--load-case", "1"], "would take at least"),
+        # thousands of days at this machine's measured cost of a right-hand side (53574 components summed
+        # directly): past the day's limit on any machine (a regular wave's cheap right-hand sides put a
+        # run's estimate within a few times of it, on either side with the machine's speed)
+        *[(["sim", "--method", "rk4", "--rk4-substeps", "10000", "--duration", "1e5", "--dt", "0.2", "--channels",
+            "false", "--sea", "jonswap", "--wave-tmax", "1e5", "--kinematics", "direct", "--load-case", lc],
+           "would take at least") for lc in ("1", "2")],
     ]
     for name in ("grid", "list", "case_record", "run_duration", "bomb", "deep", "big"):
         cases.append((["sweep", f"{d}/sweep_{name}.yaml", "--out", f"{d}/sweep_out_{name}"],

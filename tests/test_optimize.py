@@ -424,6 +424,48 @@ def test_the_check_refines_its_differences_where_the_quantities_bend_sharply(tmp
     assert "(differences at a relative step of 1e-05, the closest of those from 0.001 down to 1e-05)" in line, line
 
 
+def test_a_check_whose_differences_never_converge_says_not_checked_and_one_off_converged_ones_fails():
+    """The check's verdict on its own reference: differences that agree at two successive steps
+    are a derivative, and a gradient off from them FAILS; differences that never agree (rounding:
+    each step's estimate moves by more than the tolerance) are none, and the gradient is NOT
+    CHECKED rather than failed; a gradient that is no number fails whatever its references."""
+    import math
+    from tlpgen.optimizer.solve import GRADIENT_TOL, MIN_STEP, against_differences
+    error = lambda exact, ref: abs(exact["d_x"] - ref["d_x"]) / abs(ref["d_x"])
+    exact = {"d_x": 1.0, "x": 3.0}
+    converged = lambda h: {"d_x": 1.1 + h ** 2}            # within 1e-6 of each other from h = 1e-4 on
+    err, note, referenced = against_differences(exact, converged, error, 1e-3)
+    assert referenced and err > GRADIENT_TOL and "the closest of those from 0.001 down to 1e-06" in note
+    rounding = lambda h: {"d_x": 1.0 + MIN_STEP / h * (-1) ** round(math.log10(h))}   # noise of 1e-6 / h, sign flipping
+    err, note, referenced = against_differences(exact, rounding, error, 1e-3)
+    assert not referenced and err > GRADIENT_TOL and note.startswith("no reference: central differences at relative "
+                                                                         "steps from 0.001 down to 1e-06 disagree"), note
+    err, _, referenced = against_differences({"d_x": math.nan, "x": 3.0}, rounding, error, 1e-3)
+    assert referenced and math.isnan(err)
+    assert against_differences(exact, lambda h: {"d_x": 1.0 + 1e-9}, error, 1e-3)[1:] == ("", True)
+
+
+def test_the_check_of_a_stiff_tendon_with_its_pretension_given_is_not_checked_at_rest(tmp_path, capsys):
+    """Model 1 with its rest tension given as the pretension and a tendon EA of 1e11 N: the tension
+    barely moves along EA, and the at-rest quantities' differences at 1e-3 to 1e-6 disagree among
+    themselves (seen by 0.93): the check says NOT CHECKED (exit 1), not FAILS; at 1e10 N it passes."""
+    import dataclasses
+    from tlpgen.gradients import at_rest
+    model1 = Platform.preset("model1")
+    pretension = float(at_rest(model1)["tension"][0])
+    lines = {}
+    for ea in (1e10, 1e11):
+        dataclasses.replace(model1, pretension=pretension, tether_ea=ea, name="given").to_yaml(tmp_path / "given.yaml")
+        data = {"platform": str(tmp_path / "given.yaml"), "objective": "displacement",
+                "variables": {"tether_ea": [ea / 2, 2 * ea]}, "constraints": {"tension_min": 1e5}}
+        (tmp_path / "stiff.yaml").write_text(yaml.safe_dump(data))
+        code = main(["optimize", str(tmp_path / "stiff.yaml"), "--check-gradients"])
+        lines[ea] = code, capsys.readouterr().out.splitlines()[0]
+    assert lines[1e10][0] == 0 and "NOT CHECKED" not in lines[1e10][1] and "FAILS" not in lines[1e10][1], lines
+    assert lines[1e11][0] == 1 and ": NOT CHECKED (no reference: central differences" in lines[1e11][1], lines
+    assert "FAILS" not in lines[1e11][1]
+
+
 @pytest.mark.parametrize("field, value", [("tether_ea", 1.0e16), ("mass", 1.1793e7)])
 def test_differences_at_the_upper_end_of_a_fields_range_step_below_it(field, value, tmp_path, capsys):
     """A field within a step of the top of its range (tendon EA at its bound 1e16 N, a mass at the

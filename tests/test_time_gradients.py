@@ -313,15 +313,17 @@ def test_too_many_directions_refused():
 
 def test_differences_refuse_a_bad_step_and_reach_a_field_at_its_bound():
     """A step outside (0, 0.01] is one message; a field at the bound of its range (model 1's tendon
-    weight, 0 N/m) is differenced forwards, and agrees on what it moves (its step, 1e-4 N/m, is
-    too small a weight for the motions' tiny derivatives to rise above the differences' rounding)."""
+    weight, 0 N/m) is differenced forwards, and agrees on what it moves, at the largest step, 0.01
+    N/m (seen 3e-7 off on the KS tension and the mean surge; at the default's 1e-4 N/m the mean
+    surge's derivative, 2.7e-7 m per N/m, is within 2e-4 of the differences' rounding, which moves
+    with the CPU's instruction set; the mean heave's, 1.2e-9 m per N/m, within 3e-3 even at 0.01)."""
     with pytest.raises(InputError, match="step = 0: must be > 0"):
         tg.finite_differences(MODEL1, wave(2.0), ("draft",), 0, **RK4)
     exact = tg.time_domain(MODEL1, wave(2.0), ("tendon_weight",), **RK4)
-    fd = tg.finite_differences(MODEL1, wave(2.0), ("tendon_weight",), t_start=exact["t_start"], ks_rho=exact["ks_rho"],
-                               **RK4)
+    fd = tg.finite_differences(MODEL1, wave(2.0), ("tendon_weight",), 0.01, t_start=exact["t_start"],
+                               ks_rho=exact["ks_rho"], **RK4)
     for key in ("tension_ks_min", "surge_mean"):
-        assert exact[f"d_{key}"][0] == pytest.approx(fd[f"d_{key}"][0], rel=1e-4), key
+        assert exact[f"d_{key}"][0] == pytest.approx(fd[f"d_{key}"][0], rel=1e-5), key
     with pytest.raises(InputError, match="the same fields"):
         tg.relative_error(exact, {**fd, "fields": ("draft",)})
 

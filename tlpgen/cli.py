@@ -202,12 +202,14 @@ def cmd_optimize(args):
     if args.check_gradients:
         g = check_gradients(spec)
 
-        def line(path, err, tol=GRADIENT_TOL, note=""):
+        def line(path, err, tol=GRADIENT_TOL, note="", referenced=True):
+            verdict = "" if err <= tol else f": FAILS (more than {tol:g})" if referenced else ": NOT CHECKED"
             return (f"gradient check ({path}): max relative error {err:.2e} over "
-                    f"{counted(g['variables'], 'design variable')}"
-                    + ("" if err <= tol else f": FAILS (more than {tol:g})") + (f" ({note})" if note else ""))
-        _print([line("at rest: equilibrium, tensions, natural periods", g["at_rest"], note=g["at_rest_note"]),
-                line("frequency domain: the sea's sigmas and tensions", g["spectral"], note=g["spectral_note"])
+                    f"{counted(g['variables'], 'design variable')}{verdict}" + (f" ({note})" if note else ""))
+        _print([line("at rest: equilibrium, tensions, natural periods", g["at_rest"], note=g["at_rest_note"],
+                     referenced=g["at_rest_referenced"]),
+                line("frequency domain: the sea's sigmas and tensions", g["spectral"], note=g["spectral_note"],
+                     referenced=g["spectral_referenced"])
                 if g["spectral"] is not None
                 else "gradient check (frequency domain): not available (no design sea state: give sea: in the file)",
                 line("time domain: a run's means, sigmas, peaks, KS tension minimum", g["time_domain"], TIME_GRADIENT_TOL,

@@ -69,6 +69,14 @@ def _loader():
             raise _Refused(f"an integer of {n} digits: more than the {MAX_DIGITS} any value here needs", node.start_mark)
         return int(digits, 10)
     Loader.add_constructor("tag:yaml.org,2002:int", integer)
+
+    def real(loader, node):
+        value = loader.construct_yaml_float(node)
+        if value in (float("inf"), float("-inf")) and "inf" not in node.value.lower():    # 1e400, or 5000 digits
+            raise _Refused(f"{node.value:.40}{'...' if len(node.value) > 40 else ''}: a number past a double's range "
+                           "(magnitude at most 1.8e308)", node.start_mark)
+        return value
+    Loader.add_constructor("tag:yaml.org,2002:float", real)
     for first in "-+0123456789":      # digits alone are an integer, not a float
         items = Loader.yaml_implicit_resolvers.get(first, [])
         items.sort(key=lambda r: 0 if r[0] == "tag:yaml.org,2002:int" else 1)

@@ -198,15 +198,16 @@ def check_gradients(spec: dict, x=None) -> dict:
     from .. import spectral_gradients as sg
     platform = platform_at(spec, spec["start"] if x is None else x)
     exact = at_rest(platform, spec["fields"], spec["options"])
-    at_rest_error, at_rest_note = against_differences(
+    at_rest_error, at_rest_note, at_rest_referenced = against_differences(
         exact, lambda step: finite_differences(platform, spec["fields"], spec["options"], step=step), relative_error,
         1e-3)
-    out = dict(at_rest=at_rest_error, at_rest_note=at_rest_note, spectral=None, spectral_note="",
+    out = dict(at_rest=at_rest_error, at_rest_note=at_rest_note, at_rest_referenced=at_rest_referenced, spectral=None,
+               spectral_note="", spectral_referenced=True,
                variables=len(spec["fields"]), time_domain=None,
                time_domain_note="no design sea state: give sea: in the file")
     if spec.get("sea") is not None:
         exact = spectral(platform, spec["sea"], spec["fields"], spec["options"], omegas=spec["omegas"])
-        out["spectral"], out["spectral_note"] = against_differences(
+        out["spectral"], out["spectral_note"], out["spectral_referenced"] = against_differences(
             exact, lambda step: sg.finite_differences(platform, spec["sea"], spec["fields"], spec["omegas"],
                                                       spec["options"], step=step), sg.relative_error, 1e-4)
         out["time_domain"], out["time_domain_note"] = time_gradients.check(platform, spec["sea"], spec["fields"],
@@ -215,19 +216,34 @@ def check_gradients(spec: dict, x=None) -> dict:
 
 
 def against_differences(exact, differences, error, step):
-    """(error, note): ``error(exact, differences(step))``, and while that is above GRADIENT_TOL (or
-    no number) the differences' at a tenth of the step, down to MIN_STEP, the closest kept (the
-    note then names its step): near a slack tendon the quantities bend so sharply that Richardson's
-    differences at the first step miss their derivative by more than the gradient does (model 1
-    at 1.178e7 kg, d T_surge / d mass: 0.30 off at 1e-3, 1.4e-4 at 1e-4, 1.4e-8 at 1e-5), and the
-    check is of the gradient, not of its reference. Each reference is an estimate of the same
-    derivative of its own, so agreeing with one of them is no looser a check."""
-    best, used, h = error(exact, differences(step)), step, step
+    """(error, note, referenced): ``error(exact, differences(step))``, and while that is above
+    GRADIENT_TOL (or no number) the differences' at a tenth of the step, down to MIN_STEP, the
+    closest kept (the note then names its step): near a slack tendon the quantities bend so
+    sharply that Richardson's differences at the first step miss their derivative by more than the
+    gradient does (model 1 at 1.178e7 kg, d T_surge / d mass: 0.30 off at 1e-3, 1.4e-4 at 1e-4,
+    1.4e-8 at 1e-5), and the check is of the gradient, not of its reference. Each reference is an
+    estimate of the same derivative of its own, so agreeing with one of them is no looser a check.
+    Where none is close, ``referenced`` says whether the differences are a reference at all: two
+    of them at successive steps agree within GRADIENT_TOL (a gradient off from converged
+    differences fails); if no two do, they are rounding (a tendon EA of 1e11 N and more with the
+    pretension given, a tendon weight of 0, a mass at the buoyancy's limit: the quantities move
+    less along the field than differences resolve) and the gradient is not checked."""
+    refs = [differences(step)]
+    best, used, h = error(exact, refs[0]), step, step
     while not best <= GRADIENT_TOL and h / 10 >= MIN_STEP * (1 - 1e-9):
         h /= 10
-        err = error(exact, differences(h))
+        refs.append(differences(h))
+        err = error(exact, refs[-1])
         if err < best or math.isnan(best):
             best, used = err, h
     note = "" if used == step else (f"differences at a relative step of {used:g}, the closest of those from {step:g} "
                                     f"down to {h:g}")
-    return best, note
+    if best <= GRADIENT_TOL or math.isnan(best) or len(refs) < 2:     # a gradient that is no number fails
+        return best, note, True
+    # each pair's spread measured as the gradient's error is: the first's derivatives in exact's place
+    spread = min((e for e in (error({**exact, **{k: v for k, v in a.items() if k.startswith("d_")}}, b)
+                               for a, b in zip(refs, refs[1:])) if not math.isnan(e)), default=math.nan)
+    if spread <= GRADIENT_TOL:
+        return best, note, True
+    return best, (f"no reference: central differences at relative steps from {step:g} down to {h:g} disagree among "
+                  f"themselves by {spread:.2e} or more: they are rounding (or a kink), no derivative to check against"), False

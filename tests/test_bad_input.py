@@ -339,6 +339,18 @@ def test_yaml_numbers_as_engineers_write_them(tmp_path):
     (tmp_path / "m.yaml").write_text(text.replace(line, "tether_ea: .inf"))
     with pytest.raises(InputError, match="tether_ea = inf: must be finite"):
         tlpgen.Platform.from_yaml(tmp_path / "m.yaml")
+    # one too small for a double (read as 0 it would be "0 N: must be > 0"), a tag on no number,
+    # and an integer of more digits than any float: each refused as written, with its line
+    for bad, words in (("1e-400", "too small for a double"), ("-0.000001e-400", "too small for a double"),
+                       ("!!float abc", r"abc: tagged a number \(!!float\), but not one"),
+                       ('!!float ""', r"'': tagged a number"), ("!!int abc", r"tagged an integer \(!!int\)"),
+                       ("1" + "0" * 308, "an integer of 309 digits")):
+        (tmp_path / "m.yaml").write_text(text.replace(line, f"tether_ea: {bad}"))
+        with pytest.raises(InputError, match=rf"m.yaml, line {n}: .*{words}"):
+            tlpgen.Platform.from_yaml(tmp_path / "m.yaml")
+    for written in ("1.5e9", "15.e8", "1500000000.", "1_500_000_000.0"):     # YAML 1.2's core schema's floats
+        (tmp_path / "m.yaml").write_text(text.replace(line, f"tether_ea: {written}"))
+        assert tlpgen.Platform.from_yaml(tmp_path / "m.yaml").tether_ea == 1.5e9, written
 
 
 def test_a_platform_name_never_leaves_the_output_folder(tmp_path, capsys):
@@ -464,9 +476,13 @@ def _resource_cases(d):
         # thousands of days at this machine's measured cost of a right-hand side (53574 components summed
         # directly): past the day's limit on any machine (a regular wave's cheap right-hand sides put a
         # run's estimate within a few times of it, on either side with the machine's speed)
-        *[(["sim", "--method", "rk4", "--rk4-substeps", "10000", "--duration", "1e5", "--dt", "0.2", "--channels",
-            "false", "--sea", "jonswap", "--wave-tmax", "1e5", "--kinematics", "direct", "--load-case", lc],
-           "would take at least") for lc in ("1", "2")],
+        (["sim", "--method", "rk4", "--rk4-substeps", "10000", "--duration", "1e5", "--dt", "0.2", "--channels",
+          "false", "--sea", "jonswap", "--wave-tmax", "1e5", "--kinematics", "direct", "--load-case", "1"],
+         "would take at least"),
+        (["sim", "--method", "rk4", "--rk4-substeps", "10000", "--duration", "1e5", "--dt", "0.2", "--channels", "false",
+          "--sea", "jonswap", "--wave-tmax", "1e5", "--kinematics", "direct"],
+         "use fewer wave components (a shorter WaveTMax (--wave-tmax), a larger WaveDT (--wave-dt) or narrower "
+         "cut-offs)"),
     ]
     for name in ("grid", "list", "case_record", "run_duration", "bomb", "deep", "big"):
         cases.append((["sweep", f"{d}/sweep_{name}.yaml", "--out", f"{d}/sweep_out_{name}"],

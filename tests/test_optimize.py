@@ -425,45 +425,67 @@ def test_the_check_refines_its_differences_where_the_quantities_bend_sharply(tmp
 
 
 def test_a_check_whose_differences_never_converge_says_not_checked_and_one_off_converged_ones_fails():
-    """The check's verdict on its own reference: differences that agree at two successive steps
-    are a derivative, and a gradient off from them FAILS; differences that never agree (rounding:
-    each step's estimate moves by more than the tolerance) are none, and the gradient is NOT
-    CHECKED rather than failed; a gradient that is no number fails whatever its references."""
+    """The check's verdict on its own reference, derivative by derivative: differences that agree
+    at two successive steps are a derivative, and a gradient off from them FAILS; differences that
+    never agree (rounding: each step's estimate moves by more than the tolerance) are none for a
+    gradient within their scatter, which is NOT CHECKED rather than failed, but a gradient far
+    outside their scatter FAILS; a gradient that is no number fails whatever its references, and
+    references that are no numbers check nothing."""
     import math
     from tlpgen.optimizer.solve import GRADIENT_TOL, MIN_STEP, against_differences
-    error = lambda exact, ref: abs(exact["d_x"] - ref["d_x"]) / abs(ref["d_x"])
-    exact = {"d_x": 1.0, "x": 3.0}
-    converged = lambda h: {"d_x": 1.1 + h ** 2}            # within 1e-6 of each other from h = 1e-4 on
-    err, note, referenced = against_differences(exact, converged, error, 1e-3)
+    entries = lambda exact, ref: np.array([abs(exact["d_x"] - ref["d_x"]) / abs(ref["d_x"]), abs(exact["d_y"] - ref["d_y"])])
+    exact = {"d_x": 1.0, "d_y": 2.0}
+    converged = lambda h: {"d_x": 1.1 + h ** 2, "d_y": 2.0}      # within 1e-6 of each other from h = 1e-4 on
+    err, note, referenced = against_differences(exact, converged, entries, 1e-3)
     assert referenced and err > GRADIENT_TOL and "the closest of those from 0.001 down to 1e-06" in note
-    rounding = lambda h: {"d_x": 1.0 + MIN_STEP / h * (-1) ** round(math.log10(h))}   # noise of 1e-6 / h, sign flipping
-    err, note, referenced = against_differences(exact, rounding, error, 1e-3)
-    assert not referenced and err > GRADIENT_TOL and note.startswith("no reference: central differences at relative "
-                                                                         "steps from 0.001 down to 1e-06 disagree"), note
-    err, _, referenced = against_differences({"d_x": math.nan, "x": 3.0}, rounding, error, 1e-3)
-    assert referenced and math.isnan(err)
-    assert against_differences(exact, lambda h: {"d_x": 1.0 + 1e-9}, error, 1e-3)[1:] == ("", True)
+    rounding = lambda h: {"d_x": 1.0 + MIN_STEP / h * (-1) ** round(math.log10(h)), "d_y": 2.0}   # noise 1e-6 / h
+    err, note, referenced = against_differences(exact, rounding, entries, 1e-3)
+    assert not referenced and err > GRADIENT_TOL
+    assert note.startswith("no reference for 1 of 2 derivatives: their differences at relative steps from 0.001 down "
+                           "to 1e-06 disagree among themselves by 1.09e-02 or more"), note
+    assert note.endswith("the other 1 agree within 0.00e+00"), note
+    assert against_differences({**exact, "d_x": 3.0}, rounding, entries, 1e-3)[2]               # far outside: wrong
+    assert against_differences({**exact, "d_y": 2.1}, rounding, entries, 1e-3)[2]               # converged y is off
+    err, note, referenced = against_differences({**exact, "d_x": math.nan}, rounding, entries, 1e-3)
+    assert referenced and math.isnan(err) and note == ""
+    err, note, referenced = against_differences(exact, lambda h: {"d_x": math.nan, "d_y": 2.0}, entries, 1e-3)
+    assert not referenced and "are no numbers" in note
+    assert against_differences(exact, lambda h: {"d_x": 1.0 + 1e-9, "d_y": 2.0}, entries, 1e-3)[1:] == ("", True)
 
 
-def test_the_check_of_a_stiff_tendon_with_its_pretension_given_is_not_checked_at_rest(tmp_path, capsys):
-    """Model 1 with its rest tension given as the pretension and a tendon EA of 1e11 N: the tension
-    barely moves along EA, and the at-rest quantities' differences at 1e-3 to 1e-6 disagree among
-    themselves (seen by 0.93): the check says NOT CHECKED (exit 1), not FAILS; at 1e10 N it passes."""
+def test_the_check_of_a_stiff_tendon_with_its_pretension_given_is_not_checked_at_rest(tmp_path, capsys, monkeypatch):
+    """Model 1 with its rest tension given as the pretension and a tendon EA of 1e11 N: the surge
+    period barely moves along EA (5e-5 of itself per unit relative change), and its differences at
+    1e-3 to 1e-6 disagree among themselves (seen by 6e-5): the check says NOT CHECKED (exit 1), not
+    FAILS; the surge period's gradient doubled there FAILS (it is outside its references' scatter),
+    and the heave period's off by 1e-5 FAILS (its differences agree); at 1.5e9 N it passes (seen 2e-8)."""
     import dataclasses
+    import tlpgen.optimizer.solve as solve
     from tlpgen.gradients import at_rest
     model1 = Platform.preset("model1")
     pretension = float(at_rest(model1)["tension"][0])
-    lines = {}
-    for ea in (1e10, 1e11):
+
+    def check(ea, period=None, factor=1.0):
         dataclasses.replace(model1, pretension=pretension, tether_ea=ea, name="given").to_yaml(tmp_path / "given.yaml")
         data = {"platform": str(tmp_path / "given.yaml"), "objective": "displacement",
                 "variables": {"tether_ea": [ea / 2, 2 * ea]}, "constraints": {"tension_min": 1e5}}
         (tmp_path / "stiff.yaml").write_text(yaml.safe_dump(data))
+
+        def altered(*args, **kw):
+            out = at_rest(*args, **kw)
+            if period:
+                out["d_periods"][period] = out["d_periods"][period] * factor
+            return out
+        monkeypatch.setattr(solve, "at_rest", altered)
         code = main(["optimize", str(tmp_path / "stiff.yaml"), "--check-gradients"])
-        lines[ea] = code, capsys.readouterr().out.splitlines()[0]
-    assert lines[1e10][0] == 0 and "NOT CHECKED" not in lines[1e10][1] and "FAILS" not in lines[1e10][1], lines
-    assert lines[1e11][0] == 1 and ": NOT CHECKED (no reference: central differences" in lines[1e11][1], lines
-    assert "FAILS" not in lines[1e11][1]
+        return code, capsys.readouterr().out.splitlines()[0]
+    code, line = check(1.5e9)
+    assert code == 0 and "NOT CHECKED" not in line and "FAILS" not in line, line
+    code, line = check(1e11)
+    assert code == 1 and ": NOT CHECKED (no reference for 1 of 10 derivatives" in line and "FAILS" not in line, line
+    for period, factor in (("surge", 2.0), ("heave", 1 + 1e-5)):
+        code, line = check(1e11, period, factor)
+        assert code == 1 and ": FAILS (more than 1e-06)" in line, (period, line)
 
 
 @pytest.mark.parametrize("field, value", [("tether_ea", 1.0e16), ("mass", 1.1793e7)])

@@ -279,6 +279,17 @@ def test_rhs_tangents_refuse_bad_input_in_one_line():
         tg.check(MODEL1, None, ("diameter",))
 
 
+def test_the_check_of_a_stiff_design_steps_finer_than_its_run_and_passes():
+    """Model 1 with tendons of 1e10 N: its heave period (0.74 s) wants a step under the check run's
+    0.1 s (a run at 0.1 s is refused); the check takes a tenth of it, says so, and its gradient
+    agrees with the differences there (a regular wave of 2 m, 9.5 s: taut)."""
+    from tlpgen.sea import Regular
+    stiff = dataclasses.replace(MODEL1, tether_ea=1e10)
+    error, what, referenced = tg.check(stiff, Regular(height=2.0, period=9.5), ("tether_ea", "draft"))
+    assert "RK4 at dt 0.073 s (a tenth of the shortest natural period, 0.738 s)" in what, what
+    assert referenced and error <= tg.CHECK_TOL, (error, what)
+
+
 def test_backends_agree():
     case = wave(2.0)
     a, b = (tg.time_domain(MODEL1, case, ("diameter", "tether_ea"), backend=be, **RK4) for be in ("sympy", "casadi"))

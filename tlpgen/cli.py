@@ -213,7 +213,7 @@ def cmd_optimize(args):
                 if g["spectral"] is not None
                 else "gradient check (frequency domain): not available (no design sea state: give sea: in the file)",
                 line("time domain: a run's means, sigmas, peaks, KS tension minimum", g["time_domain"], TIME_GRADIENT_TOL,
-                     g["time_domain_note"]) if g["time_domain"] is not None
+                     g["time_domain_note"], g["time_domain_referenced"]) if g["time_domain"] is not None
                 else f"gradient check (time domain): not available ({g['time_domain_note']})"])
         checked = [(g["at_rest"], GRADIENT_TOL), (g["spectral"], GRADIENT_TOL), (g["time_domain"], TIME_GRADIENT_TOL)]
         passed = all(err <= tol for err, tol in checked if err is not None)     # NaN passes nothing

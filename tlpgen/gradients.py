@@ -241,12 +241,17 @@ def relative_error(exact: dict, fd: dict) -> float:
     each quantity's (a DOF of the equilibrium, a leg's tension, a period) relative to its largest
     change per unit relative change of a field, x df/dx, or to :data:`NEGLIGIBLE` of its value
     (:data:`NEGLIGIBLE_POSITION` for the equilibrium); x is the field's scale (tlpgen.dual.field_scales)."""
+    return largest(relative_errors(exact, fd))
+
+
+def relative_errors(exact: dict, fd: dict) -> np.ndarray:
+    """:func:`relative_error`'s differences one by one, a quantity's along each field (:func:`relative_entries`)."""
     check_pair("gradients", exact, (fd,), ("d_equilibrium", "d_tension", "d_periods"))
     x = field_scales(exact["field_values"])
     rows = [(exact["d_equilibrium"][i], fd["d_equilibrium"][i], NEGLIGIBLE_POSITION / NEGLIGIBLE) for i in range(3)]
     rows += [(exact["d_tension"][i], fd["d_tension"][i], exact["tension"][i]) for i in range(len(exact["tension"]))]
     rows += [(exact["d_periods"][k], fd["d_periods"][k], exact["periods"][k]) for k in exact["d_periods"]]
-    return worst_relative(rows, x)
+    return relative_entries(rows, x)
 
 
 def check_pair(module: str, exact, refs, keys) -> None:
@@ -261,18 +266,56 @@ def check_pair(module: str, exact, refs, keys) -> None:
 
 
 def worst_relative(rows, x) -> float:
-    """The largest of |a - b| x / max(|b| x, NEGLIGIBLE |v|) over rows (a, b, v): a quantity's two
-    gradients along the fields (of values x) and its value; a row whose two gradients are both
-    below NEGLIGIBLE |v| agrees (0: both say the quantity does not move, a difference's rounding
-    is no error of the gradient)."""
+    """The largest of :func:`relative_entries`."""
+    return largest(relative_entries(rows, x))
+
+
+def relative_entries(rows, x) -> np.ndarray:
+    """|a - b| x / max(max |b| x, NEGLIGIBLE |v|) over rows (a, b, v), one per row and field, in
+    order: a quantity's two gradients along the fields (of values x) and its value; a row whose two
+    gradients are both below NEGLIGIBLE |v| agrees (0: both say the quantity does not move, a
+    difference's rounding is no error of the gradient), and one with a gradient that is no number
+    agrees with nothing (NaN)."""
     def one(a, b, v):
+        shape = np.broadcast(a, b, x).shape
         if not (np.all(np.isfinite(a)) and np.all(np.isfinite(b))):
-            return math.nan                          # a gradient that is no number agrees with nothing
+            return np.full(shape, math.nan)
         floor = NEGLIGIBLE * abs(v)
         if max(np.max(np.abs(a) * x), np.max(np.abs(b) * x)) < floor:
-            return 0.0
-        return np.max(np.abs(a - b) * x) / max(np.max(np.abs(b) * x), floor)
-    return largest(one(np.asarray(a), np.asarray(b), v) for a, b, v in rows)
+            return np.zeros(shape)
+        return np.broadcast_to(np.abs(a - b) * x / max(np.max(np.abs(b) * x), floor), shape)
+    entries = [np.ravel(one(np.asarray(a, float), np.asarray(b, float), v)) for a, b, v in rows]
+    return np.concatenate(entries) if entries else np.zeros(0)
+
+
+SCATTER = 10.0   # a gradient farther than this many times its differences' spread from the closest is wrong
+                 # (assumption: their rounding at successive steps is correlated, so the spread understates it;
+                 # seen: model 1's pitch period along a tendon weight of 0, 4.3e-5 from the closest of
+                 # differences that are rounding, those at 1e-3 and 1e-4 3.9e-5 apart)
+
+
+def reference_verdict(exact: dict, refs, steps, entries, tol) -> tuple:
+    """Whether a gradient farther than ``tol`` from every reference (differences at ``steps``) is
+    wrong: (True, "") if one of its derivatives is (``entries(exact, ref)``, one difference a
+    derivative) no number, or off from differences that agree with each other at two successive
+    steps within ``tol``, or farther from the closest than SCATTER times they differ; else
+    (False, why): the derivatives it is off in have differences that never agree, within whose
+    scatter it lies, so they are rounding (or a kink) and no reference for it."""
+    own = entries(exact, exact)                               # NaN where the gradient is no number
+    off = np.fmin.reduce([entries(exact, r) for r in refs])   # each derivative's closest reference
+    as_exact = lambda r: {**exact, **{k: v for k, v in r.items() if k.startswith("d_")}}
+    spread = (np.fmin.reduce([entries(as_exact(a), b) for a, b in zip(refs, refs[1:])]) if len(refs) > 1
+              else np.full(own.shape, math.nan))
+    bad = ~(off <= tol)
+    if not bad.any() or (bad & (np.isnan(own) | (spread <= tol) | (off > SCATTER * spread))).any():
+        return True, ""
+    fine = off[~bad]
+    scatter = np.nanmin(spread[bad]) if np.isfinite(spread[bad]).any() else math.nan
+    return False, (f"no reference for {int(bad.sum())} of {bad.size} derivatives: their differences at relative steps "
+                   f"from {steps[0]:g} down to {steps[-1]:g} "
+                   + (f"disagree among themselves by {scatter:.2e} or more" if not math.isnan(scatter) else "are no numbers")
+                   + ", and the gradient lies within that: they are rounding (or a kink)"
+                   + (f"; the other {fine.size} agree within {np.max(fine):.2e}" if fine.size else ""))
 
 
 def largest(values) -> float:

@@ -86,7 +86,7 @@ def simulate(platform: Platform, case: LoadCase, settings: RunSettings | None = 
     from .compiled import Handle
     run_work(rhs_count(s, n, h_max), rhs_cost(Handle(model.lib, run)), f"a run of {s.duration:g} s at dt = {s.dt:g} s"
              f" ({s.method}, {len(components)} wave components, {kin_grid.describe() if kin_grid else 'summed directly'})",
-             "shorten it, use fewer wave components (a larger WaveDT or narrower cut-offs), the kinematics "
+             "shorten it, use fewer wave components (a shorter WaveTMax, a larger WaveDT or narrower cut-offs), the kinematics "
              "grid, or fewer RK4 substeps", announce=progress)
     events = np.empty((event_rows(n), len(c.events)))   # room for the slack events (a count beyond)
     reached = np.zeros(1)

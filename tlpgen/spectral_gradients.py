@@ -27,7 +27,8 @@ import numpy as np
 from .compiled import CompiledModel
 from .dual import field_scales, value_and_tangent
 from .errors import InputError, check_number
-from .gradients import MORISON_C, Seeded, at_rest, check_fields, check_pair, parameter_tangents, richardson, worst_relative
+from .gradients import (MORISON_C, Seeded, at_rest, check_fields, check_pair, largest, parameter_tangents,
+                        relative_entries, richardson)
 from .options import ModelOptions
 from .params import Platform
 from .rao import excitation_model
@@ -281,7 +282,11 @@ def finite_differences(platform: Platform, sea, fields, omegas, options: ModelOp
 def relative_error(exact: dict, fd: dict) -> float:
     """The largest difference of two spectral gradients, each quantity's relative to its largest
     change per unit relative change of a field, x df/dx, or to NEGLIGIBLE of its value."""
+    return largest(relative_errors(exact, fd))
+
+
+def relative_errors(exact: dict, fd: dict) -> np.ndarray:
+    """:func:`relative_error`'s differences one by one, a quantity's along each field."""
     check_pair("spectral_gradients", exact, (fd,), [f"d_{k}" for k in KEYS])
-    return worst_relative([row for k in KEYS
-                           for row in zip(exact[f"d_{k}"], fd[f"d_{k}"], exact[k])],
-                          field_scales(exact["field_values"]))
+    return relative_entries([row for k in KEYS for row in zip(exact[f"d_{k}"], fd[f"d_{k}"], exact[k])],
+                            field_scales(exact["field_values"]))

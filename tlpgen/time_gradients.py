@@ -47,7 +47,8 @@ from .contract import contract
 from .dual import field_scales, value_and_tangent
 from .errors import InputError, SimulationError, check_integer, check_number
 from .gradients import (MORISON_C, NEGLIGIBLE, NEGLIGIBLE_POSITION, NEGLIGIBLE_TENSION, Seeded, check_fields,
-                        check_pair, equilibrium_tangents, largest, parameter_tangents, richardson, worst_relative)
+                        check_pair, equilibrium_tangents, largest, parameter_tangents, reference_verdict,
+                        relative_entries, richardson, worst_relative)
 from .options import ModelOptions, check_options, settings_and_options
 from .params import LoadCase, Platform
 from .sim import simulate, starts_at_equilibrium
@@ -254,6 +255,13 @@ def relative_error(exact: dict, *fds: dict) -> float:
     return largest(closest(k) for k in KEYS)
 
 
+def relative_errors(exact: dict, fd: dict) -> np.ndarray:
+    """:func:`relative_error`'s differences against one reference one by one, a statistic's row along each field."""
+    check_pair("time_gradients", exact, (fd,), [f"d_{k}" for k in KEYS])
+    return np.concatenate([relative_entries(list(zip(np.atleast_2d(exact[f"d_{k}"]), np.atleast_2d(fd[f"d_{k}"]),
+                                                     _scale(exact, k))), exact["field_scales"]) for k in KEYS])
+
+
 def _scale(exact, k):
     """A statistic's rows' values as relative_error weighs them: |value|, a motion's at least
     NEGLIGIBLE_POSITION / NEGLIGIBLE, a tension's NEGLIGIBLE_TENSION / NEGLIGIBLE."""
@@ -278,6 +286,8 @@ CHECK_STEPS = (1e-4, 1e-5, 1e-6)   # the differences' relative steps: at 1e-4 a 
                              # inside it (model 1 in Hs 1.65 m: its 10th and 11th surge peaks, 1.2e-5 m apart, swap at a
                              # relative change of the diameter of 2.9e-6); at 1e-5 and 1e-6 a second-order mean in a
                              # small sea rounds (heave's at Hs 0.01 m: 1e-3 off)
+CHECK_TOL = 1e-4             # the largest relative error that passes (issue 26's target: whole runs' differences
+                             # carry more noise than those at rest)
 HALVINGS = 12                # the check's sea height halved at most this often to find the tendons taut
 
 
@@ -288,7 +298,7 @@ def check(platform: Platform, sea, fields, options: ModelOptions | None = None) 
     in a steep sea that no step of differences avoids them all (MODEL.md 10.4): where the design
     sea slackens the tendons, the check runs the same spectrum at its height halved until they
     stay taut (the gradient is the same code), and says so. Returns (the largest relative error,
-    what was compared)."""
+    what was compared, whether the differences are a reference: tlpgen.gradients.reference_verdict)."""
     import dataclasses
     from .sea import SeaState
     if not isinstance(sea, SeaState):
@@ -296,7 +306,10 @@ def check(platform: Platform, sea, fields, options: ModelOptions | None = None) 
     if hasattr(sea, "tmax"):
         sea = dataclasses.replace(sea, tmax=CHECK_RUN["duration"])
     case = LoadCase(wave_height=0.0, wind_speed=0.0)
-    run = lambda s, f: time_domain(platform, case, f, options=options, sea=s, **CHECK_RUN)
+    # a stiff design's heave period (0.74 s at a tendon EA of 1e10 N on model 1) wants a finer step than the run's 0.1 s
+    shortest = float(CompiledModel(platform, case, options or MORISON_C, 0.0).natural_periods().min())
+    settings = dict(CHECK_RUN, dt=min(CHECK_RUN["dt"], float(f"{0.99 * shortest / 10:.2g}")))
+    run = lambda s, f: time_domain(platform, case, f, options=options, sea=s, **settings)
     events, checked = len(run(sea, ())["result"].events), sea
     if events and hasattr(sea, "hs") and getattr(sea, "gamma", None) == "DEFAULT":   # the same shape at any height
         from .sea import default_peak_shape
@@ -308,10 +321,12 @@ def check(platform: Platform, sea, fields, options: ModelOptions | None = None) 
             break
     exact = run(checked, fields)
     taut = not len(exact["result"].events)
-    hold = dict(options=options, sea=checked, t_start=exact["t_start"], ks_rho=exact["ks_rho"], **CHECK_RUN)
+    hold = dict(options=options, sea=checked, t_start=exact["t_start"], ks_rho=exact["ks_rho"], **settings)
     fds = [finite_differences(platform, case, fields, step, **hold) for step in CHECK_STEPS]
     what = (f"{CHECK_RUN['duration'] - CHECK_RUN['ramp']:g} s of {checked.describe()} (a {CHECK_RUN['duration']:g} s "
-            f"record) after a {CHECK_RUN['ramp']:g} s ramp, RK4; differences at relative steps of "
+            f"record) after a {CHECK_RUN['ramp']:g} s ramp, RK4"
+            + ("" if settings["dt"] == CHECK_RUN["dt"] else f" at dt {settings['dt']:g} s (a tenth of the shortest natural "
+               f"period, {shortest:.3g} s)") + f"; differences at relative steps of "
             f"{', '.join(f'{h:g}' for h in CHECK_STEPS)}, per statistic the closest")
     if checked is not sea:
         what += (f"; the design sea (Hs {sea.hs:g} m) slackens the tendons ({events} slack events), where a run is no "
@@ -324,4 +339,6 @@ def check(platform: Platform, sea, fields, options: ModelOptions | None = None) 
         what += (f"; {len(below)} of {len(KEYS)} statistics move less than whole runs' differences resolve "
                  f"({NEGLIGIBLE_POSITION:g} m or rad, {NEGLIGIBLE_TENSION:g} N per unit relative change), not compared: "
                  f"{', '.join(below)}")
-    return relative_error(exact, *fds), what
+    error = relative_error(exact, *fds)
+    referenced, why = reference_verdict(exact, fds, CHECK_STEPS, relative_errors, CHECK_TOL)
+    return error, what + (f"; {why}" if why else ""), referenced

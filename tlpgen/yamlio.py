@@ -11,7 +11,8 @@ from .errors import InputError
 
 YAML_LIMIT = 2 ** 20      # bytes of a platform or sweep file (1 MiB: a thousand times what one needs)
 DEPTH_LIMIT = 32          # nesting of mappings and lists
-MAX_DIGITS = 400          # digits of an integer (a seed, a count or a number of units needs far fewer)
+MAX_DIGITS = 308          # digits of an integer (a seed, a count or a number of units needs far fewer; past
+                          # 308 it is no float either)
 
 
 class _Refused(Exception):
@@ -53,7 +54,7 @@ def _loader():
                 seen[key] = key_node.start_mark.line
             return super().construct_mapping(node, deep=deep)
 
-    float_re = re.compile(r"""^(?:[-+]?(?:\d[\d_]*)?\.?\d[\d_]*(?:[eE][-+]?\d+)?
+    float_re = re.compile(r"""^(?:[-+]?(?:\.\d[\d_]*|\d[\d_]*(?:\.[\d_]*)?)(?:[eE][-+]?\d+)?
                               |[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN))$""", re.X)
     resolvers = {k: [r for r in v if r[0] != "tag:yaml.org,2002:float"] for k, v in Loader.yaml_implicit_resolvers.items()}
     Loader.yaml_implicit_resolvers = resolvers
@@ -62,19 +63,30 @@ def _loader():
     resolvers = {k: [r for r in v if r[0] != "tag:yaml.org,2002:int"] for k, v in Loader.yaml_implicit_resolvers.items()}
     Loader.yaml_implicit_resolvers = resolvers
     Loader.add_implicit_resolver("tag:yaml.org,2002:int", re.compile(r"^[-+]?[0-9]+$"), list("-+0123456789"))
+    def shown(node):
+        return f"{node.value:.40}{'...' if len(node.value) > 40 else ''}" if node.value else "''"
+
     def integer(loader, node):
         digits = loader.construct_scalar(node)
         n = len(digits.lstrip("+-"))
         if n > MAX_DIGITS:      # Python's int refuses past 4300 digits, with a ValueError
             raise _Refused(f"an integer of {n} digits: more than the {MAX_DIGITS} any value here needs", node.start_mark)
-        return int(digits, 10)
+        try:
+            return int(digits, 10)
+        except ValueError:      # an explicit !!int tag on what is no integer
+            raise _Refused(f"{shown(node)}: tagged an integer (!!int), but not one", node.start_mark) from None
     Loader.add_constructor("tag:yaml.org,2002:int", integer)
 
     def real(loader, node):
-        value = loader.construct_yaml_float(node)
+        try:
+            value = loader.construct_yaml_float(node)
+        except (ValueError, IndexError):    # an explicit !!float tag on what is no number
+            raise _Refused(f"{shown(node)}: tagged a number (!!float), but not one", node.start_mark) from None
         if value in (float("inf"), float("-inf")) and "inf" not in node.value.lower():    # 1e400, or 5000 digits
-            raise _Refused(f"{node.value:.40}{'...' if len(node.value) > 40 else ''}: a number past a double's range "
-                           "(magnitude at most 1.8e308)", node.start_mark)
+            raise _Refused(f"{shown(node)}: a number past a double's range (magnitude at most 1.8e308)", node.start_mark)
+        if value == 0 and re.search(r"[1-9]", node.value.lower().split("e")[0]):           # 1e-400
+            raise _Refused(f"{shown(node)}: a number too small for a double (magnitude at least 5e-324, or 0)",
+                           node.start_mark)
         return value
     Loader.add_constructor("tag:yaml.org,2002:float", real)
     for first in "-+0123456789":      # digits alone are an integer, not a float

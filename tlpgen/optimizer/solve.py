@@ -10,7 +10,7 @@ import numpy as np
 
 from ..dual import Dual, value_and_tangent
 from ..errors import InputError
-from ..gradients import Seeded, at_rest, finite_differences, relative_error
+from ..gradients import Seeded, at_rest, finite_differences, largest, reference_verdict, relative_errors
 from ..params import DOF
 from .. import time_gradients
 from ..spectral_gradients import spectral
@@ -18,7 +18,7 @@ from .spec import CONSTRAINTS
 
 MAX_ITER = 100      # SLSQP's iterations
 GRADIENT_TOL = 1e-6        # the gradient check: the largest relative error that passes (issue 26's target)
-TIME_GRADIENT_TOL = 1e-4   # the same of the time domain's (issue 26's target: whole runs' differences carry more noise)
+TIME_GRADIENT_TOL = time_gradients.CHECK_TOL   # the same of the time domain's
 MIN_STEP = 1e-6     # the gradient check's smallest relative step of differences (the equilibrium's and the drag
                     # fixed point's residuals, 1e-14 and 1e-13 relative, leave them 1e-8 and 1e-7 of noise there)
 HEAVE_SHARE = 0.05  # the equilibrium's heave within this share of the draft (assumption: a hull more than 5 % of
@@ -199,51 +199,45 @@ def check_gradients(spec: dict, x=None) -> dict:
     platform = platform_at(spec, spec["start"] if x is None else x)
     exact = at_rest(platform, spec["fields"], spec["options"])
     at_rest_error, at_rest_note, at_rest_referenced = against_differences(
-        exact, lambda step: finite_differences(platform, spec["fields"], spec["options"], step=step), relative_error,
+        exact, lambda step: finite_differences(platform, spec["fields"], spec["options"], step=step), relative_errors,
         1e-3)
     out = dict(at_rest=at_rest_error, at_rest_note=at_rest_note, at_rest_referenced=at_rest_referenced, spectral=None,
-               spectral_note="", spectral_referenced=True,
+               spectral_note="", spectral_referenced=True, time_domain_referenced=True,
                variables=len(spec["fields"]), time_domain=None,
                time_domain_note="no design sea state: give sea: in the file")
     if spec.get("sea") is not None:
         exact = spectral(platform, spec["sea"], spec["fields"], spec["options"], omegas=spec["omegas"])
         out["spectral"], out["spectral_note"], out["spectral_referenced"] = against_differences(
             exact, lambda step: sg.finite_differences(platform, spec["sea"], spec["fields"], spec["omegas"],
-                                                      spec["options"], step=step), sg.relative_error, 1e-4)
-        out["time_domain"], out["time_domain_note"] = time_gradients.check(platform, spec["sea"], spec["fields"],
-                                                                          spec["options"])
+                                                      spec["options"], step=step), sg.relative_errors, 1e-4)
+        out["time_domain"], out["time_domain_note"], out["time_domain_referenced"] = time_gradients.check(
+            platform, spec["sea"], spec["fields"], spec["options"])
     return out
 
 
-def against_differences(exact, differences, error, step):
-    """(error, note, referenced): ``error(exact, differences(step))``, and while that is above
-    GRADIENT_TOL (or no number) the differences' at a tenth of the step, down to MIN_STEP, the
-    closest kept (the note then names its step): near a slack tendon the quantities bend so
-    sharply that Richardson's differences at the first step miss their derivative by more than the
-    gradient does (model 1 at 1.178e7 kg, d T_surge / d mass: 0.30 off at 1e-3, 1.4e-4 at 1e-4,
-    1.4e-8 at 1e-5), and the check is of the gradient, not of its reference. Each reference is an
-    estimate of the same derivative of its own, so agreeing with one of them is no looser a check.
-    Where none is close, ``referenced`` says whether the differences are a reference at all: two
-    of them at successive steps agree within GRADIENT_TOL (a gradient off from converged
-    differences fails); if no two do, they are rounding (a tendon EA of 1e11 N and more with the
-    pretension given, a tendon weight of 0, a mass at the buoyancy's limit: the quantities move
-    less along the field than differences resolve) and the gradient is not checked."""
-    refs = [differences(step)]
-    best, used, h = error(exact, refs[0]), step, step
-    while not best <= GRADIENT_TOL and h / 10 >= MIN_STEP * (1 - 1e-9):
-        h /= 10
-        refs.append(differences(h))
-        err = error(exact, refs[-1])
+def against_differences(exact, differences, entries, step):
+    """(error, note, referenced): the largest of ``entries(exact, differences(step))`` (each
+    derivative's relative difference), and while that is above GRADIENT_TOL (or no number) the
+    same against differences at a tenth of the step, down to MIN_STEP, the closest kept (the note
+    then names its step): near a slack tendon the quantities bend so sharply that Richardson's
+    differences at the first step miss their derivative by more than the gradient does (model 1
+    at 1.178e7 kg, d T_surge / d mass: 0.30 off at 1e-3, 1.4e-4 at 1e-4, 1.4e-8 at 1e-5), and the
+    check is of the gradient, not of its reference. Each reference is an estimate of the same
+    derivative of its own, so agreeing with one of them is no looser a check. Where none is close,
+    ``referenced`` is tlpgen.gradients.reference_verdict's: whether the differences are a
+    reference for the derivatives the gradient is off in (a tendon EA of 1e11 N with the
+    pretension given: its tensions' differences are rounding, and the gradient is not checked)."""
+    refs, steps = [differences(step)], [step]
+    best, used = largest(entries(exact, refs[0])), step
+    while not best <= GRADIENT_TOL and steps[-1] / 10 >= MIN_STEP * (1 - 1e-9):
+        steps.append(steps[-1] / 10)
+        refs.append(differences(steps[-1]))
+        err = largest(entries(exact, refs[-1]))
         if err < best or math.isnan(best):
-            best, used = err, h
-    note = "" if used == step else (f"differences at a relative step of {used:g}, the closest of those from {step:g} "
-                                    f"down to {h:g}")
-    if best <= GRADIENT_TOL or math.isnan(best) or len(refs) < 2:     # a gradient that is no number fails
+            best, used = err, steps[-1]
+    note = "" if used == step or math.isnan(best) else (
+        f"differences at a relative step of {used:g}, the closest of those from {step:g} down to {steps[-1]:g}")
+    if best <= GRADIENT_TOL:
         return best, note, True
-    # each pair's spread measured as the gradient's error is: the first's derivatives in exact's place
-    spread = min((e for e in (error({**exact, **{k: v for k, v in a.items() if k.startswith("d_")}}, b)
-                               for a, b in zip(refs, refs[1:])) if not math.isnan(e)), default=math.nan)
-    if spread <= GRADIENT_TOL:
-        return best, note, True
-    return best, (f"no reference: central differences at relative steps from {step:g} down to {h:g} disagree among "
-                  f"themselves by {spread:.2e} or more: they are rounding (or a kink), no derivative to check against"), False
+    referenced, why = reference_verdict(exact, refs, steps, entries, GRADIENT_TOL)
+    return best, why or note, referenced

@@ -4,6 +4,7 @@ gradients it uses match central differences, its time-domain check runs, and eve
 one line with exit 2."""
 import json
 import os
+import re
 from importlib.resources import files
 from pathlib import Path
 
@@ -421,7 +422,7 @@ def test_the_check_refines_its_differences_where_the_quantities_bend_sharply(tmp
     assert main(["optimize", str(tmp_path / "slack.yaml"), "--check-gradients"]) == 0
     line = capsys.readouterr().out.splitlines()[0]
     assert float(line.split("error ")[1].split()[0]) < 1e-6, line
-    assert "(differences at a relative step of 1e-05, the closest of those from 0.001 down to 1e-05)" in line, line
+    assert "(differences at relative steps from 0.001 down to 1e-05, per derivative the closest)" in line, line
 
 
 def test_a_check_whose_differences_never_converge_says_not_checked_and_one_off_converged_ones_fails():
@@ -437,17 +438,22 @@ def test_a_check_whose_differences_never_converge_says_not_checked_and_one_off_c
     exact = {"d_x": 1.0, "d_y": 2.0}
     converged = lambda h: {"d_x": 1.1 + h ** 2, "d_y": 2.0}      # within 1e-6 of each other from h = 1e-4 on
     err, note, referenced = against_differences(exact, converged, entries, 1e-3)
-    assert referenced and err > GRADIENT_TOL and "the closest of those from 0.001 down to 1e-06" in note
+    assert referenced and err > GRADIENT_TOL and note == "differences at relative steps from 0.001 down to 1e-06, per " \
+                                                         "derivative the closest"
     rounding = lambda h: {"d_x": 1.0 + MIN_STEP / h * (-1) ** round(math.log10(h)), "d_y": 2.0}   # noise 1e-6 / h
     err, note, referenced = against_differences(exact, rounding, entries, 1e-3)
-    assert not referenced and err > GRADIENT_TOL
-    assert note.startswith("no reference for 1 of 2 derivatives: their differences at relative steps from 0.001 down "
-                           "to 1e-06 disagree among themselves by 1.09e-02 or more"), note
-    assert note.endswith("the other 1 agree within 0.00e+00"), note
+    assert not referenced and err == pytest.approx(1e-3 / (1 - 1e-3))
+    assert note == ("no reference for 1 of 2 derivatives: their differences at relative steps from 0.001 down to 1e-06 "
+                    "never agree within 1e-06 (the worst derivative 1.00e-03 off the closest, its differences 1.09e-02 "
+                    "apart), and the gradient is within 10 times their spread of them: rounding (or a kink)"), note
     assert against_differences({**exact, "d_x": 3.0}, rounding, entries, 1e-3)[2]               # far outside: wrong
-    assert against_differences({**exact, "d_y": 2.1}, rounding, entries, 1e-3)[2]               # converged y is off
+    err, _, referenced = against_differences({**exact, "d_y": 2.1}, rounding, entries, 1e-3)      # converged y is off
+    assert referenced and err == pytest.approx(0.1)                      # the error of the derivative it fails on
+    # every derivative agrees with one reference or another: it passes, whichever step each one's is
+    mixed = lambda h: {"d_x": 1.0 if h == 1e-3 else 1.2, "d_y": 2.0 if h == 1e-4 else 2.5}
+    assert against_differences(exact, mixed, entries, 1e-3)[::2] == (0.0, True)
     err, note, referenced = against_differences({**exact, "d_x": math.nan}, rounding, entries, 1e-3)
-    assert referenced and math.isnan(err) and note == ""
+    assert referenced and math.isnan(err) and note == "the gradient is no number in 1 of 2 derivatives"
     err, note, referenced = against_differences(exact, lambda h: {"d_x": math.nan, "d_y": 2.0}, entries, 1e-3)
     assert not referenced and "are no numbers" in note
     assert against_differences(exact, lambda h: {"d_x": 1.0 + 1e-9, "d_y": 2.0}, entries, 1e-3)[1:] == ("", True)
@@ -455,9 +461,9 @@ def test_a_check_whose_differences_never_converge_says_not_checked_and_one_off_c
 
 def test_the_check_of_a_stiff_tendon_with_its_pretension_given_is_not_checked_at_rest(tmp_path, capsys, monkeypatch):
     """Model 1 with its rest tension given as the pretension and a tendon EA of 1e11 N: the surge
-    period barely moves along EA (5e-5 of itself per unit relative change), and its differences at
-    1e-3 to 1e-6 disagree among themselves (seen by 6e-5): the check says NOT CHECKED (exit 1), not
-    FAILS; the surge period's gradient doubled there FAILS (it is outside its references' scatter),
+    period barely moves along EA (5e-5 of itself per unit relative change) and the tensions not at
+    all, and their differences at 1e-3 to 1e-6 never agree (rounding; seen for 5 of the 10
+    derivatives): the check says NOT CHECKED (exit 1), not FAILS; the surge period's gradient doubled there FAILS (it is outside its references' scatter),
     and the heave period's off by 1e-5 FAILS (its differences agree); at 1.5e9 N it passes (seen 2e-8)."""
     import dataclasses
     import tlpgen.optimizer.solve as solve
@@ -482,10 +488,35 @@ def test_the_check_of_a_stiff_tendon_with_its_pretension_given_is_not_checked_at
     code, line = check(1.5e9)
     assert code == 0 and "NOT CHECKED" not in line and "FAILS" not in line, line
     code, line = check(1e11)
-    assert code == 1 and ": NOT CHECKED (no reference for 1 of 10 derivatives" in line and "FAILS" not in line, line
+    assert code == 1 and re.search(r": NOT CHECKED \(no reference for \d of 10 derivatives", line), line
+    assert "FAILS" not in line
     for period, factor in (("surge", 2.0), ("heave", 1 + 1e-5)):
         code, line = check(1e11, period, factor)
         assert code == 1 and ": FAILS (more than 1e-06)" in line, (period, line)
+
+
+def test_a_variable_at_zero_is_weighed_by_its_range_beside_another(tmp_path, capsys, monkeypatch):
+    """Model 1's tendon weight at 0 over [0, 1000] N/m beside the diameter (18 m): weighed by one
+    unit, a quantity's change along the weight was a millionth of its change along the diameter
+    and a sign-flipped derivative passed (helper-28); weighed by the bounds' 1000 N/m it FAILS,
+    and the true gradient passes."""
+    import tlpgen.optimizer.solve as solve
+    from tlpgen.gradients import design_scales
+    assert list(design_scales([0.0, 18.0], [(0.0, 1000.0), (16.0, 24.0)])) == [1000.0, 24.0]
+    data = {"platform": "model1", "hydro": "mcf", "objective": "displacement",
+            "variables": {"tendon_weight": [0.0, 1000.0], "diameter": [16.0, 24.0]}}
+    (tmp_path / "w.yaml").write_text(yaml.safe_dump(data))
+    real = solve.at_rest
+    for factor, verdict in ((1.0, 0), (-1.0, 1)):
+        def altered(*args, **kw):
+            out = real(*args, **kw)
+            if args[1:] and len(args[1]):
+                out["d_periods"]["pitch"] = np.array(out["d_periods"]["pitch"], float) * [factor, 1.0]
+            return out
+        monkeypatch.setattr(solve, "at_rest", altered)
+        assert main(["optimize", str(tmp_path / "w.yaml"), "--check-gradients"]) == verdict
+        line = capsys.readouterr().out.splitlines()[0]
+        assert ("FAILS" in line) == (verdict == 1) and "NOT CHECKED" not in line, line
 
 
 @pytest.mark.parametrize("field, value", [("tether_ea", 1.0e16), ("mass", 1.1793e7)])

@@ -170,7 +170,7 @@ def at_rest(platform: Platform, fields=(), options: ModelOptions | None = None, 
 
 
 def finite_differences(platform: Platform, fields, options: ModelOptions | None = None, step: float = 1e-3,
-                       backend: str = "sympy") -> dict:
+                       backend: str = "sympy", scales=None) -> dict:
     """Central differences of :func:`at_rest`'s values along each field, Richardson-extrapolated
     (:func:`richardson`; at h = 1e-3 a plain central difference's h^2 alone is 1e-4 of surge's
     period derivative): d_equilibrium, d_tension, d_periods as :func:`at_rest` gives them, the
@@ -179,14 +179,15 @@ def finite_differences(platform: Platform, fields, options: ModelOptions | None 
         v = at_rest(p, (), options, backend)
         return dict(equilibrium=v["equilibrium"], tension=v["tension"], **{f"period_{k}": t for k, t in v["periods"].items()})
     fields = check_fields(platform, fields)          # once: a generator is read once
-    d = richardson(platform, fields, values, step)
+    d = richardson(platform, fields, values, step, scales)
     return dict(fields=fields, d_equilibrium=d["equilibrium"], d_tension=d["tension"],
                 d_periods={k[7:]: v for k, v in d.items() if k.startswith("period_")})
 
 
-def richardson(platform: Platform, fields, values, step: float) -> dict:
+def richardson(platform: Platform, fields, values, step: float, scales=None) -> dict:
     """Central differences of ``values(platform)`` (a dict of numbers or arrays) along each field,
-    each a new platform, Richardson-extrapolated over a relative ``step`` and its half ((4 D(h/2)
+    each a new platform, Richardson-extrapolated over a relative ``step`` (of each field's scale,
+    tlpgen.dual.field_scales, or of ``scales``: the gradient check's design_scales) and its half ((4 D(h/2)
     - D(h)) / 3: an error of order h^4): per value, its derivatives (its shape x the fields). A
     field within a step of a bound of its range (a tendon weight of 0, a mass at the buoyancy's
     limit, a tendon EA at 1e16 N) is differenced away from it, (2 D(h/2) - D(h)): an error of
@@ -213,9 +214,13 @@ def richardson(platform: Platform, fields, values, step: float) -> dict:
         except InputError:
             return False
     cols = []
-    for f in fields:
+    if scales is not None:
+        scales = np.asarray(scales, float)
+        if scales.shape != (len(fields),) or not np.all(scales > 0):
+            raise InputError(f"scales = {scales!r:.80}: one positive scale per field ({len(fields)})")
+    for i, f in enumerate(fields):
         x = getattr(platform, f)
-        h = step * field_scales(x)
+        h = step * (field_scales(x) if scales is None else scales[i])
         below, above = valid(f, x - h), valid(f, x + h)
         if not (below or above):
             raise InputError(f"{f} = {x:g}: neither {x - h:g} nor {x + h:g} (a relative step of {step:g}) is a platform "
@@ -247,11 +252,25 @@ def relative_error(exact: dict, fd: dict) -> float:
 def relative_errors(exact: dict, fd: dict) -> np.ndarray:
     """:func:`relative_error`'s differences one by one, a quantity's along each field (:func:`relative_entries`)."""
     check_pair("gradients", exact, (fd,), ("d_equilibrium", "d_tension", "d_periods"))
-    x = field_scales(exact["field_values"])
+    x = weights(exact)
     rows = [(exact["d_equilibrium"][i], fd["d_equilibrium"][i], NEGLIGIBLE_POSITION / NEGLIGIBLE) for i in range(3)]
     rows += [(exact["d_tension"][i], fd["d_tension"][i], exact["tension"][i]) for i in range(len(exact["tension"]))]
     rows += [(exact["d_periods"][k], fd["d_periods"][k], exact["periods"][k]) for k in exact["d_periods"]]
     return relative_entries(rows, x)
+
+
+def weights(exact: dict) -> np.ndarray:
+    """The fields' scales a comparison of gradients weighs by: ``exact``'s field_scales where it
+    holds them (a run's; the gradient check's design-space scales, :func:`design_scales`), else
+    tlpgen.dual.field_scales of its field values."""
+    return np.asarray(exact["field_scales"], float) if "field_scales" in exact else field_scales(exact["field_values"])
+
+
+def design_scales(values, bounds) -> np.ndarray:
+    """A gradient check's scales of its design variables: max(|value|, |lower|, |upper|, 1) in each
+    field's unit, so that a variable at 0 (a tendon weight over [0, 1000] N/m) is weighed by its
+    range, not by one unit, beside one of 18 m: along it a quantity moves as much as the bounds let it."""
+    return np.maximum(field_scales(values), np.max(np.abs(np.asarray(bounds, float)), axis=1))
 
 
 def check_pair(module: str, exact, refs, keys) -> None:
@@ -295,27 +314,36 @@ SCATTER = 10.0   # a gradient farther than this many times its differences' spre
 
 
 def reference_verdict(exact: dict, refs, steps, entries, tol) -> tuple:
-    """Whether a gradient farther than ``tol`` from every reference (differences at ``steps``) is
-    wrong: (True, "") if one of its derivatives is (``entries(exact, ref)``, one difference a
-    derivative) no number, or off from differences that agree with each other at two successive
-    steps within ``tol``, or farther from the closest than SCATTER times they differ; else
-    (False, why): the derivatives it is off in have differences that never agree, within whose
-    scatter it lies, so they are rounding (or a kink) and no reference for it."""
+    """(error, referenced, why) of a gradient against references (differences at ``steps``), each
+    derivative (``entries(exact, ref)``, one relative difference per quantity and field) against
+    its closest reference: error the largest of those, and where it is above ``tol`` whether the
+    gradient is wrong (referenced True) or its references are none (False, and why). A derivative
+    off by more than ``tol`` is wrong if the gradient is no number there, or if two of its
+    references at successive steps agree within ``tol``, or if it is more than SCATTER times their
+    spread from the closest; else its differences never agree and it lies within their scatter:
+    they are rounding (or a kink), no reference for it. The error given is of the derivatives the
+    verdict is on (the wrong ones, else those not checked)."""
     own = entries(exact, exact)                               # NaN where the gradient is no number
     off = np.fmin.reduce([entries(exact, r) for r in refs])   # each derivative's closest reference
     as_exact = lambda r: {**exact, **{k: v for k, v in r.items() if k.startswith("d_")}}
     spread = (np.fmin.reduce([entries(as_exact(a), b) for a, b in zip(refs, refs[1:])]) if len(refs) > 1
               else np.full(own.shape, math.nan))
     bad = ~(off <= tol)
-    if not bad.any() or (bad & (np.isnan(own) | (spread <= tol) | (off > SCATTER * spread))).any():
-        return True, ""
-    fine = off[~bad]
-    scatter = np.nanmin(spread[bad]) if np.isfinite(spread[bad]).any() else math.nan
-    return False, (f"no reference for {int(bad.sum())} of {bad.size} derivatives: their differences at relative steps "
-                   f"from {steps[0]:g} down to {steps[-1]:g} "
-                   + (f"disagree among themselves by {scatter:.2e} or more" if not math.isnan(scatter) else "are no numbers")
-                   + ", and the gradient lies within that: they are rounding (or a kink)"
-                   + (f"; the other {fine.size} agree within {np.max(fine):.2e}" if fine.size else ""))
+    if not bad.any():
+        return largest(off), True, ""
+    wrong = bad & (np.isnan(own) | (spread <= tol) | (off > SCATTER * spread))
+    if np.isnan(own).any():
+        return math.nan, True, f"the gradient is no number in {int(np.isnan(own).sum())} of {own.size} derivatives"
+    if wrong.any():
+        return float(np.nanmax(off[wrong])), True, ""
+    error = largest(off[bad])
+    worst = int(np.flatnonzero(bad)[np.nanargmax(np.where(np.isnan(off[bad]), -1.0, off[bad]))])
+    scatter = ("are no numbers" if math.isnan(off[worst]) else
+               f"never agree within {tol:g} (the worst derivative {off[worst]:.2e} off the closest, its differences "
+               f"{spread[worst]:.2e} apart)")
+    return error, False, (f"no reference for {int(bad.sum())} of {bad.size} derivatives: their differences at relative "
+                          f"steps from {steps[0]:g} down to {steps[-1]:g} {scatter}, and the gradient is within "
+                          f"{SCATTER:g} times their spread of them: rounding (or a kink)")
 
 
 def largest(values) -> float:

@@ -28,7 +28,7 @@ from .compiled import CompiledModel
 from .dual import field_scales, value_and_tangent
 from .errors import InputError, check_number
 from .gradients import (MORISON_C, Seeded, at_rest, check_fields, check_pair, largest, parameter_tangents,
-                        relative_entries, richardson)
+                        relative_entries, richardson, weights)
 from .options import ModelOptions
 from .params import Platform
 from .rao import excitation_model
@@ -266,7 +266,7 @@ def _row(arm, sign):
 
 
 def finite_differences(platform: Platform, sea, fields, omegas, options: ModelOptions | None = None,
-                       step: float = 1e-4, k_sigma: float = K_SIGMA) -> dict:
+                       step: float = 1e-4, k_sigma: float = K_SIGMA, scales=None) -> dict:
     """Central differences of :func:`spectral`'s values along each field on the grid ``omegas``,
     Richardson-extrapolated (tlpgen.gradients.richardson). The step is smaller than the at-rest
     one's 1e-3: a tendon length's 1e-3 (0.15 m for the MIT/NREL TLP) is a third of the tendons'
@@ -276,7 +276,7 @@ def finite_differences(platform: Platform, sea, fields, omegas, options: ModelOp
         v = spectral(p, sea, (), options, k_sigma, omegas)
         return {k: v[k] for k in KEYS}
     fields = check_fields(platform, fields)          # once: a generator is read once
-    return {f"d_{k}": v for k, v in richardson(platform, fields, values, step).items()} | {"fields": fields}
+    return {f"d_{k}": v for k, v in richardson(platform, fields, values, step, scales).items()} | {"fields": fields}
 
 
 def relative_error(exact: dict, fd: dict) -> float:
@@ -288,5 +288,4 @@ def relative_error(exact: dict, fd: dict) -> float:
 def relative_errors(exact: dict, fd: dict) -> np.ndarray:
     """:func:`relative_error`'s differences one by one, a quantity's along each field."""
     check_pair("spectral_gradients", exact, (fd,), [f"d_{k}" for k in KEYS])
-    return relative_entries([row for k in KEYS for row in zip(exact[f"d_{k}"], fd[f"d_{k}"], exact[k])],
-                            field_scales(exact["field_values"]))
+    return relative_entries([row for k in KEYS for row in zip(exact[f"d_{k}"], fd[f"d_{k}"], exact[k])], weights(exact))

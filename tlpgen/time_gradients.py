@@ -226,15 +226,15 @@ KEYS = tuple(f"{s}_{m}" for s in STATES for m in ("mean", "std", "peaks")) + \
     ("tension_mean", "tension_std", "tension_peaks", "tension_ks_min")
 
 
-def finite_differences(platform: Platform, case: LoadCase, fields, step: float = 1e-4, **kwargs) -> dict:
+def finite_differences(platform: Platform, case: LoadCase, fields, step: float = 1e-4, scales=None, **kwargs) -> dict:
     """Central differences of whole runs (:func:`time_domain`'s statistics) along each field,
-    Richardson-extrapolated (tlpgen.gradients.richardson); ``kwargs`` as time_domain's, with the
-    ramp, t_start and ks_rho to hold (the first design's)."""
+    Richardson-extrapolated (tlpgen.gradients.richardson, with its ``scales``); ``kwargs`` as
+    time_domain's, with the ramp, t_start and ks_rho to hold (the first design's)."""
     def values(pl):
         v = time_domain(pl, case, (), **kwargs)
         return {k: v[k] for k in KEYS}
     fields = check_fields(platform, fields)          # once: a generator is read once
-    return {f"d_{k}": v for k, v in richardson(platform, fields, values, step).items()} | {"fields": fields}
+    return {f"d_{k}": v for k, v in richardson(platform, fields, values, step, scales).items()} | {"fields": fields}
 
 
 def relative_error(exact: dict, *fds: dict) -> float:
@@ -291,14 +291,16 @@ CHECK_TOL = 1e-4             # the largest relative error that passes (issue 26'
 HALVINGS = 12                # the check's sea height halved at most this often to find the tendons taut
 
 
-def check(platform: Platform, sea, fields, options: ModelOptions | None = None) -> tuple:
+def check(platform: Platform, sea, fields, options: ModelOptions | None = None, scales=None) -> tuple:
     """The time-domain gradient check: :func:`time_domain` in ``sea`` (a spectral sea on a record
     of the run's length) against Richardson central differences of whole runs at CHECK_STEPS.
     Through slack events the run has a kink wherever a stage's slack state switches, so densely
     in a steep sea that no step of differences avoids them all (MODEL.md 10.4): where the design
     sea slackens the tendons, the check runs the same spectrum at its height halved until they
-    stay taut (the gradient is the same code), and says so. Returns (the largest relative error,
-    what was compared, whether the differences are a reference: tlpgen.gradients.reference_verdict)."""
+    stay taut (the gradient is the same code), and says so. ``scales``: the fields' weights where
+    they outweigh the run's own (tlpgen.gradients.design_scales). Returns (the largest relative
+    error, what was compared, whether the differences are a reference), per derivative the closest
+    reference (tlpgen.gradients.reference_verdict)."""
     import dataclasses
     from .sea import SeaState
     if not isinstance(sea, SeaState):
@@ -320,14 +322,16 @@ def check(platform: Platform, sea, fields, options: ModelOptions | None = None) 
         if not len(run(checked, ())["result"].events):
             break
     exact = run(checked, fields)
+    if scales is not None:
+        exact["field_scales"] = np.maximum(exact["field_scales"], np.asarray(scales, float))
     taut = not len(exact["result"].events)
     hold = dict(options=options, sea=checked, t_start=exact["t_start"], ks_rho=exact["ks_rho"], **settings)
-    fds = [finite_differences(platform, case, fields, step, **hold) for step in CHECK_STEPS]
+    fds = [finite_differences(platform, case, fields, step, exact["field_scales"], **hold) for step in CHECK_STEPS]
     what = (f"{CHECK_RUN['duration'] - CHECK_RUN['ramp']:g} s of {checked.describe()} (a {CHECK_RUN['duration']:g} s "
             f"record) after a {CHECK_RUN['ramp']:g} s ramp, RK4"
             + ("" if settings["dt"] == CHECK_RUN["dt"] else f" at dt {settings['dt']:g} s (a tenth of the shortest natural "
                f"period, {shortest:.3g} s)") + f"; differences at relative steps of "
-            f"{', '.join(f'{h:g}' for h in CHECK_STEPS)}, per statistic the closest")
+            f"{', '.join(f'{h:g}' for h in CHECK_STEPS)}, per derivative the closest")
     if checked is not sea:
         what += (f"; the design sea (Hs {sea.hs:g} m) slackens the tendons ({events} slack events), where a run is no "
                  f"smooth function of the design, so checked at Hs {checked.hs:.3g} m"
@@ -339,6 +343,5 @@ def check(platform: Platform, sea, fields, options: ModelOptions | None = None) 
         what += (f"; {len(below)} of {len(KEYS)} statistics move less than whole runs' differences resolve "
                  f"({NEGLIGIBLE_POSITION:g} m or rad, {NEGLIGIBLE_TENSION:g} N per unit relative change), not compared: "
                  f"{', '.join(below)}")
-    error = relative_error(exact, *fds)
-    referenced, why = reference_verdict(exact, fds, CHECK_STEPS, relative_errors, CHECK_TOL)
+    error, referenced, why = reference_verdict(exact, fds, CHECK_STEPS, relative_errors, CHECK_TOL)
     return error, what + (f"; {why}" if why else ""), referenced

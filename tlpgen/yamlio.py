@@ -11,8 +11,8 @@ from .errors import InputError
 
 YAML_LIMIT = 2 ** 20      # bytes of a platform or sweep file (1 MiB: a thousand times what one needs)
 DEPTH_LIMIT = 32          # nesting of mappings and lists
-MAX_DIGITS = 308          # digits of an integer (a seed, a count or a number of units needs far fewer; past
-                          # 308 it is no float either)
+MAX_DIGITS = 308          # digits of an integer (a seed, a count or a number of units needs far fewer; a
+                          # double's range ends at 309)
 
 
 class _Refused(Exception):
@@ -54,7 +54,7 @@ def _loader():
                 seen[key] = key_node.start_mark.line
             return super().construct_mapping(node, deep=deep)
 
-    float_re = re.compile(r"""^(?:[-+]?(?:\.\d[\d_]*|\d[\d_]*(?:\.[\d_]*)?)(?:[eE][-+]?\d+)?
+    float_re = re.compile(r"""^(?:[-+]?(?:\.\d[\d_]*(?:[eE][-+]?\d+)?|\d[\d_]*(?:\.[\d_]*(?:[eE][-+]?\d+)?|[eE][-+]?\d+))
                               |[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN))$""", re.X)
     resolvers = {k: [r for r in v if r[0] != "tag:yaml.org,2002:float"] for k, v in Loader.yaml_implicit_resolvers.items()}
     Loader.yaml_implicit_resolvers = resolvers
@@ -82,6 +82,8 @@ def _loader():
             value = loader.construct_yaml_float(node)
         except (ValueError, IndexError):    # an explicit !!float tag on what is no number
             raise _Refused(f"{shown(node)}: tagged a number (!!float), but not one", node.start_mark) from None
+        if ":" in node.value:               # PyYAML's base 60 (1:30 is 90), which YAML 1.2 dropped
+            raise _Refused(f"{shown(node)}: a number in base 60; write it in decimals", node.start_mark)
         if value in (float("inf"), float("-inf")) and "inf" not in node.value.lower():    # 1e400, or 5000 digits
             raise _Refused(f"{shown(node)}: a number past a double's range (magnitude at most 1.8e308)", node.start_mark)
         if value == 0 and re.search(r"[1-9]", node.value.lower().split("e")[0]):           # 1e-400

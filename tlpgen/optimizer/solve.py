@@ -10,7 +10,8 @@ import numpy as np
 
 from ..dual import Dual, value_and_tangent
 from ..errors import InputError
-from ..gradients import Seeded, at_rest, finite_differences, largest, reference_verdict, relative_errors
+from ..gradients import (Seeded, at_rest, design_scales, finite_differences, largest, reference_verdict,
+                         relative_errors)
 from ..params import DOF
 from .. import time_gradients
 from ..spectral_gradients import spectral
@@ -197,47 +198,44 @@ def check_gradients(spec: dict, x=None) -> dict:
     one, time_domain_note says why, or what was compared)."""
     from .. import spectral_gradients as sg
     platform = platform_at(spec, spec["start"] if x is None else x)
-    exact = at_rest(platform, spec["fields"], spec["options"])
+    scales = design_scales([getattr(platform, f) for f in spec["fields"]], spec["bounds"])
+    exact = {**at_rest(platform, spec["fields"], spec["options"]), "field_scales": scales}
     at_rest_error, at_rest_note, at_rest_referenced = against_differences(
-        exact, lambda step: finite_differences(platform, spec["fields"], spec["options"], step=step), relative_errors,
-        1e-3)
+        exact, lambda step: finite_differences(platform, spec["fields"], spec["options"], step=step, scales=scales),
+        relative_errors, 1e-3)
     out = dict(at_rest=at_rest_error, at_rest_note=at_rest_note, at_rest_referenced=at_rest_referenced, spectral=None,
                spectral_note="", spectral_referenced=True, time_domain_referenced=True,
                variables=len(spec["fields"]), time_domain=None,
                time_domain_note="no design sea state: give sea: in the file")
     if spec.get("sea") is not None:
-        exact = spectral(platform, spec["sea"], spec["fields"], spec["options"], omegas=spec["omegas"])
+        exact = {**spectral(platform, spec["sea"], spec["fields"], spec["options"], omegas=spec["omegas"]),
+                 "field_scales": scales}
         out["spectral"], out["spectral_note"], out["spectral_referenced"] = against_differences(
             exact, lambda step: sg.finite_differences(platform, spec["sea"], spec["fields"], spec["omegas"],
-                                                      spec["options"], step=step), sg.relative_errors, 1e-4)
+                                                      spec["options"], step=step, scales=scales), sg.relative_errors, 1e-4)
         out["time_domain"], out["time_domain_note"], out["time_domain_referenced"] = time_gradients.check(
-            platform, spec["sea"], spec["fields"], spec["options"])
+            platform, spec["sea"], spec["fields"], spec["options"], scales)
     return out
 
 
 def against_differences(exact, differences, entries, step):
-    """(error, note, referenced): the largest of ``entries(exact, differences(step))`` (each
-    derivative's relative difference), and while that is above GRADIENT_TOL (or no number) the
-    same against differences at a tenth of the step, down to MIN_STEP, the closest kept (the note
-    then names its step): near a slack tendon the quantities bend so sharply that Richardson's
-    differences at the first step miss their derivative by more than the gradient does (model 1
-    at 1.178e7 kg, d T_surge / d mass: 0.30 off at 1e-3, 1.4e-4 at 1e-4, 1.4e-8 at 1e-5), and the
-    check is of the gradient, not of its reference. Each reference is an estimate of the same
-    derivative of its own, so agreeing with one of them is no looser a check. Where none is close,
-    ``referenced`` is tlpgen.gradients.reference_verdict's: whether the differences are a
-    reference for the derivatives the gradient is off in (a tendon EA of 1e11 N with the
-    pretension given: its tensions' differences are rounding, and the gradient is not checked)."""
+    """(error, note, referenced) of a gradient against Richardson differences
+    (tlpgen.gradients.reference_verdict: per derivative the closest of the references): at a
+    relative ``step``, and while a derivative is farther than GRADIENT_TOL from all of them (or no
+    number), at a tenth of the last step, down to MIN_STEP (the note then says so): near a slack
+    tendon the quantities bend so sharply that Richardson's differences at the first step miss
+    their derivative by more than the gradient does (model 1 at 1.178e7 kg, d T_surge / d mass:
+    0.30 off at 1e-3, 1.4e-4 at 1e-4, 1.4e-8 at 1e-5), and the check is of the gradient, not of
+    its reference. Each reference is an estimate of the same derivative of its own, so agreeing
+    with one of them is no looser a check; where the differences never agree they are no
+    reference, and ``referenced`` says so (a tendon EA of 1e11 N with the pretension given: the
+    surge period along it barely moves, its differences are rounding)."""
     refs, steps = [differences(step)], [step]
-    best, used = largest(entries(exact, refs[0])), step
-    while not best <= GRADIENT_TOL and steps[-1] / 10 >= MIN_STEP * (1 - 1e-9):
+    while (not largest(np.fmin.reduce([entries(exact, r) for r in refs])) <= GRADIENT_TOL
+           and steps[-1] / 10 >= MIN_STEP * (1 - 1e-9)):
         steps.append(steps[-1] / 10)
         refs.append(differences(steps[-1]))
-        err = largest(entries(exact, refs[-1]))
-        if err < best or math.isnan(best):
-            best, used = err, steps[-1]
-    note = "" if used == step or math.isnan(best) else (
-        f"differences at a relative step of {used:g}, the closest of those from {step:g} down to {steps[-1]:g}")
-    if best <= GRADIENT_TOL:
-        return best, note, True
-    referenced, why = reference_verdict(exact, refs, steps, entries, GRADIENT_TOL)
-    return best, why or note, referenced
+    error, referenced, why = reference_verdict(exact, refs, steps, entries, GRADIENT_TOL)
+    note = why or ("" if len(steps) == 1 else
+                   f"differences at relative steps from {step:g} down to {steps[-1]:g}, per derivative the closest")
+    return error, note, referenced

@@ -502,7 +502,9 @@ def test_a_variable_at_zero_is_weighed_by_its_range_beside_another(tmp_path, cap
     and the true gradient passes."""
     import tlpgen.optimizer.solve as solve
     from tlpgen.gradients import design_scales
-    assert list(design_scales([0.0, 18.0], [(0.0, 1000.0), (16.0, 24.0)])) == [1000.0, 24.0]
+    # of the range only within a unit of 0: bounds far wider than a value neither amplify its rounding nor
+    # step it past itself
+    assert list(design_scales([0.0, 18.0, 1.5e9], [(0.0, 1000.0), (16.0, 24.0), (1e8, 1e16)])) == [1000.0, 18.0, 1.5e9]
     data = {"platform": "model1", "hydro": "mcf", "objective": "displacement",
             "variables": {"tendon_weight": [0.0, 1000.0], "diameter": [16.0, 24.0]}}
     (tmp_path / "w.yaml").write_text(yaml.safe_dump(data))
@@ -517,6 +519,10 @@ def test_a_variable_at_zero_is_weighed_by_its_range_beside_another(tmp_path, cap
         assert main(["optimize", str(tmp_path / "w.yaml"), "--check-gradients"]) == verdict
         line = capsys.readouterr().out.splitlines()[0]
         assert ("FAILS" in line) == (verdict == 1) and "NOT CHECKED" not in line, line
+    monkeypatch.setattr(solve, "at_rest", real)
+    data["variables"] = {"tendon_weight": [0.0, 1000.0], "tether_ea": [1e8, 1e16]}     # wide bounds: a true gradient
+    (tmp_path / "w.yaml").write_text(yaml.safe_dump(data))
+    assert main(["optimize", str(tmp_path / "w.yaml"), "--check-gradients"]) == 0, capsys.readouterr().out
 
 
 @pytest.mark.parametrize("field, value", [("tether_ea", 1.0e16), ("mass", 1.1793e7)])

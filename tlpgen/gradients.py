@@ -267,10 +267,17 @@ def weights(exact: dict) -> np.ndarray:
 
 
 def design_scales(values, bounds) -> np.ndarray:
-    """A gradient check's scales of its design variables: max(|value|, |lower|, |upper|, 1) in each
-    field's unit, so that a variable at 0 (a tendon weight over [0, 1000] N/m) is weighed by its
-    range, not by one unit, beside one of 18 m: along it a quantity moves as much as the bounds let it."""
-    return np.maximum(field_scales(values), np.max(np.abs(np.asarray(bounds, float)), axis=1))
+    """A gradient check's scales of its design variables, its weights (:func:`weights`) and its
+    differences' steps: a variable's own (tlpgen.dual.field_scales: a relative change is one of its
+    value) unless it is within one unit of 0, where that floor of one unit means nothing and it is
+    scaled by its range, max(|lower|, |upper|): a tendon weight at 0 of [0, 1000] N/m counts and
+    steps as 1000 N/m beside an 18 m diameter (as one unit, a quantity's change along it was a
+    millionth of its change along the diameter, and a wrong derivative along it passed; its
+    differences at 1e-3 N/m only rounded). A value's own scale stays where bounds far wider than it
+    would amplify its rounding or step it past itself (a tendon EA of 1.5e9 N in [1e8, 1e16])."""
+    values = np.asarray(values, float)
+    return np.where(np.abs(values) >= 1.0, field_scales(values),
+                    np.maximum(field_scales(values), np.max(np.abs(np.asarray(bounds, float)), axis=1)))
 
 
 def check_pair(module: str, exact, refs, keys) -> None:

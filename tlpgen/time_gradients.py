@@ -297,8 +297,8 @@ def check(platform: Platform, sea, fields, options: ModelOptions | None = None, 
     Through slack events the run has a kink wherever a stage's slack state switches, so densely
     in a steep sea that no step of differences avoids them all (MODEL.md 10.4): where the design
     sea slackens the tendons, the check runs the same spectrum at its height halved until they
-    stay taut (the gradient is the same code), and says so. ``scales``: the fields' weights where
-    they outweigh the run's own (tlpgen.gradients.design_scales). Returns (the largest relative
+    stay taut (the gradient is the same code), and says so. ``scales``: the fields' weights and
+    the differences' step scales (tlpgen.gradients.design_scales; default the run's own). Returns (the largest relative
     error, what was compared, whether the differences are a reference), per derivative the closest
     reference (tlpgen.gradients.reference_verdict)."""
     import dataclasses
@@ -323,7 +323,7 @@ def check(platform: Platform, sea, fields, options: ModelOptions | None = None, 
             break
     exact = run(checked, fields)
     if scales is not None:
-        exact["field_scales"] = np.maximum(exact["field_scales"], np.asarray(scales, float))
+        exact["field_scales"] = np.asarray(scales, float)
     taut = not len(exact["result"].events)
     hold = dict(options=options, sea=checked, t_start=exact["t_start"], ks_rho=exact["ks_rho"], **settings)
     fds = [finite_differences(platform, case, fields, step, exact["field_scales"], **hold) for step in CHECK_STEPS]

@@ -212,7 +212,8 @@ def check_gradients(spec: dict, x=None) -> dict:
                  "field_scales": scales}
         out["spectral"], out["spectral_note"], out["spectral_referenced"] = against_differences(
             exact, lambda step: sg.finite_differences(platform, spec["sea"], spec["fields"], spec["omegas"],
-                                                      spec["options"], step=step, scales=scales), sg.relative_errors, 1e-4)
+                                                      spec["options"], step=step, scales=scales),
+            sg.relative_errors, 1e-4)
         out["time_domain"], out["time_domain_note"], out["time_domain_referenced"] = time_gradients.check(
             platform, spec["sea"], spec["fields"], spec["options"], scales)
     return out

@@ -496,20 +496,24 @@ def test_the_check_of_a_stiff_tendon_with_its_pretension_given_is_not_checked_at
 
 
 def test_a_variable_at_zero_is_weighed_by_its_range_beside_another(tmp_path, capsys, monkeypatch):
-    """Model 1's tendon weight at 0 over [0, 1000] N/m beside the diameter (18 m): weighed by one
-    unit, a quantity's change along the weight was a millionth of its change along the diameter
-    and a sign-flipped derivative passed (helper-28); weighed by the bounds' 1000 N/m it FAILS,
-    and the true gradient passes."""
+    """Model 1's tendon weight at 0 or 10 of [0, 1000] N/m beside the diameter (18 m): weighed by
+    one unit, or by its value, a quantity's change along the weight was a millionth of its change
+    along the diameter and wrong derivatives passed (helper-28: sign-flipped at 0; helper-29: 5 %
+    off at 10); weighed by the bounds' 1000 N/m they FAIL, and the true gradients pass."""
     import tlpgen.optimizer.solve as solve
     from tlpgen.gradients import design_scales
-    # of the range only within a unit of 0: bounds far wider than a value neither amplify its rounding nor
-    # step it past itself
-    assert list(design_scales([0.0, 18.0, 1.5e9], [(0.0, 1000.0), (16.0, 24.0), (1e8, 1e16)])) == [1000.0, 18.0, 1.5e9]
+    from tlpgen.gradients import design_steps
+    assert list(design_scales([0.0, 10.0, 18.0], [(0.0, 1000.0), (0.0, 1000.0), (16.0, 24.0)])) == [1000.0, 1000.0, 24.0]
+    # steps: of the range only within a unit of 0; bounds far wider than a value do not step it past itself
+    assert list(design_steps([0.0, 10.0, 1.5e9], [(0.0, 1000.0), (0.0, 1000.0), (1e8, 1e16)])) == [1000.0, 10.0, 1.5e9]
     data = {"platform": "model1", "hydro": "mcf", "objective": "displacement",
             "variables": {"tendon_weight": [0.0, 1000.0], "diameter": [16.0, 24.0]}}
     (tmp_path / "w.yaml").write_text(yaml.safe_dump(data))
     real = solve.at_rest
-    for factor, verdict in ((1.0, 0), (-1.0, 1)):
+    for start, factor, verdict in ((0.0, 1.0, 0), (0.0, -1.0, 1), (10.0, 1.0, 0), (10.0, 1.05, 1)):
+        data["start"] = {"tendon_weight": start}
+        (tmp_path / "w.yaml").write_text(yaml.safe_dump(data))
+
         def altered(*args, **kw):
             out = real(*args, **kw)
             if args[1:] and len(args[1]):
@@ -520,7 +524,7 @@ def test_a_variable_at_zero_is_weighed_by_its_range_beside_another(tmp_path, cap
         line = capsys.readouterr().out.splitlines()[0]
         assert ("FAILS" in line) == (verdict == 1) and "NOT CHECKED" not in line, line
     monkeypatch.setattr(solve, "at_rest", real)
-    data["variables"] = {"tendon_weight": [0.0, 1000.0], "tether_ea": [1e8, 1e16]}     # wide bounds: a true gradient
+    data["variables"] = {"tendon_weight": [0.0, 1000.0], "tether_ea": [0.75e9, 4e9]}    # two of them: a true gradient
     (tmp_path / "w.yaml").write_text(yaml.safe_dump(data))
     assert main(["optimize", str(tmp_path / "w.yaml"), "--check-gradients"]) == 0, capsys.readouterr().out
 

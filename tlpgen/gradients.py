@@ -187,7 +187,7 @@ def finite_differences(platform: Platform, fields, options: ModelOptions | None 
 def richardson(platform: Platform, fields, values, step: float, scales=None) -> dict:
     """Central differences of ``values(platform)`` (a dict of numbers or arrays) along each field,
     each a new platform, Richardson-extrapolated over a relative ``step`` (of each field's scale,
-    tlpgen.dual.field_scales, or of ``scales``: the gradient check's design_scales) and its half ((4 D(h/2)
+    tlpgen.dual.field_scales, or of ``scales``: the gradient check's design_steps) and its half ((4 D(h/2)
     - D(h)) / 3: an error of order h^4): per value, its derivatives (its shape x the fields). A
     field within a step of a bound of its range (a tendon weight of 0, a mass at the buoyancy's
     limit, a tendon EA at 1e16 N) is differenced away from it, (2 D(h/2) - D(h)): an error of
@@ -252,32 +252,40 @@ def relative_error(exact: dict, fd: dict) -> float:
 def relative_errors(exact: dict, fd: dict) -> np.ndarray:
     """:func:`relative_error`'s differences one by one, a quantity's along each field (:func:`relative_entries`)."""
     check_pair("gradients", exact, (fd,), ("d_equilibrium", "d_tension", "d_periods"))
-    x = weights(exact)
     rows = [(exact["d_equilibrium"][i], fd["d_equilibrium"][i], NEGLIGIBLE_POSITION / NEGLIGIBLE) for i in range(3)]
     rows += [(exact["d_tension"][i], fd["d_tension"][i], exact["tension"][i]) for i in range(len(exact["tension"]))]
     rows += [(exact["d_periods"][k], fd["d_periods"][k], exact["periods"][k]) for k in exact["d_periods"]]
-    return relative_entries(rows, x)
+    return relative_entries(rows, *weights(exact))
 
 
-def weights(exact: dict) -> np.ndarray:
-    """The fields' scales a comparison of gradients weighs by: ``exact``'s field_scales where it
-    holds them (a run's; the gradient check's design-space scales, :func:`design_scales`), else
-    tlpgen.dual.field_scales of its field values."""
-    return np.asarray(exact["field_scales"], float) if "field_scales" in exact else field_scales(exact["field_values"])
+def weights(exact: dict) -> tuple:
+    """(the fields' scales a comparison of gradients weighs by, those it tells a quantity that does
+    not move by): ``exact``'s field_scales where it holds them (a run's; the gradient check's,
+    :func:`design_scales`), else tlpgen.dual.field_scales of its field values; and its
+    moving_scales (the check's :func:`design_steps`), else the same."""
+    x = np.asarray(exact["field_scales"], float) if "field_scales" in exact else field_scales(exact["field_values"])
+    return x, np.asarray(exact.get("moving_scales", x), float)
 
 
 def design_scales(values, bounds) -> np.ndarray:
-    """A gradient check's scales of its design variables, its weights (:func:`weights`) and its
-    differences' steps: a variable's own (tlpgen.dual.field_scales: a relative change is one of its
-    value) unless it is within one unit of 0, where that floor of one unit means nothing and it is
-    scaled by its range, max(|lower|, |upper|): a tendon weight at 0 of [0, 1000] N/m counts and
-    steps as 1000 N/m beside an 18 m diameter (as one unit, a quantity's change along it was a
-    millionth of its change along the diameter, and a wrong derivative along it passed; its
-    differences at 1e-3 N/m only rounded). A value's own scale stays where bounds far wider than it
-    would amplify its rounding or step it past itself (a tendon EA of 1.5e9 N in [1e8, 1e16])."""
+    """A gradient check's weights of its design variables (:func:`weights`): the largest magnitude
+    each can take, max(|value|, |lower|, |upper|, 1) in its unit, so that a derivative along a
+    variable far below its range's top (a tendon weight of 0 to 10 of [0, 1000] N/m beside an
+    18 m diameter) is weighed by what it can change, not by its value (by that, a quantity's
+    change along the weight was a millionth of its change along the diameter and wrong derivatives
+    along it passed). Its differences step by :func:`design_steps`."""
+    return np.maximum(field_scales(values), np.max(np.abs(np.asarray(bounds, float)), axis=1))
+
+
+def design_steps(values, bounds) -> np.ndarray:
+    """A gradient check's scales of its differences' steps: a variable's own (tlpgen.dual.field_scales,
+    a relative step of its value) unless it is within one unit of 0, where that floor of one unit
+    means nothing and it steps by its range (:func:`design_scales`: a tendon weight at 0 of [0, 1000]
+    N/m by 1 N/m at a relative step of 1e-3, not 1e-3 N/m, which only rounds). A value's own step
+    stays where bounds far wider than it would step it past itself (a tendon EA of 1.5e9 N in
+    [1e8, 1e16])."""
     values = np.asarray(values, float)
-    return np.where(np.abs(values) >= 1.0, field_scales(values),
-                    np.maximum(field_scales(values), np.max(np.abs(np.asarray(bounds, float)), axis=1)))
+    return np.where(np.abs(values) >= 1.0, field_scales(values), design_scales(values, bounds))
 
 
 def check_pair(module: str, exact, refs, keys) -> None:
@@ -296,20 +304,24 @@ def worst_relative(rows, x) -> float:
     return largest(relative_entries(rows, x))
 
 
-def relative_entries(rows, x) -> np.ndarray:
+def relative_entries(rows, x, x_moves=None) -> np.ndarray:
     """|a - b| x / max(max |b| x, NEGLIGIBLE |v|) over rows (a, b, v), one per row and field, in
-    order: a quantity's two gradients along the fields (of values x) and its value; a row whose two
-    gradients are both below NEGLIGIBLE |v| agrees (0: both say the quantity does not move, a
-    difference's rounding is no error of the gradient), and one with a gradient that is no number
-    agrees with nothing (NaN)."""
+    order: a quantity's two gradients along the fields (of scales x) and its value; where both
+    gradients are below NEGLIGIBLE |v| per unit of ``x_moves`` (default x) the field's entry agrees
+    (0: both say the quantity does not move along it, a difference's rounding is no error of the
+    gradient; the check weighs by a variable's range and tells this by its step), and a row with a
+    gradient that is no number agrees with nothing (NaN)."""
+    x_moves = x if x_moves is None else x_moves
+
     def one(a, b, v):
         shape = np.broadcast(a, b, x).shape
         if not (np.all(np.isfinite(a)) and np.all(np.isfinite(b))):
             return np.full(shape, math.nan)
         floor = NEGLIGIBLE * abs(v)
-        if max(np.max(np.abs(a) * x), np.max(np.abs(b) * x)) < floor:
+        still = np.broadcast_to((np.abs(a) * x_moves < floor) & (np.abs(b) * x_moves < floor), shape)
+        if np.all(still):
             return np.zeros(shape)
-        return np.broadcast_to(np.abs(a - b) * x / max(np.max(np.abs(b) * x), floor), shape)
+        return np.where(still, 0.0, np.broadcast_to(np.abs(a - b) * x / max(np.max(np.abs(b) * x), floor), shape))
     entries = [np.ravel(one(np.asarray(a, float), np.asarray(b, float), v)) for a, b, v in rows]
     return np.concatenate(entries) if entries else np.zeros(0)
 

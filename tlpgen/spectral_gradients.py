@@ -288,4 +288,4 @@ def relative_error(exact: dict, fd: dict) -> float:
 def relative_errors(exact: dict, fd: dict) -> np.ndarray:
     """:func:`relative_error`'s differences one by one, a quantity's along each field."""
     check_pair("spectral_gradients", exact, (fd,), [f"d_{k}" for k in KEYS])
-    return relative_entries([row for k in KEYS for row in zip(exact[f"d_{k}"], fd[f"d_{k}"], exact[k])], weights(exact))
+    return relative_entries([row for k in KEYS for row in zip(exact[f"d_{k}"], fd[f"d_{k}"], exact[k])], *weights(exact))

@@ -48,7 +48,7 @@ from .dual import field_scales, value_and_tangent
 from .errors import InputError, SimulationError, check_integer, check_number
 from .gradients import (MORISON_C, NEGLIGIBLE, NEGLIGIBLE_POSITION, NEGLIGIBLE_TENSION, Seeded, check_fields,
                         check_pair, equilibrium_tangents, largest, parameter_tangents, reference_verdict,
-                        relative_entries, richardson, worst_relative)
+                        relative_entries, richardson, weights, worst_relative)
 from .options import ModelOptions, check_options, settings_and_options
 from .params import LoadCase, Platform
 from .sim import simulate, starts_at_equilibrium
@@ -259,7 +259,7 @@ def relative_errors(exact: dict, fd: dict) -> np.ndarray:
     """:func:`relative_error`'s differences against one reference one by one, a statistic's row along each field."""
     check_pair("time_gradients", exact, (fd,), [f"d_{k}" for k in KEYS])
     return np.concatenate([relative_entries(list(zip(np.atleast_2d(exact[f"d_{k}"]), np.atleast_2d(fd[f"d_{k}"]),
-                                                     _scale(exact, k))), exact["field_scales"]) for k in KEYS])
+                                                     _scale(exact, k))), *weights(exact)) for k in KEYS])
 
 
 def _scale(exact, k):
@@ -291,14 +291,15 @@ CHECK_TOL = 1e-4             # the largest relative error that passes (issue 26'
 HALVINGS = 12                # the check's sea height halved at most this often to find the tendons taut
 
 
-def check(platform: Platform, sea, fields, options: ModelOptions | None = None, scales=None) -> tuple:
+def check(platform: Platform, sea, fields, options: ModelOptions | None = None, scales=None, steps=None) -> tuple:
     """The time-domain gradient check: :func:`time_domain` in ``sea`` (a spectral sea on a record
     of the run's length) against Richardson central differences of whole runs at CHECK_STEPS.
     Through slack events the run has a kink wherever a stage's slack state switches, so densely
     in a steep sea that no step of differences avoids them all (MODEL.md 10.4): where the design
     sea slackens the tendons, the check runs the same spectrum at its height halved until they
-    stay taut (the gradient is the same code), and says so. ``scales``: the fields' weights and
-    the differences' step scales (tlpgen.gradients.design_scales; default the run's own). Returns (the largest relative
+    stay taut (the gradient is the same code), and says so. ``scales``, ``steps``: the fields'
+    weights and the differences' step scales (tlpgen.gradients.design_scales, design_steps;
+    default the run's own). Returns (the largest relative
     error, what was compared, whether the differences are a reference), per derivative the closest
     reference (tlpgen.gradients.reference_verdict)."""
     import dataclasses
@@ -322,11 +323,12 @@ def check(platform: Platform, sea, fields, options: ModelOptions | None = None, 
         if not len(run(checked, ())["result"].events):
             break
     exact = run(checked, fields)
+    steps = exact["field_scales"] if steps is None else np.asarray(steps, float)
     if scales is not None:
-        exact["field_scales"] = np.asarray(scales, float)
+        exact["field_scales"], exact["moving_scales"] = np.asarray(scales, float), steps
     taut = not len(exact["result"].events)
     hold = dict(options=options, sea=checked, t_start=exact["t_start"], ks_rho=exact["ks_rho"], **settings)
-    fds = [finite_differences(platform, case, fields, step, exact["field_scales"], **hold) for step in CHECK_STEPS]
+    fds = [finite_differences(platform, case, fields, step, steps, **hold) for step in CHECK_STEPS]
     what = (f"{CHECK_RUN['duration'] - CHECK_RUN['ramp']:g} s of {checked.describe()} (a {CHECK_RUN['duration']:g} s "
             f"record) after a {CHECK_RUN['ramp']:g} s ramp, RK4"
             + ("" if settings["dt"] == CHECK_RUN["dt"] else f" at dt {settings['dt']:g} s (a tenth of the shortest natural "

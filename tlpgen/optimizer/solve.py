@@ -10,7 +10,7 @@ import numpy as np
 
 from ..dual import Dual, value_and_tangent
 from ..errors import InputError
-from ..gradients import (Seeded, at_rest, design_scales, finite_differences, largest, reference_verdict,
+from ..gradients import (Seeded, at_rest, design_scales, design_steps, finite_differences, largest, reference_verdict,
                          relative_errors)
 from ..params import DOF
 from .. import time_gradients
@@ -198,10 +198,11 @@ def check_gradients(spec: dict, x=None) -> dict:
     one, time_domain_note says why, or what was compared)."""
     from .. import spectral_gradients as sg
     platform = platform_at(spec, spec["start"] if x is None else x)
-    scales = design_scales([getattr(platform, f) for f in spec["fields"]], spec["bounds"])
-    exact = {**at_rest(platform, spec["fields"], spec["options"]), "field_scales": scales}
+    values = [getattr(platform, f) for f in spec["fields"]]
+    scales, steps = design_scales(values, spec["bounds"]), design_steps(values, spec["bounds"])
+    exact = {**at_rest(platform, spec["fields"], spec["options"]), "field_scales": scales, "moving_scales": steps}
     at_rest_error, at_rest_note, at_rest_referenced = against_differences(
-        exact, lambda step: finite_differences(platform, spec["fields"], spec["options"], step=step, scales=scales),
+        exact, lambda step: finite_differences(platform, spec["fields"], spec["options"], step=step, scales=steps),
         relative_errors, 1e-3)
     out = dict(at_rest=at_rest_error, at_rest_note=at_rest_note, at_rest_referenced=at_rest_referenced, spectral=None,
                spectral_note="", spectral_referenced=True, time_domain_referenced=True,
@@ -209,13 +210,13 @@ def check_gradients(spec: dict, x=None) -> dict:
                time_domain_note="no design sea state: give sea: in the file")
     if spec.get("sea") is not None:
         exact = {**spectral(platform, spec["sea"], spec["fields"], spec["options"], omegas=spec["omegas"]),
-                 "field_scales": scales}
+                 "field_scales": scales, "moving_scales": steps}
         out["spectral"], out["spectral_note"], out["spectral_referenced"] = against_differences(
             exact, lambda step: sg.finite_differences(platform, spec["sea"], spec["fields"], spec["omegas"],
-                                                      spec["options"], step=step, scales=scales),
+                                                      spec["options"], step=step, scales=steps),
             sg.relative_errors, 1e-4)
         out["time_domain"], out["time_domain_note"], out["time_domain_referenced"] = time_gradients.check(
-            platform, spec["sea"], spec["fields"], spec["options"], scales)
+            platform, spec["sea"], spec["fields"], spec["options"], scales, steps)
     return out
 
 

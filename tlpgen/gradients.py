@@ -299,11 +299,6 @@ def check_pair(module: str, exact, refs, keys) -> None:
                          "the same fields in the same order")
 
 
-def worst_relative(rows, x) -> float:
-    """The largest of :func:`relative_entries`."""
-    return largest(relative_entries(rows, x))
-
-
 def relative_entries(rows, x, x_moves=None) -> np.ndarray:
     """|a - b| x / max(max |b| x, NEGLIGIBLE |v|) over rows (a, b, v), one per row and field, in
     order: a quantity's two gradients along the fields (of scales x) and its value; where both
@@ -350,9 +345,9 @@ def reference_verdict(exact: dict, refs, steps, entries, tol) -> tuple:
     bad = ~(off <= tol)
     if not bad.any():
         return largest(off), True, ""
-    wrong = bad & (np.isnan(own) | (spread <= tol) | (off > SCATTER * spread))
     if np.isnan(own).any():
         return math.nan, True, f"the gradient is no number in {int(np.isnan(own).sum())} of {own.size} derivatives"
+    wrong = bad & ((spread <= tol) | (off > SCATTER * spread))
     if wrong.any():
         return float(np.nanmax(off[wrong])), True, ""
     error = largest(off[bad])

@@ -48,7 +48,7 @@ from .dual import field_scales, value_and_tangent
 from .errors import InputError, SimulationError, check_integer, check_number
 from .gradients import (MORISON_C, NEGLIGIBLE, NEGLIGIBLE_POSITION, NEGLIGIBLE_TENSION, Seeded, check_fields,
                         check_pair, equilibrium_tangents, largest, parameter_tangents, reference_verdict,
-                        relative_entries, richardson, weights, worst_relative)
+                        relative_entries, richardson, weights)
 from .options import ModelOptions, check_options, settings_and_options
 from .params import LoadCase, Platform
 from .sim import simulate, starts_at_equilibrium
@@ -249,8 +249,7 @@ def relative_error(exact: dict, *fds: dict) -> float:
     check_pair("time_gradients", exact, fds, [f"d_{k}" for k in KEYS])
 
     def closest(k):       # of the references' errors the smallest that is a number (NaN if none is)
-        a, v = np.atleast_2d(exact[f"d_{k}"]), _scale(exact, k)
-        errors = [worst_relative(list(zip(a, np.atleast_2d(f[f"d_{k}"]), v)), exact["field_scales"]) for f in fds]
+        errors = [largest(_entries(exact, f, k)) for f in fds]
         return min((e for e in errors if not math.isnan(e)), default=math.nan)
     return largest(closest(k) for k in KEYS)
 
@@ -258,8 +257,14 @@ def relative_error(exact: dict, *fds: dict) -> float:
 def relative_errors(exact: dict, fd: dict) -> np.ndarray:
     """:func:`relative_error`'s differences against one reference one by one, a statistic's row along each field."""
     check_pair("time_gradients", exact, (fd,), [f"d_{k}" for k in KEYS])
-    return np.concatenate([relative_entries(list(zip(np.atleast_2d(exact[f"d_{k}"]), np.atleast_2d(fd[f"d_{k}"]),
-                                                     _scale(exact, k))), *weights(exact)) for k in KEYS])
+    return np.concatenate([_entries(exact, fd, k) for k in KEYS])
+
+
+def _entries(exact, fd, k):
+    """Statistic k's relative differences against one reference, a row along each field
+    (tlpgen.gradients.relative_entries, with the weights of tlpgen.gradients.weights)."""
+    rows = list(zip(np.atleast_2d(exact[f"d_{k}"]), np.atleast_2d(fd[f"d_{k}"]), _scale(exact, k)))
+    return relative_entries(rows, *weights(exact))
 
 
 def _scale(exact, k):

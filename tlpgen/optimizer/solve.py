@@ -200,7 +200,8 @@ def check_gradients(spec: dict, x=None) -> dict:
     platform = platform_at(spec, spec["start"] if x is None else x)
     values = [getattr(platform, f) for f in spec["fields"]]
     scales, steps = design_scales(values, spec["bounds"]), design_steps(values, spec["bounds"])
-    exact = {**at_rest(platform, spec["fields"], spec["options"]), "field_scales": scales, "moving_scales": steps}
+    weighed = dict(field_scales=scales, moving_scales=steps)     # tlpgen.gradients.weights reads them
+    exact = {**at_rest(platform, spec["fields"], spec["options"]), **weighed}
     at_rest_error, at_rest_note, at_rest_referenced = against_differences(
         exact, lambda step: finite_differences(platform, spec["fields"], spec["options"], step=step, scales=steps),
         relative_errors, 1e-3)
@@ -209,8 +210,7 @@ def check_gradients(spec: dict, x=None) -> dict:
                variables=len(spec["fields"]), time_domain=None,
                time_domain_note="no design sea state: give sea: in the file")
     if spec.get("sea") is not None:
-        exact = {**spectral(platform, spec["sea"], spec["fields"], spec["options"], omegas=spec["omegas"]),
-                 "field_scales": scales, "moving_scales": steps}
+        exact = {**spectral(platform, spec["sea"], spec["fields"], spec["options"], omegas=spec["omegas"]), **weighed}
         out["spectral"], out["spectral_note"], out["spectral_referenced"] = against_differences(
             exact, lambda step: sg.finite_differences(platform, spec["sea"], spec["fields"], spec["omegas"],
                                                       spec["options"], step=step, scales=steps),
@@ -233,10 +233,11 @@ def against_differences(exact, differences, entries, step):
     reference, and ``referenced`` says so (a tendon EA of 1e11 N with the pretension given: the
     surge period along it barely moves, its differences are rounding)."""
     refs, steps = [differences(step)], [step]
-    while (not largest(np.fmin.reduce([entries(exact, r) for r in refs])) <= GRADIENT_TOL
-           and steps[-1] / 10 >= MIN_STEP * (1 - 1e-9)):
+    closest = entries(exact, refs[0])           # each derivative's, over the references so far
+    while not largest(closest) <= GRADIENT_TOL and steps[-1] / 10 >= MIN_STEP * (1 - 1e-9):
         steps.append(steps[-1] / 10)
         refs.append(differences(steps[-1]))
+        closest = np.fmin(closest, entries(exact, refs[-1]))
     error, referenced, why = reference_verdict(exact, refs, steps, entries, GRADIENT_TOL)
     note = why or ("" if len(steps) == 1 else
                    f"differences at relative steps from {step:g} down to {steps[-1]:g}, per derivative the closest")
